@@ -1,0 +1,24 @@
+# flexbody — the README's commands.  `make demo` and `make test` set up first.
+PY := .venv/bin/python
+SCENE ?= scenes/cantilever_spinup.toml
+OUT ?= out
+
+.PHONY: setup demo test lint format clean
+
+setup:
+	bash scripts/setup.sh
+
+demo: setup
+	$(PY) -m flexbody_demo $(SCENE) -o $(OUT)
+
+test: setup
+	$(PY) -m pytest -q
+
+lint: setup
+	$(PY) -m ruff check . && $(PY) -m ruff format --check .
+
+format: setup
+	$(PY) -m ruff format . && $(PY) -m ruff check --fix .
+
+clean:
+	rm -rf $(OUT) .pytest_cache

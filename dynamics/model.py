@@ -1,0 +1,501 @@
+"""The flexible-body model and its HDF5 file format (schema 1).
+
+This is the only module that knows the file layout; ``preprocess`` writes models
+through :func:`write_model` and ``dynamics`` reads them with :func:`read_model`.
+The layout is documented in ``docs/model-format.md``.
+
+Conventions (DESIGN.md §2, §4, §5): all vectors in the body frame B with origin O;
+modes mass-normalized (``Φᵀ M Φ = I``); the 21 motion-stiffness matrices in the
+order k = 1..21 of DESIGN.md §2 (a0 components, then D_aj column by column, then
+the 9 inertia-couple coefficients).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .errors import ModelFileError
+
+__all__ = [
+    "FORMAT_NAME",
+    "FORMAT_VERSION",
+    "N_LOAD_SETS",
+    "LOAD_SET_NAMES",
+    "Units",
+    "FlexibleBodyModel",
+    "write_model",
+    "read_model",
+    "cross_moment_from_second_moment",
+]
+
+FORMAT_NAME = "flexbody-model"
+FORMAT_VERSION = "1.0"
+N_LOAD_SETS = 21
+
+_AXES = ("1", "2", "3")
+#: Human-readable names of the 21 load sets, index k-1 (DESIGN.md §2).
+LOAD_SET_NAMES: tuple[str, ...] = (
+    tuple(f"a0_{a}" for a in _AXES)
+    + tuple(f"D_{a}{j}" for j in _AXES for a in _AXES)
+    + tuple(f"couple_{i}" for i in range(1, 10))
+)
+
+STATUS_COMPUTED = "computed"
+STATUS_NO_ROTARY = "not computed (no rotational inertia)"
+
+_UNIT_SYSTEMS = {
+    "SI": {"length": "m", "mass": "kg", "time": "s", "force": "N"},
+    "inch-lbf-s": {"length": "in", "mass": "lbf*s^2/in", "time": "s", "force": "lbf"},
+}
+
+
+@dataclass(frozen=True)
+class Units:
+    """A consistent unit system.
+
+    Parameters
+    ----------
+    system : str
+        ``"SI"`` (m, kg, s, N) or ``"inch-lbf-s"`` (in, lbf·s²/in, s, lbf).
+    """
+
+    system: str = "SI"
+
+    def __post_init__(self) -> None:
+        if self.system not in _UNIT_SYSTEMS:
+            raise ModelFileError(
+                f"unknown unit system {self.system!r}; use one of {sorted(_UNIT_SYSTEMS)}"
+            )
+
+    @property
+    def length(self) -> str:
+        return _UNIT_SYSTEMS[self.system]["length"]
+
+    @property
+    def mass(self) -> str:
+        return _UNIT_SYSTEMS[self.system]["mass"]
+
+    @property
+    def time(self) -> str:
+        return _UNIT_SYSTEMS[self.system]["time"]
+
+    @property
+    def force(self) -> str:
+        return _UNIT_SYSTEMS[self.system]["force"]
+
+
+def cross_moment_from_second_moment(second_moment: np.ndarray) -> np.ndarray:
+    """``g_jk = ∫ φ_j × φ_k dm`` from ``E_jk = ∫ φ_j φ_kᵀ dm``.
+
+    Parameters
+    ----------
+    second_moment : (ν, ν, 3, 3) array
+        ``E[j, k] = ∫ φ_j φ_kᵀ dm``.
+
+    Returns
+    -------
+    (ν, ν, 3) array
+        ``g[j, k, a] = ε_abc E[j, k, b, c]``.
+    """
+    e = second_moment
+    return np.stack(
+        [
+            e[..., 1, 2] - e[..., 2, 1],
+            e[..., 2, 0] - e[..., 0, 2],
+            e[..., 0, 1] - e[..., 1, 0],
+        ],
+        axis=-1,
+    )
+
+
+def _as_float(name: str, value, shape: tuple[int | None, ...]) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim != len(shape) or any(
+        s is not None and s != a for s, a in zip(shape, arr.shape, strict=False)
+    ):
+        want = "(" + ", ".join("·" if s is None else str(s) for s in shape) + ")"
+        raise ModelFileError(f"model field {name!r} has shape {arr.shape}, expected {want}")
+    if not np.all(np.isfinite(arr)):
+        raise ModelFileError(f"model field {name!r} contains NaN or Inf")
+    return arr
+
+
+@dataclass(frozen=True)
+class FlexibleBodyModel:
+    """Modal model of one flexible body with its motion-stiffness matrices.
+
+    Shapes use ``n`` nodes and ``ν`` modes; units are those of :attr:`units`.
+
+    Attributes
+    ----------
+    nodes : (n, 3)
+        Undeformed node coordinates in B, origin O [length].
+    omega : (ν,)
+        Natural frequencies of the body clamped at O, ascending [rad/time].
+    phi : (n, 3, ν)
+        Translational mode shapes at the nodes, mass-normalized.
+    psi : (n, 3, ν)
+        Rotational mode shapes (zeros where a node has no rotation DOFs).
+    mass : float
+        Total mass ``m`` [mass].
+    first_moment : (3,)
+        ``c = ∫ r dm`` [mass·length].
+    inertia : (3, 3)
+        ``J = ∫ (r·r U − r rᵀ) dm + ∫ dI`` about O [mass·length²].
+    modal_momentum : (ν, 3)
+        ``C_j = ∫ φ_j dm`` [√mass].
+    modal_angular_momentum : (ν, 3)
+        ``Γ_j = ∫ r × φ_j dm + ∫ dI ψ_j``.
+    modal_first_moment : (ν, 3, 3)
+        ``D_j = ∫ φ_j rᵀ dm``.
+    modal_second_moment : (ν, ν, 3, 3)
+        ``E_jk = ∫ φ_j φ_kᵀ dm`` (dimensionless with mass-normalized modes).
+    modal_cross_moment : (ν, ν, 3)
+        ``g_jk = ∫ φ_j × φ_k dm``.
+    motion_stiffness : (21, ν, ν)
+        ``S⁽ᵏ⁾ = Φᵀ K_G⁽ᵏ⁾ Φ`` for unit load set k (zeros where not computed).
+    load_set_status : tuple of 21 str
+        ``"computed"`` or why a set was not computed.
+    modal_forcing : (ν, 21)
+        ``Φᵀ f⁽ᵏ⁾`` for unit load set k.
+    units : Units
+    metadata : mapping of str to str, int or float
+        Provenance (source mesh, material, timings, ...).
+    """
+
+    nodes: np.ndarray
+    omega: np.ndarray
+    phi: np.ndarray
+    psi: np.ndarray
+    mass: float
+    first_moment: np.ndarray
+    inertia: np.ndarray
+    modal_momentum: np.ndarray
+    modal_angular_momentum: np.ndarray
+    modal_first_moment: np.ndarray
+    modal_second_moment: np.ndarray
+    modal_cross_moment: np.ndarray
+    motion_stiffness: np.ndarray
+    load_set_status: tuple[str, ...]
+    modal_forcing: np.ndarray
+    units: Units = field(default_factory=Units)
+    metadata: Mapping[str, str | int | float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.nodes).shape[0] if np.ndim(self.nodes) == 2 else None
+        nu = np.asarray(self.omega).shape[0] if np.ndim(self.omega) == 1 else None
+        checks = {
+            "nodes": (None, 3),
+            "omega": (None,),
+            "phi": (n, 3, nu),
+            "psi": (n, 3, nu),
+            "first_moment": (3,),
+            "inertia": (3, 3),
+            "modal_momentum": (nu, 3),
+            "modal_angular_momentum": (nu, 3),
+            "modal_first_moment": (nu, 3, 3),
+            "modal_second_moment": (nu, nu, 3, 3),
+            "modal_cross_moment": (nu, nu, 3),
+            "motion_stiffness": (N_LOAD_SETS, nu, nu),
+            "modal_forcing": (nu, N_LOAD_SETS),
+        }
+        for name, shape in checks.items():
+            object.__setattr__(self, name, _as_float(name, getattr(self, name), shape))
+        mass = float(self.mass)
+        if not np.isfinite(mass) or mass <= 0.0:
+            raise ModelFileError(f"model mass must be positive and finite, got {self.mass!r}")
+        object.__setattr__(self, "mass", mass)
+        status = tuple(str(s) for s in self.load_set_status)
+        if len(status) != N_LOAD_SETS:
+            raise ModelFileError(f"load_set_status needs {N_LOAD_SETS} entries, got {len(status)}")
+        object.__setattr__(self, "load_set_status", status)
+        if np.any(self.omega < 0) or np.any(np.diff(self.omega) < 0):
+            raise ModelFileError("model frequencies 'omega' must be non-negative and ascending")
+        object.__setattr__(self, "metadata", dict(self.metadata))
+
+    # ------------------------------------------------------------------ views
+    @property
+    def n_modes(self) -> int:
+        """Number of modes ν."""
+        return int(self.omega.shape[0])
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes n."""
+        return int(self.nodes.shape[0])
+
+    @property
+    def load_sets_computed(self) -> np.ndarray:
+        """(21,) bool: which S⁽ᵏ⁾ hold computed values."""
+        return np.array([s == STATUS_COMPUTED for s in self.load_set_status])
+
+    # ------------------------------------------------------------ constructors
+    @classmethod
+    def from_arrays(
+        cls,
+        *,
+        omega,
+        mass: float,
+        first_moment,
+        inertia,
+        modal_momentum,
+        modal_first_moment,
+        modal_second_moment,
+        motion_stiffness,
+        modal_forcing=None,
+        modal_angular_momentum=None,
+        modal_cross_moment=None,
+        nodes=None,
+        phi=None,
+        psi=None,
+        load_set_status=None,
+        units: Units | str = "SI",
+        metadata: Mapping[str, str | int | float] | None = None,
+    ) -> FlexibleBodyModel:
+        """Build a model from arrays (no FE), e.g. the paper's simple example.
+
+        Missing pieces get their consistent defaults: ``Γ_j = ε : D_j`` (i.e.
+        ``∫ r × φ_j dm``, no rotary inertia), ``g`` from ``E``, one node at O with
+        zero mode shapes, all 21 sets flagged computed, and ``modal_forcing``
+        from the invariants (``Φᵀ f⁽ᵏ⁾ = −C`` for k ≤ 3 and ``−D_j[a, b]`` for
+        the D sets, zero for couple sets).
+        """
+        omega = np.asarray(omega, dtype=float)
+        nu = omega.shape[0]
+        d = np.asarray(modal_first_moment, dtype=float)
+        c_modal = np.asarray(modal_momentum, dtype=float)
+        if modal_angular_momentum is None:
+            # Γ_j = ∫ r × φ_j dm ; (r × φ)_a = ε_abc r_b φ_c ; D_j[c, b] = ∫ φ_c r_b
+            modal_angular_momentum = np.stack(
+                [d[:, 2, 1] - d[:, 1, 2], d[:, 0, 2] - d[:, 2, 0], d[:, 1, 0] - d[:, 0, 1]],
+                axis=-1,
+            )
+        e = np.asarray(modal_second_moment, dtype=float)
+        if modal_cross_moment is None:
+            modal_cross_moment = cross_moment_from_second_moment(e)
+        if nodes is None:
+            nodes = np.zeros((1, 3))
+        nodes = np.asarray(nodes, dtype=float)
+        if phi is None:
+            phi = np.zeros((nodes.shape[0], 3, nu))
+        if psi is None:
+            psi = np.zeros((nodes.shape[0], 3, nu))
+        if modal_forcing is None:
+            modal_forcing = np.zeros((nu, N_LOAD_SETS))
+            modal_forcing[:, 0:3] = -c_modal
+            for j in range(3):
+                for a in range(3):
+                    modal_forcing[:, 3 + 3 * j + a] = -d[:, a, j]
+        if load_set_status is None:
+            load_set_status = (STATUS_COMPUTED,) * N_LOAD_SETS
+        return cls(
+            nodes=nodes,
+            omega=omega,
+            phi=phi,
+            psi=psi,
+            mass=mass,
+            first_moment=first_moment,
+            inertia=inertia,
+            modal_momentum=c_modal,
+            modal_angular_momentum=modal_angular_momentum,
+            modal_first_moment=d,
+            modal_second_moment=e,
+            modal_cross_moment=modal_cross_moment,
+            motion_stiffness=motion_stiffness,
+            load_set_status=tuple(load_set_status),
+            modal_forcing=modal_forcing,
+            units=units if isinstance(units, Units) else Units(units),
+            metadata=metadata or {},
+        )
+
+    # -------------------------------------------------------------- truncation
+    def select_modes(self, indices) -> FlexibleBodyModel:
+        """A model keeping only the modes ``indices`` (in the given order)."""
+        idx = np.asarray(indices, dtype=int)
+        if idx.ndim != 1 or idx.size == 0:
+            raise ModelFileError("select_modes needs a non-empty 1-D list of mode indices")
+        if np.any(idx < 0) or np.any(idx >= self.n_modes):
+            raise ModelFileError(
+                f"mode indices {idx.tolist()} out of range: the model has {self.n_modes} modes"
+            )
+        ix = np.ix_(idx, idx)
+        return dataclasses.replace(
+            self,
+            omega=self.omega[idx],
+            phi=self.phi[:, :, idx],
+            psi=self.psi[:, :, idx],
+            modal_momentum=self.modal_momentum[idx],
+            modal_angular_momentum=self.modal_angular_momentum[idx],
+            modal_first_moment=self.modal_first_moment[idx],
+            modal_second_moment=self.modal_second_moment[ix],
+            modal_cross_moment=self.modal_cross_moment[ix],
+            motion_stiffness=self.motion_stiffness[:, idx][:, :, idx],
+            modal_forcing=self.modal_forcing[idx],
+        )
+
+    def truncated(self, n_modes: int, *, cluster_tol: float = 1e-3) -> FlexibleBodyModel:
+        """The first ``n_modes`` modes; refuses to cut inside a frequency cluster.
+
+        Parameters
+        ----------
+        n_modes : int
+            Number of modes kept, 1 ≤ n_modes ≤ ν.
+        cluster_tol : float
+            Two frequencies within this relative distance form a cluster
+            (repeated frequencies: their modes are arbitrary mixtures of the
+            pair and must be kept together, DESIGN.md §7).
+        """
+        if not 1 <= n_modes <= self.n_modes:
+            raise ModelFileError(
+                f"cannot keep {n_modes} modes: the model has {self.n_modes} "
+                f"(choose 1..{self.n_modes})"
+            )
+        if n_modes < self.n_modes:
+            w_in, w_out = self.omega[n_modes - 1], self.omega[n_modes]
+            if abs(w_out - w_in) <= cluster_tol * max(abs(w_out), 1e-300):
+                raise ModelFileError(
+                    f"keeping {n_modes} modes would split the repeated-frequency cluster "
+                    f"ω{n_modes} = {w_in:.6g}, ω{n_modes + 1} = {w_out:.6g} rad/s; "
+                    f"keep {n_modes - 1} or {n_modes + 1} modes (or more) instead"
+                )
+        return self.select_modes(np.arange(n_modes))
+
+
+# ------------------------------------------------------------------ file I/O
+#: dataset path -> model attribute
+_DATASETS: dict[str, str] = {
+    "/mesh/nodes": "nodes",
+    "/modes/omega": "omega",
+    "/modes/phi": "phi",
+    "/modes/psi": "psi",
+    "/inertia/c": "first_moment",
+    "/inertia/J": "inertia",
+    "/inertia/C": "modal_momentum",
+    "/inertia/Gamma": "modal_angular_momentum",
+    "/inertia/D": "modal_first_moment",
+    "/inertia/E": "modal_second_moment",
+    "/inertia/g": "modal_cross_moment",
+    "/motion_stiffness/S": "motion_stiffness",
+    "/loads/modal_forcing": "modal_forcing",
+}
+_REQUIRED = (*_DATASETS, "/inertia/m", "/motion_stiffness/status")
+
+
+def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
+    """Write ``model`` to ``path`` atomically (temporary file, then rename).
+
+    A failure at any point leaves any previous file at ``path`` untouched and
+    no partial file behind.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["format"] = FORMAT_NAME
+            f.attrs["format_version"] = FORMAT_VERSION
+            f.attrs["unit_system"] = model.units.system
+            for q in ("length", "mass", "time", "force"):
+                f.attrs[f"unit_{q}"] = getattr(model.units, q)
+            for dset, attr in _DATASETS.items():
+                f.create_dataset(dset, data=getattr(model, attr))
+            f.create_dataset("/inertia/m", data=model.mass)
+            f.create_dataset(
+                "/motion_stiffness/status",
+                data=np.array(model.load_set_status, dtype=h5py.string_dtype()),
+            )
+            f["/motion_stiffness"].attrs["load_set_names"] = np.array(
+                LOAD_SET_NAMES, dtype=h5py.string_dtype()
+            )
+            meta = f.create_group("/metadata")
+            for key, value in model.metadata.items():
+                meta.attrs[key] = value
+            f.flush()
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
+    """Read a model file, refusing unknown formats, versions and incomplete files.
+
+    Raises
+    ------
+    ModelFileError
+        Naming the file and what is wrong (missing file, wrong ``format``, an
+        unsupported major version, a missing dataset).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(
+            f"model file {str(path)!r} does not exist; build it with "
+            f"`python -m preprocess SPEC.toml -o {path}`"
+        )
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise ModelFileError(f"{path}: not an HDF5 file ({exc})") from exc
+    with f:
+        fmt = f.attrs.get("format")
+        if isinstance(fmt, bytes):
+            fmt = fmt.decode()
+        if fmt != FORMAT_NAME:
+            raise ModelFileError(
+                f"{path}: root attribute 'format' is {fmt!r}, expected {FORMAT_NAME!r} "
+                "(not a flexbody model file)"
+            )
+        version = f.attrs.get("format_version")
+        if isinstance(version, bytes):
+            version = version.decode()
+        major = str(version).split(".")[0]
+        if major != FORMAT_VERSION.split(".")[0]:
+            raise ModelFileError(
+                f"{path}: format_version {version!r} is not supported; this flexbody reads "
+                f"major version {FORMAT_VERSION.split('.')[0]} (rebuild the model with this "
+                "version of preprocess)"
+            )
+        for name in _REQUIRED:
+            if name not in f:
+                raise ModelFileError(f"{path}: required dataset {name!r} is missing")
+        values = {attr: f[dset][()] for dset, attr in _DATASETS.items()}
+        raw_status = f["/motion_stiffness/status"][()]
+        status = tuple(s.decode() if isinstance(s, bytes) else str(s) for s in raw_status)
+        metadata = {}
+        if "/metadata" in f:
+            for key, value in f["/metadata"].attrs.items():
+                if isinstance(value, bytes):
+                    value = value.decode()
+                elif isinstance(value, np.generic):
+                    value = value.item()
+                metadata[key] = value
+        system = f.attrs.get("unit_system", "SI")
+        if isinstance(system, bytes):
+            system = system.decode()
+        mass = float(f["/inertia/m"][()])
+    try:
+        return FlexibleBodyModel(
+            **values,
+            mass=mass,
+            load_set_status=status,
+            units=Units(str(system)),
+            metadata=metadata,
+        )
+    except ModelFileError as exc:
+        raise ModelFileError(f"{path}: {exc}") from exc

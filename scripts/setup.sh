@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Idempotent setup for flexbody on Debian 12 (bookworm).
+#   1. installs the Debian FEniCSx stack when a module is missing (as root;
+#      otherwise prints the exact apt-get line and stops),
+#   2. creates .venv from Debian's python with --system-site-packages,
+#   3. installs the project editable with its test extras, never upgrading
+#      Debian's numpy (its compiled modules are built against numpy 1.24).
+# Used by the Makefile, .ci/run and docker/Dockerfile alike.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="${FLEXBODY_VENV:-$ROOT/.venv}"
+PY=/usr/bin/python3
+APT_PACKAGES=(python3-dolfinx-real python3-petsc4py-real python3-slepc4py-real
+  python3-gmsh python3-h5py python3-meshio python3-scipy python3-matplotlib
+  python3-venv python3-pip)
+
+have_modules() {
+  [ -x "$PY" ] && "$PY" - <<'PY' >/dev/null 2>&1
+import dolfinx, petsc4py, slepc4py, gmsh, h5py, meshio, scipy, matplotlib, venv
+PY
+}
+
+if ! have_modules; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "flexbody setup: Debian packages are missing. Run as root:" >&2
+    echo "  apt-get update && apt-get install -y --no-install-recommends ${APT_PACKAGES[*]}" >&2
+    exit 1
+  fi
+  echo "flexbody setup: installing Debian packages (${APT_PACKAGES[*]})"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${APT_PACKAGES[@]}"
+  have_modules || { echo "flexbody setup: Debian packages installed but dolfinx still does not import" >&2; exit 1; }
+fi
+
+if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c "import dolfinx" >/dev/null 2>&1; then
+  echo "flexbody setup: creating $VENV (system site packages)"
+  rm -rf "$VENV"
+  "$PY" -m venv --system-site-packages "$VENV"
+fi
+
+# Constrain numpy (and friends) to the Debian versions so pip never replaces them.
+CONSTRAINTS="$VENV/debian-constraints.txt"
+"$VENV/bin/python" - > "$CONSTRAINTS" <<'PY'
+import importlib.metadata as md
+for name in ("numpy", "scipy", "h5py", "matplotlib"):
+    try:
+        print(f"{name}=={md.version(name)}")
+    except md.PackageNotFoundError:
+        pass
+PY
+
+STAMP="$VENV/.flexbody-installed"
+if [ ! -f "$STAMP" ] || [ "$ROOT/pyproject.toml" -nt "$STAMP" ]; then
+  echo "flexbody setup: pip install -e '.[test]'"
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check \
+    -c "$CONSTRAINTS" -e "$ROOT[test]"
+  touch "$STAMP"
+fi
+"$VENV/bin/python" -c "import numpy, dolfinx; print(f'flexbody setup: ok (numpy {numpy.__version__}, dolfinx {dolfinx.__version__})')"
