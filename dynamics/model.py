@@ -34,6 +34,8 @@ __all__ = [
     "write_model",
     "read_model",
     "cross_moment_from_second_moment",
+    "STATUS_COMPUTED",
+    "STATUS_NO_ROTARY",
 ]
 
 FORMAT_NAME = "flexbody-model"

@@ -1,0 +1,66 @@
+"""Command line: ``python -m preprocess SPEC.toml -o MODEL.h5`` and ``... inspect FILE``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from dynamics.errors import FlexbodyError
+
+__all__ = ["main"]
+
+_SUBCOMMANDS = ("build", "inspect")
+
+
+def _build(args: argparse.Namespace) -> int:
+    from .pipeline import build_model
+    from .report import summary_table
+    from .spec import load_spec
+
+    spec = load_spec(args.spec)
+    output = args.output or f"{spec.name}.h5"
+    print(f"preprocess {args.spec} -> {output}", file=sys.stderr)
+    report = build_model(spec, output, quiet=args.quiet)
+    print(summary_table(report))
+    return 0
+
+
+def _inspect(args: argparse.Namespace) -> int:
+    from .inspect_geometry import format_entities, list_entities
+
+    print(format_entities(list_entities(args.file)))
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m preprocess",
+        description="Build a flexbody model (modes + motion stiffness) from a geometry spec.",
+        epilog="Usage: `python -m preprocess SPEC.toml -o MODEL.h5` (same as `build`), or "
+        "`python -m preprocess inspect PART.step` to list faces for clamp selectors.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    b = sub.add_parser("build", help="run the pipeline for a spec and write the model file")
+    b.add_argument("spec", help="spec TOML (see meshes/cantilever.toml)")
+    b.add_argument("-o", "--output", help="model file to write (default: <name>.h5)")
+    b.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    b.set_defaults(handler=_build)
+    i = sub.add_parser("inspect", help="list a CAD file's volumes and faces")
+    i.add_argument("file", help="STEP/IGES/BREP (or .geo/.msh) file")
+    i.set_defaults(handler=_inspect)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit status (2 on a user error, with a message)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] not in _SUBCOMMANDS and not argv[0].startswith("-"):
+        argv.insert(0, "build")
+    args = _parser().parse_args(argv)
+    warnings.filterwarnings("ignore", message="Module .* was already imported")
+    try:
+        return args.handler(args)
+    except FlexbodyError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2

@@ -1,0 +1,88 @@
+"""Invariants stage: the modal integrals of DESIGN.md §4 from the consistent mass.
+
+With the scalar consistent mass ``M_s`` (``uᵀ M_s v = ∫ ρ u v dV``, no clamp
+applied) every integral is an exact quadratic form of nodal fields, because
+1, x_a and the mode components all lie in the FE space:
+
+- ``m = 1ᵀ M_s 1``, ``c_a = 1ᵀ M_s x_a``, ``∫ x_a x_b dm = x_aᵀ M_s x_b``;
+- ``C_j[a] = 1ᵀ M_s φ_j,a``, ``D_j[a, b] = x_bᵀ M_s φ_j,a``;
+- ``E_jk[a, b] = φ_j,aᵀ M_s φ_k,b``, ``g_jk = ε : E_jk``, ``Γ_j = ε : D_j`` (no rotary
+  inertia in a solid).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from dynamics.model import cross_moment_from_second_moment
+
+__all__ = ["BodyInvariants", "body_invariants", "petsc_to_scipy"]
+
+
+def petsc_to_scipy(matrix) -> sp.csr_matrix:
+    """A (serial) PETSc AIJ matrix as a SciPy CSR matrix."""
+    indptr, indices, values = matrix.getValuesCSR()
+    return sp.csr_matrix((values, indices, indptr), shape=matrix.getSize())
+
+
+@dataclass
+class BodyInvariants:
+    """Rigid and modal inertia invariants (shapes as in dynamics.model)."""
+
+    mass: float
+    first_moment: np.ndarray
+    inertia: np.ndarray
+    modal_momentum: np.ndarray
+    modal_angular_momentum: np.ndarray
+    modal_first_moment: np.ndarray
+    modal_second_moment: np.ndarray
+    modal_cross_moment: np.ndarray
+
+
+def body_invariants(
+    scalar_mass: sp.spmatrix, node_coordinates: np.ndarray, mode_shapes: np.ndarray
+) -> BodyInvariants:
+    """Compute m, c, J, C, Γ, D, E, g.
+
+    Parameters
+    ----------
+    scalar_mass : (n, n) sparse
+        Scalar consistent mass, unconstrained.
+    node_coordinates : (n, 3)
+    mode_shapes : (n, 3, ν)
+        Mass-normalized translational mode shapes.
+    """
+    ms = scalar_mass
+    x = node_coordinates
+    ones = np.ones(x.shape[0])
+    m_ones = ms @ ones
+    m_x = ms @ x  # (n, 3)
+    mass = float(ones @ m_ones)
+    first_moment = x.T @ m_ones
+    second = x.T @ m_x  # ∫ x_a x_b dm
+    inertia = np.trace(second) * np.eye(3) - second
+    nu = mode_shapes.shape[2]
+    # C_j[a] = 1ᵀ M φ_j,a ; D_j[a, b] = x_bᵀ M φ_j,a
+    modal_momentum = np.einsum("n,nak->ka", m_ones, mode_shapes)
+    modal_first_moment = np.einsum("nb,nak->kab", m_x, mode_shapes)
+    flat = mode_shapes.reshape(x.shape[0], 3 * nu)
+    m_phi = (ms @ flat).reshape(x.shape[0], 3, nu)
+    modal_second_moment = np.einsum("naj,nbk->jkab", mode_shapes, m_phi)
+    d = modal_first_moment
+    # Γ_j = ∫ r × φ_j dm: (r × φ)_a = ε_abc r_b φ_c, and D_j[c, b] = ∫ φ_c r_b
+    modal_angular_momentum = np.stack(
+        [d[:, 2, 1] - d[:, 1, 2], d[:, 0, 2] - d[:, 2, 0], d[:, 1, 0] - d[:, 0, 1]], axis=-1
+    )
+    return BodyInvariants(
+        mass=mass,
+        first_moment=first_moment,
+        inertia=0.5 * (inertia + inertia.T),
+        modal_momentum=modal_momentum,
+        modal_angular_momentum=modal_angular_momentum,
+        modal_first_moment=modal_first_moment,
+        modal_second_moment=modal_second_moment,
+        modal_cross_moment=cross_moment_from_second_moment(modal_second_moment),
+    )

@@ -1,0 +1,57 @@
+"""Text summary of a preprocess run: frequencies with mode directions, timings, checks."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .pipeline import PipelineReport
+
+__all__ = ["summary_table", "mode_direction"]
+
+_AXIS = ("b1", "b2", "b3")
+
+
+def mode_direction(second_moment_diag: np.ndarray) -> str:
+    """Dominant displacement direction of a mass-normalized mode.
+
+    ``second_moment_diag`` is ``diag(E_jj) = (∫ φ_1² dm, ∫ φ_2² dm, ∫ φ_3² dm)``,
+    the share of the mode's kinetic energy along each axis (sums to 1).
+    """
+    a = int(np.argmax(second_moment_diag))
+    return f"{_AXIS[a]} {second_moment_diag[a]:.2f}"
+
+
+def summary_table(report: PipelineReport) -> str:
+    """Multi-line summary for the terminal."""
+    m = report.model
+    u = m.units
+    lines = [
+        f"model {m.metadata.get('name', '')}: {report.n_cells} cells, {report.n_dofs} DOFs, "
+        f"{m.metadata.get('element', '')}, units {u.system}",
+        f"mass {m.mass:.6g} {u.mass}; centre of mass "
+        f"({', '.join(f'{v:.4g}' for v in m.first_moment / m.mass)}) {u.length}",
+        "",
+        f"{'mode':>4} {'omega [rad/s]':>14} {'f [Hz]':>11}  {'direction':<10} {'-S(4)_ii':>9}",
+    ]
+    for j in range(m.n_modes):
+        d = np.diag(m.modal_second_moment[j, j])
+        lines.append(
+            f"{j + 1:>4} {m.omega[j]:14.6g} {m.omega[j] / (2 * np.pi):11.5g}  "
+            f"{mode_direction(d):<10} {-m.motion_stiffness[3, j, j]:9.4g}"
+        )
+    lines.append("")
+    lines.append("stage timings:")
+    total = 0.0
+    for name, seconds in report.timings.items():
+        lines.append(f"  {name:<28s} {seconds:8.2f} s")
+        total += seconds
+    lines.append(f"  {'total':<28s} {total:8.2f} s")
+    lines.append("checks: " + ", ".join(f"{k} = {v:.2e}" for k, v in report.checks.items()))
+    status = m.load_set_status
+    lines.append(
+        f"load sets: {sum(s == 'computed' for s in status)} of 21 computed"
+        + (f"; sets 13-21: {status[12]}" if status[12] != "computed" else "")
+    )
+    if report.output is not None:
+        lines.append(f"wrote {report.output}")
+    return "\n".join(lines)

@@ -1,0 +1,176 @@
+"""All PETSc/SLEPc calls of the pipeline, behind a few small functions.
+
+One LU factorization (MUMPS) of the stiffness K serves the shift-invert
+eigen-solve (shift σ = 0, so the factored operator *is* K) and every static
+solve of the unit load sets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from petsc4py import PETSc
+from slepc4py import SLEPc
+
+from dynamics.errors import InputError
+
+__all__ = [
+    "EigenSolution",
+    "solve_generalized_eigenproblem",
+    "StaticSolver",
+    "matrix_times_columns",
+    "vector_from_array",
+    "array_from_vector",
+]
+
+
+def vector_from_array(template: PETSc.Mat, values: np.ndarray) -> PETSc.Vec:
+    """A PETSc vector compatible with ``template`` holding ``values`` (local part)."""
+    vec = template.createVecRight()
+    vec.setArray(np.asarray(values, dtype=PETSc.ScalarType))
+    return vec
+
+
+def array_from_vector(vec: PETSc.Vec) -> np.ndarray:
+    """Copy of the local part of a PETSc vector."""
+    return np.array(vec.getArray(readonly=True), dtype=float)
+
+
+def matrix_times_columns(matrix: PETSc.Mat, columns: np.ndarray) -> np.ndarray:
+    """``A @ X`` for a PETSc matrix and a dense (N_local, m) array."""
+    x = matrix.createVecRight()
+    y = matrix.createVecLeft()
+    out = np.empty((y.getLocalSize(), columns.shape[1]))
+    for j in range(columns.shape[1]):
+        x.setArray(columns[:, j])
+        matrix.mult(x, y)
+        out[:, j] = y.getArray(readonly=True)
+    return out
+
+
+@dataclass
+class StaticSolver:
+    """Solves ``K x = b`` with an existing factorization of K.
+
+    Attributes
+    ----------
+    ksp : PETSc.KSP
+        A KSP of type ``preonly`` with an LU preconditioner already set up on K.
+    stiffness : PETSc.Mat
+        K itself, used for the residual check.
+    """
+
+    ksp: PETSc.KSP
+    stiffness: PETSc.Mat
+
+    def solve(self, rhs: np.ndarray, *, what: str = "static load") -> np.ndarray:
+        """Solve for one right-hand side (N_local,) and check the residual."""
+        b = vector_from_array(self.stiffness, rhs)
+        x = self.stiffness.createVecRight()
+        self.ksp.solve(b, x)
+        solution = array_from_vector(x)
+        r = self.stiffness.createVecLeft()
+        self.stiffness.mult(x, r)
+        r.axpy(-1.0, b)
+        bnorm = b.norm()
+        if not np.all(np.isfinite(solution)) or r.norm() > 1e-6 * max(bnorm, 1e-300):
+            raise InputError(
+                f"the static solve for {what} failed (relative residual "
+                f"{r.norm() / max(bnorm, 1e-300):.2e}): the stiffness matrix is singular. "
+                "Check that the clamp group constrains every connected part of the body."
+            )
+        return solution
+
+
+@dataclass
+class EigenSolution:
+    """Converged eigenpairs of ``K φ = λ M φ``, ascending.
+
+    Attributes
+    ----------
+    eigenvalues : (m,)
+        λ = ω² [rad²/time²].
+    vectors : (N_local, m)
+        Eigenvectors (not yet normalized).
+    static_solver : StaticSolver
+        The shift-invert factorization of K, for reuse.
+    """
+
+    eigenvalues: np.ndarray
+    vectors: np.ndarray
+    static_solver: StaticSolver
+
+
+def solve_generalized_eigenproblem(
+    stiffness: PETSc.Mat,
+    mass: PETSc.Mat,
+    n_eigenpairs: int,
+    *,
+    tolerance: float = 1e-10,
+    max_iterations: int = 500,
+) -> EigenSolution:
+    """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS LU).
+
+    Parameters
+    ----------
+    stiffness, mass : PETSc.Mat
+        K (constrained rows/columns with unit diagonal) and M (constrained
+        rows/columns zero), so constrained DOFs map to infinite eigenvalues.
+    n_eigenpairs : int
+        Number of eigenpairs wanted (≥ 1).
+
+    Raises
+    ------
+    InputError
+        If K is singular (no or insufficient clamp) or SLEPc converges fewer
+        pairs than asked.
+    """
+    comm = stiffness.getComm()
+    eps = SLEPc.EPS().create(comm)
+    eps.setOperators(stiffness, mass)
+    eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+    eps.setDimensions(nev=n_eigenpairs, ncv=max(2 * n_eigenpairs + 1, n_eigenpairs + 20))
+    eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+    eps.setTarget(0.0)
+    eps.setTolerances(tolerance, max_iterations)
+    st = eps.getST()
+    st.setType(SLEPc.ST.Type.SINVERT)
+    st.setShift(0.0)
+    ksp = st.getKSP()
+    ksp.setType(PETSc.KSP.Type.PREONLY)
+    pc = ksp.getPC()
+    pc.setType(PETSc.PC.Type.LU)
+    pc.setFactorSolverType("mumps")
+    # Report a zero pivot as an error instead of silently continuing.
+    opts = PETSc.Options()
+    opts["mat_mumps_icntl_24"] = 0
+    eps.setFromOptions()
+    try:
+        eps.solve()
+    except PETSc.Error as exc:
+        raise InputError(
+            "the eigen-solve failed while factorizing the stiffness matrix: K is singular. "
+            "Check that the clamp group exists and constrains every connected part of the body."
+        ) from exc
+    nconv = eps.getConverged()
+    if nconv < n_eigenpairs:
+        raise InputError(
+            f"SLEPc converged only {nconv} of {n_eigenpairs} eigenpairs; ask for fewer modes "
+            "or refine the mesh"
+        )
+    values = np.empty(nconv)
+    vectors = []
+    vr = stiffness.createVecRight()
+    for i in range(nconv):
+        values[i] = eps.getEigenpair(i, vr).real
+        vectors.append(array_from_vector(vr))
+    order = np.argsort(values)
+    values = values[order]
+    if values[0] <= 0 or not np.all(np.isfinite(values)):
+        raise InputError(
+            f"the lowest eigenvalue is {values[0]:.3e} (not positive): the body has rigid-body "
+            "freedom; check the clamp group"
+        )
+    vecs = np.column_stack([vectors[i] for i in order])
+    return EigenSolution(values, vecs, StaticSolver(ksp, stiffness))

@@ -1,0 +1,328 @@
+"""The preprocess spec (TOML): geometry, mesh, materials, clamp, modes, load sets.
+
+Example (``meshes/cantilever.toml``)::
+
+    [model]
+    name = "cantilever"
+    units = "SI"                  # or "inch-lbf-s"
+
+    [geometry]
+    source = "cantilever.py"      # .py (defines build(model, **parameters)), .geo,
+                                  # .step/.stp/.iges/.igs/.brep, or .msh; relative to the spec
+    parameters = { length = 1.0, width = 0.02, height = 0.04 }
+
+    [mesh]
+    order = 2                     # Lagrange degree of the displacement, 1 or 2
+    element = "hex"               # "tet" or "hex" (ignored by scripts that choose themselves)
+    size = 0.02                   # global maximum element size (model length unit)
+
+    [materials.steel]             # one table per physical volume group ("body" if none)
+    E = 2.1e11
+    nu = 0.3
+    rho = 7850.0
+
+    [clamp]
+    group = "clamp"               # physical surface group; or a selector when absent:
+    # plane = { normal = [1, 0, 0], point = [0, 0, 0] }
+    # box = [xmin, ymin, zmin, xmax, ymax, zmax]
+    # nearest = [x, y, z]
+    # surfaces = [1, 2]
+    # tolerance = 1e-6
+
+    [modes]
+    count = 6                     # or: max_frequency_hz = 200.0
+
+Every number is checked (finite, in range); unknown keys are refused with the
+list of allowed ones.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import tomllib
+
+from dynamics.errors import InputError
+
+__all__ = [
+    "Material",
+    "MeshSpec",
+    "ClampSelector",
+    "ModesSpec",
+    "PreprocessSpec",
+    "load_spec",
+    "spec_from_dict",
+]
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic linear-elastic material of one volume group (model units)."""
+
+    youngs_modulus: float
+    poisson_ratio: float
+    density: float
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """Where the geometry comes from and how to mesh it."""
+
+    source: Path
+    parameters: dict = field(default_factory=dict)
+    order: int = 2
+    element: str = "tet"
+    size: float | None = None
+
+
+@dataclass(frozen=True)
+class ClampSelector:
+    """Which surfaces are clamped: a physical group name or a geometric selector."""
+
+    group: str = "clamp"
+    plane: tuple[np.ndarray, np.ndarray] | None = None
+    box: tuple[float, ...] | None = None
+    nearest: np.ndarray | None = None
+    surfaces: tuple[int, ...] | None = None
+    tolerance: float = 1e-6
+
+    def has_geometric_selector(self) -> bool:
+        return any(x is not None for x in (self.plane, self.box, self.nearest, self.surfaces))
+
+    def describe(self) -> str:
+        if self.plane is not None:
+            return f"plane(normal={self.plane[0].tolist()}, point={self.plane[1].tolist()})"
+        if self.box is not None:
+            return f"box({list(self.box)})"
+        if self.nearest is not None:
+            return f"nearest({self.nearest.tolist()})"
+        if self.surfaces is not None:
+            return f"surfaces({list(self.surfaces)})"
+        return f"group({self.group!r})"
+
+
+@dataclass(frozen=True)
+class ModesSpec:
+    """How many modes: a count, or all below a frequency."""
+
+    count: int | None = 6
+    max_frequency_hz: float | None = None
+
+
+@dataclass(frozen=True)
+class PreprocessSpec:
+    """Everything preprocess needs to build one model."""
+
+    name: str
+    units: str
+    mesh: MeshSpec
+    materials: dict[str, Material]
+    clamp: ClampSelector
+    modes: ModesSpec
+    spec_path: Path | None = None
+
+
+_ALLOWED = {
+    "model": {"name", "units"},
+    "geometry": {"source", "parameters"},
+    "mesh": {"order", "element", "size"},
+    "materials": None,
+    "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance"},
+    "modes": {"count", "max_frequency_hz"},
+}
+
+
+def _where(path: Path | None, key: str) -> str:
+    return f"{path}: [{key}]" if path else f"[{key}]"
+
+
+def _number(value, where: str, *, positive=False, nonneg=False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"{where} must be a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise InputError(f"{where} must be finite, got {value!r}")
+    if positive and x <= 0:
+        raise InputError(f"{where} must be > 0, got {value!r}")
+    if nonneg and x < 0:
+        raise InputError(f"{where} must be ≥ 0, got {value!r}")
+    return x
+
+
+def _vector(value, where: str, n: int = 3) -> np.ndarray:
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise InputError(f"{where} must be a list of {n} numbers, got {value!r}")
+    return np.array([_number(v, f"{where}[{i}]") for i, v in enumerate(value)])
+
+
+def _check_keys(table: dict, section: str, path: Path | None) -> None:
+    allowed = _ALLOWED[section]
+    if allowed is None:
+        return
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise InputError(
+            f"{_where(path, section)}: unknown key(s) {unknown}; allowed: {sorted(allowed)}"
+        )
+
+
+def _check_finite_tree(obj, where: str) -> None:
+    if isinstance(obj, float) and not math.isfinite(obj):
+        raise InputError(f"{where} is {obj!r}: NaN and Inf are not allowed")
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            _check_finite_tree(v, f"{where}.{k}")
+    elif isinstance(obj, list):
+        for i, v in enumerate(obj):
+            _check_finite_tree(v, f"{where}[{i}]")
+
+
+def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) -> PreprocessSpec:
+    """Validate a spec given as a dict (as parsed from TOML)."""
+    p = spec_path
+    _check_finite_tree(data, str(p) if p else "spec")
+    unknown = sorted(set(data) - set(_ALLOWED))
+    if unknown:
+        raise InputError(
+            f"{p or 'spec'}: unknown section(s) {unknown}; allowed: {sorted(_ALLOWED)}"
+        )
+    for section in _ALLOWED:
+        if section in data:
+            if not isinstance(data[section], dict):
+                raise InputError(f"{_where(p, section)} must be a table")
+            _check_keys(data[section], section, p)
+
+    model = data.get("model", {})
+    name = str(model.get("name", spec_path.stem if spec_path else "model"))
+    units = model.get("units", "SI")
+    if units not in ("SI", "inch-lbf-s"):
+        raise InputError(f"{_where(p, 'model')} units = {units!r}; use 'SI' or 'inch-lbf-s'")
+
+    geometry = data.get("geometry")
+    if not geometry or "source" not in geometry:
+        raise InputError(f"{_where(p, 'geometry')}: 'source' (the geometry file) is required")
+    source = Path(geometry["source"])
+    if not source.is_absolute():
+        source = base_dir / source
+    params = geometry.get("parameters", {})
+    if not isinstance(params, dict):
+        raise InputError(f"{_where(p, 'geometry')} parameters must be a table")
+
+    mesh = data.get("mesh", {})
+    order = mesh.get("order", 2)
+    if order not in (1, 2) or isinstance(order, bool):
+        raise InputError(f"{_where(p, 'mesh')} order = {order!r}; use 1 or 2")
+    element = mesh.get("element", "tet")
+    if element not in ("tet", "hex"):
+        raise InputError(f"{_where(p, 'mesh')} element = {element!r}; use 'tet' or 'hex'")
+    size = mesh.get("size")
+    if size is not None:
+        size = _number(size, f"{_where(p, 'mesh')} size", positive=True)
+
+    materials_raw = data.get("materials")
+    if not materials_raw:
+        raise InputError(
+            f"{_where(p, 'materials')}: at least one material table is required, e.g. "
+            "[materials.body] E = 2.1e11, nu = 0.3, rho = 7850"
+        )
+    materials = {}
+    for group, mat in materials_raw.items():
+        w = _where(p, f"materials.{group}")
+        if not isinstance(mat, dict):
+            raise InputError(f"{w} must be a table with E, nu, rho")
+        unknown = sorted(set(mat) - {"E", "nu", "rho"})
+        missing = sorted({"E", "nu", "rho"} - set(mat))
+        if unknown or missing:
+            raise InputError(
+                f"{w}: needs exactly E, nu, rho (missing {missing}, unknown {unknown})"
+            )
+        e_mod = _number(mat["E"], f"{w} E")
+        rho = _number(mat["rho"], f"{w} rho")
+        nu = _number(mat["nu"], f"{w} nu")
+        if e_mod <= 0:
+            raise InputError(f"{w} E = {e_mod!r}: Young's modulus must be > 0")
+        if rho <= 0:
+            raise InputError(f"{w} rho = {rho!r}: density must be > 0")
+        if not -1.0 < nu < 0.5:
+            raise InputError(
+                f"{w} nu = {nu!r}: Poisson's ratio must lie in (-1, 0.5); 0.5 (incompressible) "
+                "locks displacement elements"
+            )
+        materials[str(group)] = Material(e_mod, nu, rho)
+
+    clamp_raw = data.get("clamp", {})
+    wc = _where(p, "clamp")
+    tol = _number(clamp_raw.get("tolerance", 1e-6), f"{wc} tolerance", positive=True)
+    plane = box = nearest = surfaces = None
+    if "plane" in clamp_raw:
+        pl = clamp_raw["plane"]
+        if not isinstance(pl, dict) or set(pl) != {"normal", "point"}:
+            raise InputError(f"{wc} plane must be {{ normal = [..], point = [..] }}")
+        normal = _vector(pl["normal"], f"{wc} plane.normal")
+        if np.linalg.norm(normal) == 0:
+            raise InputError(f"{wc} plane.normal must be non-zero")
+        plane = (normal / np.linalg.norm(normal), _vector(pl["point"], f"{wc} plane.point"))
+    if "box" in clamp_raw:
+        box = tuple(_vector(clamp_raw["box"], f"{wc} box", 6))
+    if "nearest" in clamp_raw:
+        nearest = _vector(clamp_raw["nearest"], f"{wc} nearest")
+    if "surfaces" in clamp_raw:
+        s = clamp_raw["surfaces"]
+        if not isinstance(s, list) or not s or not all(isinstance(i, int) for i in s):
+            raise InputError(f"{wc} surfaces must be a non-empty list of surface numbers")
+        surfaces = tuple(s)
+    n_sel = sum(x is not None for x in (plane, box, nearest, surfaces))
+    if n_sel > 1:
+        raise InputError(f"{wc}: give at most one of plane, box, nearest, surfaces")
+    clamp = ClampSelector(
+        group=str(clamp_raw.get("group", "clamp")),
+        plane=plane,
+        box=box,
+        nearest=nearest,
+        surfaces=surfaces,
+        tolerance=tol,
+    )
+
+    modes_raw = data.get("modes", {})
+    wm = _where(p, "modes")
+    if "count" in modes_raw and "max_frequency_hz" in modes_raw:
+        raise InputError(f"{wm}: give either count or max_frequency_hz, not both")
+    if "max_frequency_hz" in modes_raw:
+        fmax = _number(modes_raw["max_frequency_hz"], f"{wm} max_frequency_hz", positive=True)
+        modes = ModesSpec(count=None, max_frequency_hz=fmax)
+    else:
+        count = modes_raw.get("count", 6)
+        if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 500:
+            raise InputError(f"{wm} count = {count!r}; use an integer 1..500")
+        modes = ModesSpec(count=count)
+
+    return PreprocessSpec(
+        name=name,
+        units=units,
+        mesh=MeshSpec(source, dict(params), int(order), element, size),
+        materials=materials,
+        clamp=clamp,
+        modes=modes,
+        spec_path=spec_path,
+    )
+
+
+def load_spec(path: str | Path) -> PreprocessSpec:
+    """Read and validate a spec TOML file.
+
+    Raises
+    ------
+    InputError
+        Naming the file, the table and the key at fault.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"spec file {str(path)!r} does not exist")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: not valid TOML ({exc})") from exc
+    return spec_from_dict(data, path.parent, path)
