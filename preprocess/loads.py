@@ -44,15 +44,31 @@ def unit_kinematic_fields(node_coordinates: np.ndarray) -> np.ndarray:
     return fields
 
 
-def unit_load_vectors(mass_constrained, fields: np.ndarray) -> np.ndarray:
+def unit_load_vectors(
+    mass_unconstrained, fields: np.ndarray, clamped_nodes: np.ndarray
+) -> np.ndarray:
     """``f⁽ᵏ⁾ = −M X⁽ᵏ⁾`` for each field, with zero rows at the clamp.
+
+    The product uses the *unconstrained* consistent mass: clamped nodes move
+    with B too, and their mass couples into the free rows.  Rows of clamped
+    DOFs are then zeroed (that part of the load goes straight into the clamp).
+
+    Parameters
+    ----------
+    mass_unconstrained : PETSc.Mat
+        Vector consistent mass without boundary conditions.
+    fields : (m, n, 3)
+    clamped_nodes : (n_c,) int
 
     Returns
     -------
-    (N, 12) array
+    (N, m) array
     """
     flat = fields.reshape(fields.shape[0], -1).T
-    return -solver.matrix_times_columns(mass_constrained, flat)
+    out = -solver.matrix_times_columns(mass_unconstrained, flat)
+    dofs = (3 * np.asarray(clamped_nodes)[:, None] + np.arange(3)).ravel()
+    out[dofs, :] = 0.0
+    return out
 
 
 def solve_unit_loads(

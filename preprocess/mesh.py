@@ -173,6 +173,14 @@ def build_gmsh_model(spec: MeshSpec, clamp: ClampSelector) -> None:
             )
 
 
+def _keep_only_clamp_surface_group(clamp_group: str) -> None:
+    """Drop surface groups other than the clamp: DOLFINx 0.5 facet tags cannot hold
+    overlapping groups, and the solid pipeline needs only the clamp."""
+    others = [(2, tag) for name, tag in _physical_names(2).items() if name != clamp_group]
+    if others:
+        gmsh.model.removePhysicalGroups(others)
+
+
 def _generate(spec: MeshSpec) -> None:
     if gmsh.model.mesh.getNodes()[0].size and gmsh.model.getDimension() == 3:
         _, etags, _ = gmsh.model.mesh.getElements(3)
@@ -208,6 +216,7 @@ def mesh_body(spec: MeshSpec, clamp: ClampSelector, *, comm=None) -> MeshedBody:
         gmsh.clear()
         if comm.rank == 0:
             build_gmsh_model(spec, clamp)
+            _keep_only_clamp_surface_group(clamp.group)
             _generate(spec)
             etypes, etags, _ = gmsh.model.mesh.getElements(3)
             n_cells = sum(len(t) for t in etags)

@@ -74,6 +74,7 @@ def build_model(
         m_form = fem.compile_form(forms.mass_form(disc.trial, disc.test, disc.density, disc.dx))
         stiffness = fem.assemble(k_form, [disc.clamp_bc], diagonal=1.0)
         mass = fem.assemble(m_form, [disc.clamp_bc], diagonal=0.0)
+        mass_unconstrained = fem.assemble(m_form)
         import ufl
 
         us, vs = ufl.TrialFunction(disc.scalar_space), ufl.TestFunction(disc.scalar_space)
@@ -82,7 +83,7 @@ def build_model(
         )
     fields = loads.unit_kinematic_fields(disc.node_coordinates)
     with timer.stage("modes (SLEPc)"):
-        load_vectors = loads.unit_load_vectors(mass, fields)  # (N, 12) = -M X
+        load_vectors = loads.unit_load_vectors(mass_unconstrained, fields, disc.clamped_nodes)
         momentum_rows = -load_vectors[:, :3].T  # X_aᵀ M (clamp rows zero; φ is zero there)
         basis = modes.compute_modes(stiffness, mass, spec.modes, momentum_rows)
     nu = basis.omega.size

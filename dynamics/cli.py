@@ -1,0 +1,170 @@
+"""Command line of the dynamics package: ``python -m dynamics`` / ``flexbody-dynamics``.
+
+Subcommands (each handler only parses, calls the library and prints):
+
+- ``run SCENE.toml -o OUTDIR``: simulate a scene, write results and plots;
+- ``inspect MODEL.h5``: describe a model file;
+- ``example simple -o OUTDIR``: the paper's Sec. II two-rod example;
+- ``campbell MODEL.h5 --spin-axis X Y Z --max-speed W [--n-speeds N] -o OUTDIR``.
+
+Every :class:`~dynamics.errors.FlexbodyError` (and an OS error such as an
+unwritable output folder) is printed as one line on stderr with exit code 2;
+no traceback is shown.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from .errors import FlexbodyError
+
+__all__ = ["EXIT_USER_ERROR", "build_parser", "main"]
+
+#: Exit code for invalid input (same as argparse's usage errors).
+EXIT_USER_ERROR = 2
+_PROG = "flexbody-dynamics"
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = _finite_float(text)
+    if value <= 0.0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at least 2")
+    return value
+
+
+# ----------------------------------------------------------------- handlers
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .scene import load_scene
+
+    scene = load_scene(args.scene)
+    # Imported only now so that `--help`, `inspect` and scene errors need
+    # neither the engine nor matplotlib.
+    from .plotting import write_plots
+    from .report import format_run_summary
+    from .results import run_scene, write_results
+
+    run = run_scene(scene)
+    files = write_results(args.output, run)
+    files.update(write_plots(args.output, run))
+    print(format_run_summary(run, files))
+    return 0
+
+
+def _cmd_inspect(args: argparse.Namespace) -> int:
+    from .model import read_model
+    from .report import format_model_summary
+
+    print(format_model_summary(read_model(args.model), args.model))
+    return 0
+
+
+def _cmd_example(args: argparse.Namespace) -> int:
+    from .examples import write_simple_example
+
+    path = write_simple_example(args.output)
+    print(f"example {args.name}: wrote {path}")
+    return 0
+
+
+def _cmd_campbell(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .model import read_model
+
+    axis = np.array(args.spin_axis, dtype=float)
+    if not np.any(axis):
+        raise argparse.ArgumentTypeError("--spin-axis must not be the zero vector")
+    model = read_model(args.model)
+
+    from .campbell import write_campbell
+
+    extra = {} if args.n_speeds is None else {"n_speeds": args.n_speeds}
+    path = write_campbell(model, axis, args.max_speed, args.output, **extra)
+    print(f"campbell diagram: wrote {path}")
+    return 0
+
+
+# ------------------------------------------------------------------- parser
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with the four subcommands."""
+    parser = argparse.ArgumentParser(
+        prog=_PROG,
+        description="Simulate flexible bodies in large motion with motion stiffness "
+        "(Banerjee & Dickens 1990). Also available as `python -m dynamics`.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("run", help="simulate a scene file, write results and plots")
+    p.add_argument(
+        "scene", type=Path, metavar="SCENE.toml", help="scene file (docs/scene-format.md)"
+    )
+    p.add_argument(
+        "-o", "--output", type=Path, required=True, metavar="OUTDIR", help="output folder"
+    )
+    p.set_defaults(handler=_cmd_run)
+
+    p = sub.add_parser("inspect", help="describe a model file")
+    p.add_argument("model", type=Path, metavar="MODEL.h5")
+    p.set_defaults(handler=_cmd_inspect)
+
+    p = sub.add_parser("example", help="run a built-in example of the paper")
+    p.add_argument("name", choices=["simple"], help="simple: the two-rod example of Sec. II")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUTDIR")
+    p.set_defaults(handler=_cmd_example)
+
+    p = sub.add_parser("campbell", help="natural frequencies against spin speed")
+    p.add_argument("model", type=Path, metavar="MODEL.h5")
+    p.add_argument(
+        "--spin-axis", type=_finite_float, nargs=3, required=True, metavar=("X", "Y", "Z")
+    )
+    p.add_argument("--max-speed", type=_positive_float, required=True, metavar="W", help="rad/time")
+    p.add_argument("--n-speeds", type=_count, default=None, metavar="N")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUTDIR")
+    p.set_defaults(handler=_cmd_campbell)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (0 success, 2 invalid input).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name; default ``sys.argv[1:]``.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except argparse.ArgumentTypeError as exc:
+        parser.print_usage(sys.stderr)
+        print(f"{_PROG}: error: {exc}", file=sys.stderr)
+    except FlexbodyError as exc:
+        print(f"{_PROG}: error: {exc}", file=sys.stderr)
+    except OSError as exc:
+        print(f"{_PROG}: error: {exc}", file=sys.stderr)
+    return EXIT_USER_ERROR

@@ -1,0 +1,446 @@
+"""Equations of motion of one flexible body, ``M(q) u̇ = f(q, u, t)``.
+
+Generalized speeds (paper Eqs. 10–12): ``u = (v, ω, q̇)`` with ``v = u1..3``
+the B components of the velocity of O, ``ω = u4..6`` the angular velocity of
+B in N and ``q̇ = u7..6+ν``.  Everything is in B components.
+
+The equations are Kane's (equivalently the Boltzmann–Hamel / Kirchhoff
+equations) for the kinetic energy of the modal displacement field
+``u = Φ q`` (exact in it: paper Eqs. 13–19 with the Ho–Herber invariants)
+*plus* the second-order displacement ``u₂`` whose moments are fixed by the
+motion-stiffness matrices, ``∫ X⁽ᵏ⁾ · u₂ dm = ½ qᵀ S⁽ᵏ⁾ q`` (Eq. 38, the
+work of the unit inertia loads through the foreshortening).  With that term
+the modal equations get exactly the paper's motion-stiffness term
+``Σ_k A_k S⁽ᵏ⁾ q`` of Eq. 40 (``A_k`` from the actual accelerations), and the
+six rigid-body equations get its reciprocal O(q²) terms, so that the mass
+matrix is symmetric and energy and momentum are exact invariants.  See
+``docs/theory.md`` for the derivation and how this relates to the paper's
+first-order, unsymmetric form (Eq. 41): the modal equations are identical;
+the rigid rows differ by O(q²), the order the paper neglects.
+
+With the motion of B prescribed the modal equations are linear with
+time-varying coefficients::
+
+    q̈ + G(t) q̇ + K(t) q = r(t)
+    G_ij = 2 ω·g_ji + 2 ζ_i ω_i δ_ij
+    K_ij = ω_i² δ_ij + D:E_ij + Σ_k A_k S⁽ᵏ⁾_ij          (last term: motion stiffness)
+    r_i  = Q_i − C_i·a0 − Γ_i·α − (ωωᵀ − |ω|²U):D_i + ωᵀ W_i ω
+
+(``Γ_i·α + (ωωᵀ−|ω|²U):D_i = D:D_i`` when the body has no rotary inertia;
+``W_i`` is the first-order rotary-inertia term built from the couple columns
+of ``modal_forcing``.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kinematics import acceleration_matrix, couple_quadratic_matrix, load_coefficients
+from .model import FlexibleBodyModel
+from .motion import FrameState
+
+__all__ = [
+    "BodyTerms",
+    "body_terms",
+    "mass_matrix",
+    "velocity_terms",
+    "right_hand_side",
+    "mass_and_right_hand_side",
+    "speed_derivatives",
+    "kinetic_energy",
+    "strain_energy",
+    "momenta",
+    "prescribed_modal_system",
+    "prescribed_modal_accelerations",
+    "hub_loads",
+]
+
+_EPS = np.zeros((3, 3, 3))
+_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
+_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+
+
+@dataclass(frozen=True)
+class BodyTerms:
+    """Arrays the equations need, precomputed once from a model (read-only).
+
+    Built by :func:`body_terms`; shapes use ν modes.
+
+    Attributes
+    ----------
+    n_modes : int
+    mass : float
+        ``m`` [mass].
+    first_moment : (3,)
+        ``c`` [mass·length].
+    inertia : (3, 3)
+        ``J`` about O [mass·length²].
+    modal_momentum : (ν, 3)
+        ``C_j``.
+    modal_angular_momentum : (ν, 3)
+        ``Γ_j`` (rotary inertia included).
+    inertia_first_order : (ν, 3, 3)
+        ``∂J/∂q_j`` at q = 0: ``2 tr(D_j) U − D_j − D_jᵀ + 2 W_j``.
+    inertia_second_order : (ν, ν, 3, 3)
+        ``tr(E_jk) U − E_jk`` (``J`` gets ``Σ q_j q_k`` of it).
+    modal_first_moment : (ν, 3, 3)
+        ``D_j``.
+    modal_second_moment : (ν, ν, 3, 3)
+        ``E_jk``.
+    modal_cross_moment : (ν, ν, 3)
+        ``g_jk``.
+    rotary_quadratic : (ν, 3, 3)
+        ``W_j`` with ``ωᵀ W_j ω = Σ_{k≥16} A_k(ω) (Φᵀ t⁽ᵏ⁾)_j``.
+    stiffness : (ν,)
+        ``ω_i²`` [1/time²].
+    damping : (ν,)
+        ``2 ζ_i ω_i`` [1/time].
+    motion_stiffness : (21, ν, ν) or None
+        Symmetrized ``S⁽ᵏ⁾``; None for the conventional theory.
+    """
+
+    n_modes: int
+    mass: float
+    first_moment: np.ndarray
+    inertia: np.ndarray
+    modal_momentum: np.ndarray
+    modal_angular_momentum: np.ndarray
+    inertia_first_order: np.ndarray
+    inertia_second_order: np.ndarray
+    modal_first_moment: np.ndarray
+    modal_second_moment: np.ndarray
+    modal_cross_moment: np.ndarray
+    rotary_quadratic: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    motion_stiffness: np.ndarray | None
+
+    @property
+    def n_speeds(self) -> int:
+        """``6 + ν``."""
+        return 6 + self.n_modes
+
+
+def body_terms(
+    model: FlexibleBodyModel, *, motion_stiffness: bool = True, damping_ratio=0.0
+) -> BodyTerms:
+    """Precompute the equation coefficients of ``model``.
+
+    Parameters
+    ----------
+    model : FlexibleBodyModel
+    motion_stiffness : bool
+        Include the motion stiffness (present theory); False gives the
+        conventional theory of the paper's dashed curves.
+    damping_ratio : float or (ν,) array
+        Modal damping ratios ζ_i (≥ 0).
+
+    Returns
+    -------
+    BodyTerms
+    """
+    nu = model.n_modes
+    zeta = np.broadcast_to(np.asarray(damping_ratio, dtype=float), (nu,)).copy()
+    d = model.modal_first_moment
+    e = model.modal_second_moment
+    eye = np.eye(3)
+    tr_d = np.trace(d, axis1=1, axis2=2)
+    w_rot = couple_quadratic_matrix(model.modal_forcing[:, 15:21])
+    j1 = 2.0 * tr_d[:, None, None] * eye - d - np.swapaxes(d, 1, 2) + 2.0 * w_rot
+    tr_e = np.trace(e, axis1=2, axis2=3)
+    j2 = tr_e[:, :, None, None] * eye - e
+    s = None
+    if motion_stiffness:
+        s = 0.5 * (model.motion_stiffness + np.swapaxes(model.motion_stiffness, 1, 2))
+    return BodyTerms(
+        n_modes=nu,
+        mass=model.mass,
+        first_moment=model.first_moment,
+        inertia=model.inertia,
+        modal_momentum=model.modal_momentum,
+        modal_angular_momentum=model.modal_angular_momentum,
+        inertia_first_order=j1,
+        inertia_second_order=j2,
+        modal_first_moment=d,
+        modal_second_moment=e,
+        modal_cross_moment=model.modal_cross_moment,
+        rotary_quadratic=w_rot,
+        stiffness=model.omega**2,
+        damping=2.0 * zeta * model.omega,
+        motion_stiffness=s,
+    )
+
+
+# ---------------------------------------------------------------- helpers
+def _p_matrix(x: np.ndarray) -> np.ndarray:
+    """``P[a, j]`` from the 21-vector ``x`` (entries 3..11, k = 4+3j+a)."""
+    return x[3:12].reshape(3, 3).T
+
+
+def _inertia_map(x: np.ndarray) -> np.ndarray:
+    """Inertia change due to ``u₂`` with ``∫ X⁽ᵏ⁾·u₂ dm = x_k``.
+
+    ``2 tr(P) U − P − Pᵀ − 2 W(x_16..21)`` (translational part from
+    ``P = ∫ u₂ rᵀ dm``; rotational part from the couple sets).
+    """
+    p = _p_matrix(x)
+    return 2.0 * np.trace(p) * np.eye(3) - p - p.T - 2.0 * couple_quadratic_matrix(x[15:21])
+
+
+def _angular_map(x: np.ndarray) -> np.ndarray:
+    """Angular-momentum change ``∫ r × u₂ dm + Λ`` for moments ``x`` (3,)."""
+    p = _p_matrix(x)
+    return np.einsum("abc,cb->a", _EPS, p) + x[12:15]
+
+
+@dataclass(frozen=True)
+class _Config:
+    s: np.ndarray  # (3,) first moment of the deformed body
+    b: np.ndarray  # (3, ν) ∂s/∂q
+    j: np.ndarray  # (3, 3) inertia about O
+    dj: np.ndarray  # (ν, 3, 3) ∂J/∂q_i
+    h: np.ndarray  # (3, ν) ∂(∫ρ×ρ̇ dm)/∂q̇
+
+
+def _configuration(terms: BodyTerms, q: np.ndarray) -> _Config:
+    s = terms.first_moment + terms.modal_momentum.T @ q
+    b = terms.modal_momentum.T.copy()
+    j = terms.inertia + np.einsum("j,jab->ab", q, terms.inertia_first_order)
+    j = j + np.einsum("j,k,jkab->ab", q, q, terms.inertia_second_order)
+    j2sym = terms.inertia_second_order + np.swapaxes(terms.inertia_second_order, 0, 1)
+    dj = terms.inertia_first_order + np.einsum("k,ikab->iab", q, j2sym)
+    h = terms.modal_angular_momentum.T + np.einsum("k,kja->aj", q, terms.modal_cross_moment)
+    if terms.motion_stiffness is not None:
+        sq = np.einsum("kij,j->ki", terms.motion_stiffness, q)  # (21, ν): S_k q
+        quad = 0.5 * sq @ q  # (21,): ½ qᵀ S_k q
+        s = s + quad[0:3]
+        b = b + sq[0:3]
+        j = j + _inertia_map(quad)
+        dj = dj + np.stack([_inertia_map(sq[:, i]) for i in range(terms.n_modes)])
+        h = h + np.stack([_angular_map(sq[:, i]) for i in range(terms.n_modes)], axis=1)
+    return _Config(s=s, b=b, j=j, dj=dj, h=h)
+
+
+def _split(terms: BodyTerms, speeds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    u = np.asarray(speeds, dtype=float)
+    return u[0:3], u[3:6], u[6:]
+
+
+# ------------------------------------------------------------- public API
+def mass_matrix(terms: BodyTerms, q) -> np.ndarray:
+    """Symmetric mass matrix ``M(q)`` of Eq. 19, (6+ν, 6+ν).
+
+    Block form ``[[m U, −[s×], B], [[s×], J(q), H(q)], [Bᵀ, Hᵀ, I]]`` with
+    ``s(q)`` the first moment of the deformed body, ``B = ∂s/∂q``,
+    ``J(q)`` its inertia about O and ``H = ∂(∫ρ×ρ̇ dm)/∂q̇``.
+    """
+    q = np.asarray(q, dtype=float)
+    return _mass_from_config(terms, _configuration(terms, q))
+
+
+def _mass_from_config(terms: BodyTerms, cfg: _Config) -> np.ndarray:
+    nu = terms.n_modes
+    m = np.zeros((6 + nu, 6 + nu))
+    m[0:3, 0:3] = terms.mass * np.eye(3)
+    sx = np.array(
+        [[0.0, -cfg.s[2], cfg.s[1]], [cfg.s[2], 0.0, -cfg.s[0]], [-cfg.s[1], cfg.s[0], 0.0]]
+    )
+    m[0:3, 3:6] = -sx
+    m[3:6, 0:3] = sx
+    m[0:3, 6:] = cfg.b
+    m[6:, 0:3] = cfg.b.T
+    m[3:6, 3:6] = cfg.j
+    m[3:6, 6:] = cfg.h
+    m[6:, 3:6] = cfg.h.T
+    m[6:, 6:] = np.eye(nu)
+    return m
+
+
+def _velocity_terms(terms: BodyTerms, q, speeds, cfg: _Config) -> np.ndarray:
+    v, w, qd = _split(terms, speeds)
+    bqd = cfg.b @ qd
+    hqd = cfg.h @ qd
+    n_v = terms.mass * np.cross(w, v) + np.cross(w, np.cross(w, cfg.s)) + 2.0 * np.cross(w, bqd)
+    jdot = np.einsum("i,iab->ab", qd, cfg.dj)
+    n_w = np.cross(cfg.s, np.cross(w, v)) + np.cross(w, cfg.j @ w) + jdot @ w + np.cross(w, hqd)
+    # −v·(ω × B_i) = −B_i·(v × ω) = B_i·(ω × v)
+    n_q = 2.0 * np.einsum("a,jia,j->i", w, terms.modal_cross_moment, qd)
+    n_q = n_q + cfg.b.T @ np.cross(w, v)
+    n_q = n_q - 0.5 * np.einsum("a,iab,b->i", w, cfg.dj, w)
+    n_q = n_q + terms.stiffness * q + terms.damping * qd
+    if terms.motion_stiffness is not None:
+        qsq = np.einsum("i,kij,j->k", qd, terms.motion_stiffness, qd)  # d²Q_k/dt² − (S_k q)·q̈
+        n_v = n_v + qsq[0:3]
+        n_w = n_w + _angular_map(qsq)
+    return np.concatenate([n_v, n_w, n_q])
+
+
+def velocity_terms(terms: BodyTerms, q, speeds) -> np.ndarray:
+    """Velocity-dependent and stiffness terms ``n(q, u)``, (6+ν,).
+
+    Kane's equations read ``M(q) u̇ + n(q, u) = (F, τ_O, Q)`` with ``F`` the
+    resultant force, ``τ_O`` the resultant torque about O (B components) and
+    ``Q`` the modal forces; ``n`` includes ``ω_i² q_i`` and the damping.
+    """
+    q = np.asarray(q, dtype=float)
+    return _velocity_terms(terms, q, speeds, _configuration(terms, q))
+
+
+def right_hand_side(
+    terms: BodyTerms, q, speeds, *, force=None, torque=None, modal_force=None
+) -> np.ndarray:
+    """``f(q, u) = (F, τ_O, Q) − n(q, u)`` so that ``M(q) u̇ = f``.
+
+    Parameters
+    ----------
+    terms : BodyTerms
+    q : (ν,) modal coordinates
+    speeds : (6+ν,) ``(v, ω, q̇)``
+    force : (3,) or None
+        Resultant external force on the body [force], B components.
+    torque : (3,) or None
+        Resultant external torque about O [force·length], B components.
+    modal_force : (ν,) or None
+        Generalized modal forces ``Φᵀ f_ext``.
+    """
+    gen = np.zeros(terms.n_speeds)
+    if force is not None:
+        gen[0:3] += force
+    if torque is not None:
+        gen[3:6] += torque
+    if modal_force is not None:
+        gen[6:] += modal_force
+    return gen - velocity_terms(terms, q, speeds)
+
+
+def mass_and_right_hand_side(
+    terms: BodyTerms, q, speeds, *, force=None, torque=None, modal_force=None
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(M(q), f(q, u))`` computed together (one configuration evaluation)."""
+    q = np.asarray(q, dtype=float)
+    cfg = _configuration(terms, q)
+    gen = np.zeros(terms.n_speeds)
+    if force is not None:
+        gen[0:3] += force
+    if torque is not None:
+        gen[3:6] += torque
+    if modal_force is not None:
+        gen[6:] += modal_force
+    return _mass_from_config(terms, cfg), gen - _velocity_terms(terms, q, speeds, cfg)
+
+
+def speed_derivatives(
+    terms: BodyTerms, q, speeds, *, force=None, torque=None, modal_force=None
+) -> np.ndarray:
+    """``u̇ = M(q)⁻¹ f(q, u)`` for a body free of constraints, (6+ν,)."""
+    m, f = mass_and_right_hand_side(
+        terms, q, speeds, force=force, torque=torque, modal_force=modal_force
+    )
+    return np.linalg.solve(m, f)
+
+
+def kinetic_energy(terms: BodyTerms, q, speeds) -> float:
+    """``T = ½ uᵀ M(q) u`` [force·length] (T is exactly quadratic in u)."""
+    u = np.asarray(speeds, dtype=float)
+    return float(0.5 * u @ mass_matrix(terms, q) @ u)
+
+
+def strain_energy(terms: BodyTerms, q) -> float:
+    """``½ Σ ω_i² q_i²`` [force·length]."""
+    q = np.asarray(q, dtype=float)
+    return float(0.5 * np.sum(terms.stiffness * q * q))
+
+
+def momenta(terms: BodyTerms, q, speeds) -> tuple[np.ndarray, np.ndarray]:
+    """Linear momentum and angular momentum about O, B components.
+
+    Returns
+    -------
+    linear : (3,)  [mass·length/time]
+    angular : (3,)  [mass·length²/time], about O
+    """
+    mu = mass_matrix(terms, q) @ np.asarray(speeds, dtype=float)
+    return mu[0:3], mu[3:6]
+
+
+def prescribed_modal_system(
+    terms: BodyTerms, state: FrameState, modal_force=None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Coefficients of ``q̈ + G q̇ + K q = r`` for prescribed motion of B.
+
+    Parameters
+    ----------
+    terms : BodyTerms
+    state : FrameState
+        Motion of B at the instant.
+    modal_force : (ν,) or None
+        External modal forces ``Q``.
+
+    Returns
+    -------
+    G : (ν, ν)  [1/time]
+    K : (ν, ν)  [1/time²]
+    r : (ν,)
+    """
+    w = np.asarray(state.angular_velocity, dtype=float)
+    alpha = np.asarray(state.angular_acceleration, dtype=float)
+    a0 = state.origin_acceleration
+    d_mat = acceleration_matrix(w, alpha)
+    g = 2.0 * np.einsum("a,jia->ij", w, terms.modal_cross_moment) + np.diag(terms.damping)
+    k = np.diag(terms.stiffness) + np.einsum("ab,ijab->ij", d_mat, terms.modal_second_moment)
+    if terms.motion_stiffness is not None:
+        coeff = load_coefficients(w, alpha, a0)
+        k = k + np.einsum("k,kij->ij", coeff, terms.motion_stiffness)
+    centripetal = np.outer(w, w) - (w @ w) * np.eye(3)
+    r = -terms.modal_momentum @ a0 - terms.modal_angular_momentum @ alpha
+    r = r - np.einsum("ab,iab->i", centripetal, terms.modal_first_moment)
+    r = r + np.einsum("a,iab,b->i", w, terms.rotary_quadratic, w)
+    if modal_force is not None:
+        r = r + modal_force
+    return g, k, r
+
+
+def prescribed_modal_accelerations(
+    terms: BodyTerms, state: FrameState, q, qdot, modal_force=None
+) -> np.ndarray:
+    """``q̈`` of the modal equations for prescribed motion of B, (ν,)."""
+    g, k, r = prescribed_modal_system(terms, state, modal_force)
+    return r - g @ np.asarray(qdot, dtype=float) - k @ np.asarray(q, dtype=float)
+
+
+def _frame_speeds(state: FrameState, qdot) -> tuple[np.ndarray, np.ndarray]:
+    u = np.concatenate([state.velocity, state.angular_velocity, np.asarray(qdot, dtype=float)])
+    rigid_rates = np.concatenate([state.velocity_rate, state.angular_acceleration])
+    return u, rigid_rates
+
+
+def hub_loads(
+    terms: BodyTerms, state: FrameState, q, qdot, qddot, *, force=None, torque=None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Support loads that drive the prescribed motion of B (rows 1–6 of Eq. 39).
+
+    Parameters
+    ----------
+    terms : BodyTerms
+    state : FrameState
+    q, qdot, qddot : (ν,) arrays
+    force, torque : (3,) or None
+        External loads also acting (the support supplies the rest).
+
+    Returns
+    -------
+    hub_force : (3,)
+        Force the support applies to the body at O [force], B components.
+    hub_torque : (3,)
+        Torque the support applies about O [force·length], B components.
+    """
+    q = np.asarray(q, dtype=float)
+    u, rigid_rates = _frame_speeds(state, qdot)
+    udot = np.concatenate([rigid_rates, np.asarray(qddot, dtype=float)])
+    cfg = _configuration(terms, q)
+    lhs = _mass_from_config(terms, cfg)[0:6] @ udot + _velocity_terms(terms, q, u, cfg)[0:6]
+    hub_f = lhs[0:3] - (0.0 if force is None else np.asarray(force, dtype=float))
+    hub_t = lhs[3:6] - (0.0 if torque is None else np.asarray(torque, dtype=float))
+    return hub_f, hub_t

@@ -1,0 +1,239 @@
+"""Time integrators: generalized-α, implicit midpoint, and scipy references.
+
+* :func:`generalized_alpha_linear` — fixed-step Chung–Hulbert generalized-α
+  for ``M(t) q̈ + G(t) q̇ + K(t) q = r(t)`` (the prescribed-motion modal
+  system): one ν×ν linear solve per step, second-order accurate, high
+  frequencies damped to the spectral radius ``rho_inf``.
+* :func:`implicit_midpoint` — fixed-step implicit midpoint rule for a
+  nonlinear first-order system ``ẏ = f(t, y)`` (the free-motion equations),
+  solved by Newton's method with a finite-difference Jacobian.  It is
+  symplectic and conserves every quadratic invariant (here: the quaternion
+  norm, and for a rigid body the kinetic energy and ``|H|``) to the Newton
+  tolerance.
+* :func:`solve_ivp_reference` — scipy's adaptive solvers (RK45, DOP853,
+  Radau, BDF, LSODA) for reference solutions.
+
+All functions are pure: they take callables and arrays and return arrays.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+__all__ = [
+    "SCIPY_METHODS",
+    "GeneralizedAlphaParameters",
+    "generalized_alpha_parameters",
+    "generalized_alpha_linear",
+    "implicit_midpoint",
+    "solve_ivp_reference",
+    "time_grid",
+]
+
+#: Method names accepted by :func:`solve_ivp_reference`.
+SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
+
+
+@dataclass(frozen=True)
+class GeneralizedAlphaParameters:
+    """Chung–Hulbert parameters (J. Appl. Mech. 60, 1993)."""
+
+    alpha_m: float
+    alpha_f: float
+    gamma: float
+    beta: float
+
+
+def generalized_alpha_parameters(rho_inf: float) -> GeneralizedAlphaParameters:
+    """Parameters giving spectral radius ``rho_inf`` at infinite frequency.
+
+    ``α_m = (2ρ∞ − 1)/(ρ∞ + 1)``, ``α_f = ρ∞/(ρ∞ + 1)``,
+    ``γ = ½ − α_m + α_f``, ``β = ¼ (1 − α_m + α_f)²``.
+
+    Parameters
+    ----------
+    rho_inf : float
+        In [0, 1]; 1 is the (non-dissipative) trapezoidal rule.
+    """
+    if not (0.0 <= rho_inf <= 1.0):
+        raise ValueError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
+    am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
+    af = rho_inf / (rho_inf + 1.0)
+    gamma = 0.5 - am + af
+    beta = 0.25 * (1.0 - am + af) ** 2
+    return GeneralizedAlphaParameters(am, af, gamma, beta)
+
+
+def time_grid(t_end: float, dt: float) -> np.ndarray:
+    """Uniform grid ``0, h, …, t_end`` with ``h ≤ dt`` dividing ``t_end`` exactly."""
+    n = max(1, int(np.ceil(t_end / dt - 1e-9)))
+    return np.linspace(0.0, t_end, n + 1)
+
+
+def generalized_alpha_linear(
+    system: Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
+    times: np.ndarray,
+    q0: np.ndarray,
+    qdot0: np.ndarray,
+    rho_inf: float = 0.9,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Generalized-α for a linear time-varying second-order system.
+
+    The balance is enforced at ``t_{n+1−α_f}`` with accelerations at
+    ``t_{n+1−α_m}``: ``M a_{n+1−α_m} + G v_{n+1−α_f} + K d_{n+1−α_f} = r``
+    (matrices and ``r`` evaluated at ``t_{n+1−α_f}``), and Newmark updates.
+
+    Parameters
+    ----------
+    system : callable ``t -> (M, G, K, r)``
+        ``(ν, ν)`` matrices and ``(ν,)`` right-hand side at time t.
+    times : (nt,) array
+        Uniformly spaced step times starting at the initial time.
+    q0, qdot0 : (ν,) arrays
+        Initial displacement and velocity.
+    rho_inf : float
+
+    Returns
+    -------
+    q, qdot, qddot : (nt, ν) arrays
+    """
+    par = generalized_alpha_parameters(rho_inf)
+    am, af, gamma, beta = par.alpha_m, par.alpha_f, par.gamma, par.beta
+    nt = times.shape[0]
+    nu = q0.shape[0]
+    q = np.empty((nt, nu))
+    v = np.empty((nt, nu))
+    a = np.empty((nt, nu))
+    q[0], v[0] = q0, qdot0
+    m0, g0, k0, r0 = system(float(times[0]))
+    a[0] = np.linalg.solve(m0, r0 - g0 @ qdot0 - k0 @ q0)
+    for n in range(nt - 1):
+        h = float(times[n + 1] - times[n])
+        tf = float(times[n + 1] - af * h)
+        m, g, k, r = system(tf)
+        # predictors (a_{n+1} = 0)
+        qp = q[n] + h * v[n] + h * h * (0.5 - beta) * a[n]
+        vp = v[n] + h * (1.0 - gamma) * a[n]
+        q_f = (1.0 - af) * qp + af * q[n]
+        v_f = (1.0 - af) * vp + af * v[n]
+        lhs = (1.0 - am) * m + (1.0 - af) * (gamma * h * g + beta * h * h * k)
+        rhs = r - am * (m @ a[n]) - g @ v_f - k @ q_f
+        a[n + 1] = np.linalg.solve(lhs, rhs)
+        q[n + 1] = qp + beta * h * h * a[n + 1]
+        v[n + 1] = vp + gamma * h * a[n + 1]
+    return q, v, a
+
+
+def _jacobian(fun, t: float, y: np.ndarray, f0: np.ndarray) -> np.ndarray:
+    n = y.shape[0]
+    jac = np.empty((n, n))
+    for i in range(n):
+        step = 1e-7 * max(1.0, abs(y[i]))
+        yp = y.copy()
+        yp[i] += step
+        jac[:, i] = (fun(t, yp) - f0) / step
+    return jac
+
+
+def implicit_midpoint(
+    fun: Callable[[float, np.ndarray], np.ndarray],
+    times: np.ndarray,
+    y0: np.ndarray,
+    *,
+    tol: float = 1e-12,
+    max_iter: int = 20,
+) -> tuple[np.ndarray, int]:
+    """Implicit midpoint rule ``y₁ = y₀ + h f(t₀ + h/2, (y₀ + y₁)/2)``.
+
+    Newton iterations with a finite-difference Jacobian evaluated once per
+    step at the start-of-step midpoint estimate (simplified Newton).
+
+    Parameters
+    ----------
+    fun : callable ``(t, y) -> ẏ``
+    times : (nt,) array
+        Step times (any spacing).
+    y0 : (n,) array
+    tol : float
+        Convergence when the max-norm of the Newton update is below
+        ``tol · max(1, |y|)``.
+    max_iter : int
+        Newton iterations per step before giving up.
+
+    Returns
+    -------
+    y : (nt, n) array
+    n_evaluations : int
+        Number of calls of ``fun``.
+
+    Raises
+    ------
+    RuntimeError
+        If Newton's method does not converge (reduce the step).
+    """
+    nt = times.shape[0]
+    y = np.empty((nt, y0.shape[0]))
+    y[0] = y0
+    nfev = 0
+    eye = np.eye(y0.shape[0])
+    for n in range(nt - 1):
+        h = float(times[n + 1] - times[n])
+        tm = float(times[n]) + 0.5 * h
+        f0 = fun(tm, y[n])
+        nfev += 1
+        jac = _jacobian(fun, tm, y[n], f0)
+        nfev += y0.shape[0]
+        lu = eye - 0.5 * h * jac
+        y_new = y[n] + h * f0
+        scale = max(1.0, float(np.max(np.abs(y[n]))))
+        for _ in range(max_iter):
+            mid = 0.5 * (y[n] + y_new)
+            res = y_new - y[n] - h * fun(tm, mid)
+            nfev += 1
+            delta = np.linalg.solve(lu, -res)
+            y_new = y_new + delta
+            if np.max(np.abs(delta)) <= tol * scale:
+                break
+        else:
+            raise RuntimeError(
+                f"implicit midpoint: Newton did not converge at t = {times[n]:.6g} "
+                f"(step {h:.3g}); reduce dt"
+            )
+        y[n + 1] = y_new
+    return y, nfev
+
+
+def solve_ivp_reference(
+    fun: Callable[[float, np.ndarray], np.ndarray],
+    t_end: float,
+    y0: np.ndarray,
+    t_eval: np.ndarray,
+    *,
+    method: str = "DOP853",
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+) -> tuple[np.ndarray, int]:
+    """Adaptive reference solution with :func:`scipy.integrate.solve_ivp`.
+
+    Returns
+    -------
+    y : (len(t_eval), n) array
+    n_evaluations : int
+
+    Raises
+    ------
+    RuntimeError
+        If the solver fails (its message included).
+    """
+    if method not in SCIPY_METHODS:
+        raise ValueError(f"unknown scipy method {method!r}; use one of {SCIPY_METHODS}")
+    sol = solve_ivp(
+        fun, (0.0, t_end), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol, dense_output=False
+    )
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp ({method}) failed: {sol.message}")
+    return sol.y.T.copy(), int(sol.nfev)

@@ -1,0 +1,119 @@
+"""PNG plots of a scene run (matplotlib, Agg; no pyplot global state).
+
+- ``displacement_<point>.png``: the three B components of the elastic
+  displacement of one output point against time.  With ``compare = true`` both
+  theories are overlaid as in the paper's Figs. 2, 4, 6 and 7: solid line the
+  present theory (motion stiffness), dashed line the conventional theory.
+- ``hub_torque.png``: the three B components of the torque on the body at O
+  needed to drive the prescribed motion.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .atomic import AtomicFileSet
+from .results import SceneRun
+from .scene import THEORY_CONVENTIONAL, THEORY_PRESENT
+
+__all__ = ["THEORY_STYLE", "displacement_figure", "hub_torque_figure", "write_plots"]
+
+#: Line style and legend label of each theory.
+THEORY_STYLE: dict[str, dict[str, str]] = {
+    THEORY_PRESENT: {"linestyle": "-", "color": "C0", "label": "present theory (motion stiffness)"},
+    THEORY_CONVENTIONAL: {"linestyle": "--", "color": "C3", "label": "conventional theory"},
+}
+_COMPONENTS = ("x", "y", "z")
+
+
+def _new_figure(n_rows: int) -> Figure:
+    fig = Figure(figsize=(8.0, 2.2 * n_rows + 1.0), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def displacement_figure(run: SceneRun, point_index: int) -> Figure:
+    """Displacement history of output point ``point_index``, one panel per component.
+
+    Parameters
+    ----------
+    run : SceneRun
+    point_index : int
+        Index into ``run.scene.points``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    scene = run.scene
+    point = scene.points[point_index]
+    units = scene.model.units
+    fig = _new_figure(3)
+    axes = fig.subplots(3, 1, sharex=True)
+    for theory in (THEORY_PRESENT, THEORY_CONVENTIONAL):
+        if theory not in run.runs:
+            continue
+        theory_run = run.runs[theory]
+        for c, ax in enumerate(axes):
+            ax.plot(
+                theory_run.result.t,
+                theory_run.point_displacement[:, point_index, c],
+                linewidth=1.2,
+                **THEORY_STYLE[theory],
+            )
+    for c, ax in enumerate(axes):
+        ax.set_ylabel(f"u_{_COMPONENTS[c]} [{units.length}]")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel(f"time t [{units.time}]")
+    axes[0].legend(loc="best", fontsize="small")
+    x, y, z = point.node_position
+    fig.suptitle(
+        f"{scene.name}: elastic displacement of '{point.name}' "
+        f"(node {point.node_index} at ({x:.4g}, {y:.4g}, {z:.4g}) {units.length}), B components"
+    )
+    return fig
+
+
+def hub_torque_figure(run: SceneRun) -> Figure:
+    """Hub torque (on the body at O, B components) of every theory run."""
+    scene = run.scene
+    units = scene.model.units
+    fig = _new_figure(3)
+    axes = fig.subplots(3, 1, sharex=True)
+    for theory in (THEORY_PRESENT, THEORY_CONVENTIONAL):
+        if theory not in run.runs:
+            continue
+        res = run.runs[theory].result
+        torque = np.asarray(res.hub_torque)
+        for c, ax in enumerate(axes):
+            ax.plot(res.t, torque[:, c], linewidth=1.2, **THEORY_STYLE[theory])
+    for c, ax in enumerate(axes):
+        ax.set_ylabel(f"T_{c + 1} [{units.force}·{units.length}]")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel(f"time t [{units.time}]")
+    axes[0].legend(loc="best", fontsize="small")
+    fig.suptitle(f"{scene.name}: hub torque on the body at O, B components")
+    return fig
+
+
+def write_plots(outdir: str | os.PathLike, run: SceneRun, *, dpi: int = 120) -> dict[str, Path]:
+    """Write ``displacement_<point>.png`` for every output point and ``hub_torque.png``.
+
+    Written atomically (all files replaced only after every one is rendered).
+
+    Returns
+    -------
+    dict of str to Path
+        File name -> path written.
+    """
+    with AtomicFileSet(outdir) as files:
+        for i, point in enumerate(run.scene.points):
+            fig = displacement_figure(run, i)
+            fig.savefig(files.temporary(f"displacement_{point.name}.png"), format="png", dpi=dpi)
+        hub_torque_figure(run).savefig(files.temporary("hub_torque.png"), format="png", dpi=dpi)
+    return dict(files.written)

@@ -1,0 +1,280 @@
+"""Running a scene and writing its results (HDF5 + CSV).
+
+:func:`run_scene` runs :func:`dynamics.simulate.simulate_prescribed` for the
+scene's theory (or both theories when ``compare = true``) and computes the
+elastic displacement of every output point; :func:`write_results` writes
+``results.h5`` and the CSV files atomically.  The file layout is documented in
+``docs/scene-format.md`` (section "Output files").
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .atomic import AtomicFileSet
+from .model import FlexibleBodyModel
+from .scene import THEORY_CONVENTIONAL, THEORY_PRESENT, Scene
+from .simulate import SimulationResult, simulate_prescribed
+
+__all__ = [
+    "RESULTS_FORMAT_NAME",
+    "RESULTS_FORMAT_VERSION",
+    "TheoryRun",
+    "SceneRun",
+    "point_displacements",
+    "run_scene",
+    "write_results",
+    "results_csv_header",
+]
+
+RESULTS_FORMAT_NAME = "flexbody-results"
+RESULTS_FORMAT_VERSION = "1.0"
+_COMPONENTS = ("x", "y", "z")
+
+
+@dataclass(frozen=True, eq=False)
+class TheoryRun:
+    """One simulation of a scene under one theory.
+
+    Attributes
+    ----------
+    theory : str
+        ``"present"`` (with motion stiffness) or ``"conventional"`` (without).
+    result : SimulationResult
+        The engine's output.
+    point_displacement : (nt, n_points, 3) ndarray
+        Elastic displacement ``Σ_j φ_j(node) q_j`` of each output point's node,
+        B components [model length unit].
+    """
+
+    theory: str
+    result: SimulationResult
+    point_displacement: np.ndarray
+
+    @property
+    def peak_displacement(self) -> np.ndarray:
+        """(n_points,) maximum over time of ``|u|`` [length] (NaN if no samples)."""
+        if self.point_displacement.shape[0] == 0:
+            return np.full(self.point_displacement.shape[1], np.nan)
+        return np.max(np.linalg.norm(self.point_displacement, axis=2), axis=0)
+
+
+@dataclass(frozen=True, eq=False)
+class SceneRun:
+    """All simulations of one scene.
+
+    Attributes
+    ----------
+    scene : Scene
+    runs : mapping of str to TheoryRun
+        Keyed by theory, the scene's primary theory first.
+    """
+
+    scene: Scene
+    runs: Mapping[str, TheoryRun]
+
+    @property
+    def primary(self) -> TheoryRun:
+        """The run of ``scene.primary_theory``."""
+        return self.runs[self.scene.primary_theory]
+
+
+def point_displacements(
+    model: FlexibleBodyModel, node_indices: np.ndarray, q: np.ndarray
+) -> np.ndarray:
+    """Elastic displacement of selected nodes, ``u = φ[node] @ q``.
+
+    Parameters
+    ----------
+    model : FlexibleBodyModel
+        ν modes.
+    node_indices : (n_points,) int array
+        Indices into ``model.nodes``.
+    q : (nt, ν) ndarray
+        Modal coordinates [√mass·length].
+
+    Returns
+    -------
+    (nt, n_points, 3) ndarray
+        B components [length].
+    """
+    idx = np.asarray(node_indices, dtype=int).reshape(-1)
+    q = np.asarray(q, dtype=float)
+    if q.ndim != 2 or q.shape[1] != model.n_modes:
+        raise ValueError(f"q must have shape (nt, {model.n_modes}), got {q.shape}")
+    return np.einsum("pcj,tj->tpc", model.phi[idx], q)
+
+
+def run_scene(scene: Scene) -> SceneRun:
+    """Simulate ``scene`` under its theory, or both theories if ``scene.compare``.
+
+    Returns
+    -------
+    SceneRun
+        Results in ``scene.theories`` order (primary first).
+    """
+    nodes = np.array([p.node_index for p in scene.points], dtype=int)
+    settings = scene.integrator
+    runs: dict[str, TheoryRun] = {}
+    for theory in scene.theories:
+        result = simulate_prescribed(
+            scene.model,
+            scene.motion,
+            scene.duration,
+            motion_stiffness=(theory == THEORY_PRESENT),
+            method=settings.method,
+            dt=settings.dt,
+            rho_inf=settings.rho_inf,
+            rtol=settings.rtol,
+            atol=settings.atol,
+            damping_ratio=scene.damping_ratio,
+            output_interval=settings.output_interval,
+        )
+        runs[theory] = TheoryRun(
+            theory=theory,
+            result=result,
+            point_displacement=point_displacements(scene.model, nodes, result.q),
+        )
+    return SceneRun(scene=scene, runs=runs)
+
+
+def results_csv_header(scene: Scene) -> list[str]:
+    """Column names of the results CSV: ``t`` then ``<point>_x, <point>_y, <point>_z``."""
+    return ["t"] + [f"{p.name}_{c}" for p in scene.points for c in _COMPONENTS]
+
+
+def _write_csv(path: Path, scene: Scene, run: TheoryRun) -> None:
+    t = np.asarray(run.result.t, dtype=float)
+    table = np.column_stack([t, run.point_displacement.reshape(t.size, -1)])
+    np.savetxt(
+        path,
+        table,
+        delimiter=",",
+        header=",".join(results_csv_header(scene)),
+        comments="",
+        fmt="%.17g",
+    )
+
+
+def _set_attr(attrs: h5py.AttributeManager, key: str, value: object) -> None:
+    """Store an info entry as an HDF5 attribute where it has a faithful form."""
+    if value is None:
+        attrs[key] = "none"
+    elif isinstance(value, bool | np.bool_):
+        attrs[key] = bool(value)
+    elif isinstance(value, int | float | str | np.integer | np.floating):
+        attrs[key] = value
+    elif isinstance(value, list | tuple | np.ndarray):
+        arr = np.asarray(value)
+        if arr.dtype.kind in "biuf":
+            attrs[key] = arr
+        else:
+            attrs[key] = np.array([str(v) for v in arr.reshape(-1)], dtype=h5py.string_dtype())
+    else:
+        attrs[key] = str(value)
+
+
+def _write_h5(path: Path, run: SceneRun) -> None:
+    scene = run.scene
+    units = scene.model.units
+    length, time, force = units.length, units.time, units.force
+    with h5py.File(path, "w") as f:
+        f.attrs["format"] = RESULTS_FORMAT_NAME
+        f.attrs["format_version"] = RESULTS_FORMAT_VERSION
+        f.attrs["scene_name"] = scene.name
+        f.attrs["scene_file"] = str(scene.path)
+        f.attrs["model_path"] = str(scene.model_path)
+        f.attrs["primary_theory"] = scene.primary_theory
+        f.attrs["theories"] = np.array(list(run.runs), dtype=h5py.string_dtype())
+        f.attrs["n_modes"] = scene.n_modes
+        f.attrs["n_modes_available"] = scene.n_modes_available
+        f.attrs["motion_type"] = scene.motion_type
+        f.attrs["duration"] = scene.duration
+        f.attrs["damping_ratio"] = scene.damping_ratio
+        f.attrs["unit_system"] = units.system
+        for quantity in ("length", "mass", "time", "force"):
+            f.attrs[f"unit_{quantity}"] = getattr(units, quantity)
+        f.create_dataset("/modes/omega", data=scene.model.omega).attrs["units"] = f"rad/{time}"
+
+        points = f.create_group("points")
+        points.create_dataset(
+            "name", data=np.array([p.name for p in scene.points], dtype=h5py.string_dtype())
+        )
+        points.create_dataset(
+            "node_index", data=np.array([p.node_index for p in scene.points], dtype=np.int64)
+        )
+        for key, attr in (
+            ("requested_position", "requested_position"),
+            ("node_position", "node_position"),
+        ):
+            data = np.array([getattr(p, attr) for p in scene.points], dtype=float).reshape(-1, 3)
+            points.create_dataset(key, data=data).attrs["units"] = length
+        points.create_dataset(
+            "distance", data=np.array([p.distance for p in scene.points], dtype=float)
+        ).attrs["units"] = length
+
+        for theory, theory_run in run.runs.items():
+            res = theory_run.result
+            g = f.create_group(theory)
+            g.attrs["motion_stiffness"] = theory == THEORY_PRESENT
+            g.attrs["method"] = scene.integrator.method
+            dt = res.info.get("dt", scene.integrator.dt)
+            g.attrs["dt"] = "adaptive" if dt is None else float(dt)
+            g.attrs["node_index"] = np.array([p.node_index for p in scene.points], dtype=np.int64)
+            info = g.create_group("info")
+            for key, value in res.info.items():
+                _set_attr(info.attrs, str(key), value)
+            g.create_dataset("t", data=res.t).attrs["units"] = time
+            g.create_dataset("q", data=res.q).attrs["units"] = f"sqrt({units.mass})*{length}"
+            g.create_dataset("qdot", data=res.qdot).attrs["units"] = (
+                f"sqrt({units.mass})*{length}/{time}"
+            )
+            disp = g.create_dataset("point_displacement", data=theory_run.point_displacement)
+            disp.attrs["units"] = length
+            disp.attrs["frame"] = "B"
+            disp.attrs["points"] = np.array(
+                [p.name for p in scene.points], dtype=h5py.string_dtype()
+            )
+            g.create_dataset("hub_force", data=res.hub_force).attrs["units"] = force
+            g.create_dataset("hub_torque", data=res.hub_torque).attrs["units"] = f"{force}*{length}"
+            energy = g.create_group("energy")
+            for key, values in res.energy.items():
+                energy.create_dataset(str(key), data=np.asarray(values, dtype=float)).attrs[
+                    "units"
+                ] = f"{force}*{length}"
+            for key in ("speeds", "attitude", "position"):
+                value = getattr(res, key, None)
+                if value is not None:
+                    g.create_dataset(key, data=np.asarray(value, dtype=float))
+
+
+def write_results(outdir: str | os.PathLike, run: SceneRun) -> dict[str, Path]:
+    """Write ``results.h5`` and the results CSV files into ``outdir``.
+
+    Files (all replaced atomically, only after every one has been written):
+
+    - ``results.h5``: every theory run (layout in ``docs/scene-format.md``);
+    - ``results.csv``: ``t`` and the point displacements of the primary theory;
+    - with ``compare = true`` also ``results_present.csv`` (motion stiffness on)
+      and ``results_conventional.csv`` (off); ``results.csv`` equals the one of
+      the primary theory.
+
+    Returns
+    -------
+    dict of str to Path
+        File name -> path written.
+    """
+    scene = run.scene
+    with AtomicFileSet(outdir) as files:
+        _write_h5(files.temporary("results.h5"), run)
+        _write_csv(files.temporary("results.csv"), scene, run.primary)
+        if scene.compare:
+            for theory in (THEORY_PRESENT, THEORY_CONVENTIONAL):
+                _write_csv(files.temporary(f"results_{theory}.csv"), scene, run.runs[theory])
+    return dict(files.written)

@@ -1,0 +1,111 @@
+"""`dynamics` must work without the FE stack (DESIGN.md §1): no dolfinx, petsc4py, gmsh.
+
+A subprocess installs a meta-path finder that raises ImportError for the FE
+packages (and for `preprocess`, which dynamics must never depend on), then
+imports `dynamics` and every one of its submodules and runs `python -m dynamics
+--help`.
+"""
+
+from __future__ import annotations
+
+import pkgutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import dynamics
+
+BLOCKED = (
+    "dolfinx",
+    "petsc4py",
+    "slepc4py",
+    "gmsh",
+    "ufl",
+    "basix",
+    "ffcx",
+    "mpi4py",
+    "preprocess",
+)
+REQUIRED = ("cli", "scene", "results", "simulate", "plotting", "report", "model", "motion")
+
+BLOCKER = textwrap.dedent(
+    f"""
+    import sys
+
+    BLOCKED = {BLOCKED!r}
+
+    class Blocker:
+        def find_spec(self, name, path=None, target=None):
+            if name.split(".")[0] in BLOCKED:
+                raise ImportError(f"{{name}} is blocked by test_import_isolation")
+            return None
+
+    sys.meta_path.insert(0, Blocker())
+    for name in BLOCKED:
+        sys.modules.pop(name, None)
+    """
+)
+
+
+def _run(code: str) -> subprocess.CompletedProcess[str]:
+    repo = Path(dynamics.__file__).resolve().parents[1]
+    return subprocess.run(
+        [sys.executable, "-c", BLOCKER + textwrap.dedent(code)],
+        cwd=repo,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+def test_blocker_really_blocks() -> None:
+    proc = _run(
+        """
+        try:
+            import gmsh
+        except ImportError as exc:
+            assert "blocked" in str(exc), exc
+        else:
+            raise SystemExit("gmsh imported despite the blocker")
+        """
+    )
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_dynamics_and_all_submodules_import_without_fe_stack() -> None:
+    submodules = sorted(m.name for m in pkgutil.iter_modules(dynamics.__path__))
+    missing = sorted(set(REQUIRED) - set(submodules))
+    assert not missing, f"dynamics lacks modules {missing}"
+    proc = _run(
+        f"""
+        import importlib
+        import dynamics
+        for name in {submodules!r}:
+            if name != "__main__":
+                importlib.import_module("dynamics." + name)
+        leaked = [m for m in sys.modules if m.split(".")[0] in BLOCKED]
+        assert not leaked, leaked
+        print("imported", len({submodules!r}))
+        """
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "imported" in proc.stdout
+
+
+def test_python_m_dynamics_help_without_fe_stack() -> None:
+    proc = _run(
+        """
+        import runpy
+        sys.argv = ["python -m dynamics", "--help"]
+        try:
+            runpy.run_module("dynamics", run_name="__main__", alter_sys=True)
+        except SystemExit as exc:
+            assert exc.code in (0, None), exc.code
+        else:
+            raise AssertionError("--help did not exit")
+        """
+    )
+    assert proc.returncode == 0, proc.stderr
+    for command in ("run", "inspect", "example", "campbell"):
+        assert command in proc.stdout
