@@ -8,8 +8,9 @@ OUT ?= out
 setup:
 	bash scripts/setup.sh
 
+# The default scene end to end: build the model, run both theories, plot under out/.
 demo: setup
-	$(PY) -m flexbody_demo $(SCENE) -o $(OUT)
+	$(PY) scripts/pipeline.py $(SCENE) -o $(OUT)/cantilever_spinup
 
 test: setup
 	$(PY) -m pytest -q
