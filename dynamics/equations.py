@@ -174,25 +174,35 @@ def body_terms(
 
 
 # ---------------------------------------------------------------- helpers
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (faster than ``np.cross`` for one pair)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 def _p_matrix(x: np.ndarray) -> np.ndarray:
-    """``P[a, j]`` from the 21-vector ``x`` (entries 3..11, k = 4+3j+a)."""
-    return x[3:12].reshape(3, 3).T
+    """``P[..., a, j]`` from 21-vectors ``x[..., k]`` (entries k = 4+3j+a)."""
+    return np.swapaxes(x[..., 3:12].reshape(x.shape[:-1] + (3, 3)), -1, -2)
 
 
 def _inertia_map(x: np.ndarray) -> np.ndarray:
-    """Inertia change due to ``u₂`` with ``∫ X⁽ᵏ⁾·u₂ dm = x_k``.
+    """Inertia change due to ``u₂`` with ``∫ X⁽ᵏ⁾·u₂ dm = x_k``, (..., 3, 3).
 
     ``2 tr(P) U − P − Pᵀ − 2 W(x_16..21)`` (translational part from
     ``P = ∫ u₂ rᵀ dm``; rotational part from the couple sets).
     """
     p = _p_matrix(x)
-    return 2.0 * np.trace(p) * np.eye(3) - p - p.T - 2.0 * couple_quadratic_matrix(x[15:21])
+    tr = np.trace(p, axis1=-2, axis2=-1)[..., None, None]
+    return 2.0 * tr * np.eye(3) - p - np.swapaxes(p, -1, -2) - 2.0 * couple_quadratic_matrix(
+        x[..., 15:21]
+    )
 
 
 def _angular_map(x: np.ndarray) -> np.ndarray:
-    """Angular-momentum change ``∫ r × u₂ dm + Λ`` for moments ``x`` (3,)."""
+    """Angular-momentum change ``∫ r × u₂ dm + Λ`` for moments ``x``, (..., 3)."""
     p = _p_matrix(x)
-    return np.einsum("abc,cb->a", _EPS, p) + x[12:15]
+    return np.einsum("abc,...cb->...a", _EPS, p) + x[..., 12:15]
 
 
 @dataclass(frozen=True)
@@ -213,13 +223,13 @@ def _configuration(terms: BodyTerms, q: np.ndarray) -> _Config:
     dj = terms.inertia_first_order + np.einsum("k,ikab->iab", q, j2sym)
     h = terms.modal_angular_momentum.T + np.einsum("k,kja->aj", q, terms.modal_cross_moment)
     if terms.motion_stiffness is not None:
-        sq = np.einsum("kij,j->ki", terms.motion_stiffness, q)  # (21, ν): S_k q
+        sq = terms.motion_stiffness @ q  # (21, ν): S_k q
         quad = 0.5 * sq @ q  # (21,): ½ qᵀ S_k q
         s = s + quad[0:3]
         b = b + sq[0:3]
         j = j + _inertia_map(quad)
-        dj = dj + np.stack([_inertia_map(sq[:, i]) for i in range(terms.n_modes)])
-        h = h + np.stack([_angular_map(sq[:, i]) for i in range(terms.n_modes)], axis=1)
+        dj = dj + _inertia_map(sq.T)
+        h = h + _angular_map(sq.T).T
     return _Config(s=s, b=b, j=j, dj=dj, h=h)
 
 
@@ -262,16 +272,16 @@ def _velocity_terms(terms: BodyTerms, q, speeds, cfg: _Config) -> np.ndarray:
     v, w, qd = _split(terms, speeds)
     bqd = cfg.b @ qd
     hqd = cfg.h @ qd
-    n_v = terms.mass * np.cross(w, v) + np.cross(w, np.cross(w, cfg.s)) + 2.0 * np.cross(w, bqd)
+    wxv = _cross(w, v)
+    n_v = terms.mass * wxv + _cross(w, _cross(w, cfg.s)) + 2.0 * _cross(w, bqd)
     jdot = np.einsum("i,iab->ab", qd, cfg.dj)
-    n_w = np.cross(cfg.s, np.cross(w, v)) + np.cross(w, cfg.j @ w) + jdot @ w + np.cross(w, hqd)
-    # −v·(ω × B_i) = −B_i·(v × ω) = B_i·(ω × v)
-    n_q = 2.0 * np.einsum("a,jia,j->i", w, terms.modal_cross_moment, qd)
-    n_q = n_q + cfg.b.T @ np.cross(w, v)
-    n_q = n_q - 0.5 * np.einsum("a,iab,b->i", w, cfg.dj, w)
+    n_w = _cross(cfg.s, wxv) + _cross(w, cfg.j @ w) + jdot @ w + _cross(w, hqd)
+    # 2 Σ_j (ω·g_ji) q̇_j − v·(ω × B_i) − ½ ωᵀ ∂J/∂q_i ω ;  −v·(ω × B_i) = B_i·(ω × v)
+    n_q = 2.0 * (terms.modal_cross_moment @ w).T @ qd
+    n_q = n_q + cfg.b.T @ wxv - 0.5 * (cfg.dj @ w) @ w
     n_q = n_q + terms.stiffness * q + terms.damping * qd
     if terms.motion_stiffness is not None:
-        qsq = np.einsum("i,kij,j->k", qd, terms.motion_stiffness, qd)  # d²Q_k/dt² − (S_k q)·q̈
+        qsq = (terms.motion_stiffness @ qd) @ qd  # (21,): q̇ᵀ S_k q̇
         n_v = n_v + qsq[0:3]
         n_w = n_w + _angular_map(qsq)
     return np.concatenate([n_v, n_w, n_q])

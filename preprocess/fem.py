@@ -27,6 +27,7 @@ __all__ = [
     "assemble",
     "compile_form",
     "connected_cell_components",
+    "QuadratureEvaluator",
 ]
 
 
@@ -240,3 +241,52 @@ def displacement_function(disc: SolidDiscretization, values: np.ndarray):
     u.x.array[:n] = values
     u.x.scatter_forward()
     return u
+
+
+class QuadratureEvaluator:
+    """Values of displacement gradients, stresses and ``|det J| w`` at quadrature points.
+
+    Wraps compiled DOLFINx expressions over one reusable displacement Function.
+
+    Parameters
+    ----------
+    disc : SolidDiscretization
+    degree : int
+        Polynomial degree the basix quadrature rule integrates exactly.
+    """
+
+    def __init__(self, disc: SolidDiscretization, degree: int):
+        import basix
+
+        mesh = disc.space.mesh
+        cell_name = mesh.topology.cell_type.name
+        basix_cell = getattr(basix.CellType, cell_name)
+        points, weights = basix.make_quadrature(basix.QuadratureType.Default, basix_cell, degree)
+        self.points = points
+        self.weights = weights
+        self.n_points = int(weights.size)
+        self.n_cells = int(mesh.topology.index_map(mesh.topology.dim).size_local)
+        self._u = dolfinx.fem.Function(disc.space)
+        self._n = disc.space.dofmap.index_map.size_local * 3
+        self._grad = dolfinx.fem.Expression(ufl.grad(self._u), points)
+        self._stress = dolfinx.fem.Expression(forms.stress(self._u, disc.lmbda, disc.mu), points)
+        self._det = dolfinx.fem.Expression(abs(ufl.JacobianDeterminant(mesh)), points)
+
+    def _set(self, values: np.ndarray) -> None:
+        self._u.x.array[: self._n] = values[: self._n]
+        self._u.x.scatter_forward()
+
+    def volume_weights(self, cells: np.ndarray) -> np.ndarray:
+        """``|det J| w_q`` per cell and point, (c, q) [length³]."""
+        det = self._det.eval(cells).reshape(cells.size, self.n_points)
+        return det * self.weights[None, :]
+
+    def displacement_gradient(self, values: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """``∂u_m/∂x_a`` at the points, (c, q, 3, 3), for the DOF vector ``values``."""
+        self._set(values)
+        return self._grad.eval(cells).reshape(cells.size, self.n_points, 3, 3)
+
+    def stress(self, values: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """``σ(u)`` at the points, (c, q, 3, 3)."""
+        self._set(values)
+        return self._stress.eval(cells).reshape(cells.size, self.n_points, 3, 3)

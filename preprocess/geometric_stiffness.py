@@ -1,8 +1,20 @@
 """Geometric-stiffness stage: Eq. 22 for each unit load set, projected on the modes (Eq. 38).
 
-The existing stress of set k is ``σ(d⁽ᵏ⁾)`` evaluated inside the form (no stress
-recovery or projection), ``K_G⁽ᵏ⁾`` is assembled with zero rows/columns at the
-clamp, and ``S⁽ᵏ⁾ = Φᵀ K_G⁽ᵏ⁾ Φ``.  One compiled form and one matrix serve all sets.
+``S⁽ᵏ⁾_ij = Φ_iᵀ K_G⁽ᵏ⁾ Φ_j = ∫ σ⁽ᵏ⁾_ab (∂φ_i,m/∂x_a)(∂φ_j,m/∂x_b) dV`` with the
+existing stress ``σ⁽ᵏ⁾ = σ(d⁽ᵏ⁾)`` of unit load set k, evaluated exactly (no
+stress recovery or projection).
+
+Two equivalent paths:
+
+- :func:`modal_geometric_stiffness` (used by the pipeline) never forms the
+  N × N matrix K_G: it evaluates σ⁽ᵏ⁾ and the mode gradients at the quadrature
+  points of every cell (compiled DOLFINx expressions) and contracts them — ν + 12
+  cheap evaluations instead of 12 sparse-matrix assemblies and 12 ν mat-vecs.
+- :func:`modal_geometric_stiffness_by_assembly` assembles K_G⁽ᵏ⁾ with the UFL form
+  of Eq. 22 and projects it; the reference the fast path is tested against.
+
+The quadrature rule is exact for the integrand on affine cells (degree 3p for
+Lagrange degree p), so both paths agree to round-off there.
 """
 
 from __future__ import annotations
@@ -13,10 +25,10 @@ import numpy as np
 
 from . import fem, forms, solver
 
-__all__ = ["modal_geometric_stiffness"]
+__all__ = ["modal_geometric_stiffness", "modal_geometric_stiffness_by_assembly"]
 
 
-def modal_geometric_stiffness(
+def modal_geometric_stiffness_by_assembly(
     disc: fem.SolidDiscretization,
     static_displacements: np.ndarray,
     modes: np.ndarray,
@@ -54,3 +66,47 @@ def modal_geometric_stiffness(
         if progress:
             progress(k + 1, n_sets)
     return result
+
+
+def _quadrature_degree(order: int) -> int:
+    return 3 * order
+
+
+def modal_geometric_stiffness(
+    disc: fem.SolidDiscretization,
+    static_displacements: np.ndarray,
+    modes: np.ndarray,
+    progress: Callable[[int, int], None] | None = None,
+    *,
+    max_chunk_bytes: int = 256 * 2**20,
+) -> np.ndarray:
+    """``S⁽ᵏ⁾ = Φᵀ K_G(σ(d⁽ᵏ⁾)) Φ`` by quadrature, without assembling K_G.
+
+    Parameters and result as :func:`modal_geometric_stiffness_by_assembly`.
+    Memory is bounded by processing cells in chunks of at most
+    ``max_chunk_bytes`` of mode gradients.
+    """
+    order = disc.space.ufl_element().degree()
+    evaluator = fem.QuadratureEvaluator(disc, _quadrature_degree(order))
+    n_dofs = static_displacements.shape[0]
+    n_modes = modes.shape[1]
+    n_sets = static_displacements.shape[1]
+    n_cells, n_points = evaluator.n_cells, evaluator.n_points
+    per_cell = n_modes * n_points * 9 * 8
+    chunk = max(1, min(n_cells, max_chunk_bytes // max(per_cell, 1)))
+    result = np.zeros((n_sets, n_modes, n_modes))
+    for start in range(0, n_cells, chunk):
+        cells = np.arange(start, min(start + chunk, n_cells), dtype=np.int32)
+        weights = evaluator.volume_weights(cells)  # (c, q)
+        grads = np.stack(
+            [evaluator.displacement_gradient(modes[:, i], cells) for i in range(n_modes)]
+        )  # (ν, c, q, 3, 3): grads[i, c, q, m, a] = ∂φ_i,m/∂x_a
+        weighted = grads * weights[None, :, :, None, None]
+        for k in range(n_sets):
+            sigma = evaluator.stress(static_displacements[:n_dofs, k], cells)  # (c, q, 3, 3)
+            # contracted[j, c, q, m, a] = Σ_b ∂φ_j,m/∂x_b σ_ba  (σ symmetric)
+            contracted = np.matmul(grads, sigma[None])
+            result[k] += weighted.reshape(n_modes, -1) @ contracted.reshape(n_modes, -1).T
+            if progress and start + chunk >= n_cells:
+                progress(k + 1, n_sets)
+    return 0.5 * (result + result.transpose(0, 2, 1))

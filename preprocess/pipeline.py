@@ -48,7 +48,11 @@ class PipelineReport:
 
 
 def build_model(
-    spec: PreprocessSpec, output: str | Path | None = None, *, quiet: bool = False
+    spec: PreprocessSpec,
+    output: str | Path | None = None,
+    *,
+    quiet: bool = False,
+    geometric_stiffness_method: str = "quadrature",
 ) -> PipelineReport:
     """Run the whole pipeline for a solid body and (optionally) write the model file.
 
@@ -59,7 +63,14 @@ def build_model(
         Model file to write (atomically). Nothing is written when None.
     quiet : bool
         Suppress the progress display.
+    geometric_stiffness_method : {"quadrature", "assembly"}
+        Project Eq. 22 on the modes at the quadrature points (fast, default) or by
+        assembling each K_G⁽ᵏ⁾ (reference).
     """
+    project = {
+        "quadrature": geometric_stiffness.modal_geometric_stiffness,
+        "assembly": geometric_stiffness.modal_geometric_stiffness_by_assembly,
+    }[geometric_stiffness_method]
     timer = StageTimer(quiet=quiet)
     t0 = time.perf_counter()
     with timer.stage("mesh"):
@@ -92,7 +103,7 @@ def build_model(
             basis.static_solver, load_vectors, lambda i, n: timer.item("static solves", i, n)
         )
     with timer.stage("geometric stiffness"):
-        stiffness_sets = geometric_stiffness.modal_geometric_stiffness(
+        stiffness_sets = project(
             disc,
             static,
             basis.vectors,

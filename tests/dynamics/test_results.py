@@ -10,7 +10,8 @@ matrix and all rotational coefficients vanish), the modal equation is
 
 so from rest q(t) = −(C_y a_y / k)(1 − cos √k t), and the hub reactions are
 F = m a0 + C q̈ and T = s × a0 + Γ q̈ with s = c + C q, Γ = ∫ r × φ dm
-(Γ_3 = d), q̈ = −C_y a_y cos √k t.
+(Γ_3 = d), q̈ = −C_y a_y cos √k t; the present theory adds the O(q²)
+foreshortening terms derived in test_step_acceleration_hub_reactions.
 """
 
 from __future__ import annotations
@@ -38,7 +39,9 @@ T_END = 5.0  # s: > the half periods 1.88 s (present) and 1.57 s (conventional)
 K = {"present": helpers.OMEGA**2 + A_X * helpers.S1, "conventional": helpers.OMEGA**2}
 
 
-def step_scene_text(*, compare: bool, method: str, extra_integrator: str = "") -> str:
+def step_scene_text(
+    *, compare: bool, method: str, extra_integrator: str = "", duration: float = T_END
+) -> str:
     # v(t) = a t sampled on a grid starting before t = 0, so a0 = v̇ = a for all
     # t in [0, T_END] (the not-a-knot spline reproduces linear data exactly).
     times = [-1.0, 0.0, 2.0, 4.0, 6.0]
@@ -48,7 +51,7 @@ def step_scene_text(*, compare: bool, method: str, extra_integrator: str = "") -
 [scene]
 name = "step_acceleration"
 model = "one_mode.h5"
-duration = {T_END}
+duration = {duration}
 compare = {str(compare).lower()}
 
 [motion]
@@ -76,17 +79,20 @@ position = [0.0, 0.0, 0.0]
 """
 
 
-def closed_form_q(t: np.ndarray, theory: str) -> tuple[np.ndarray, np.ndarray]:
-    """q(t) and q̈(t) of q̈ + k q = −C_y a_y from rest."""
+def closed_form_q(t: np.ndarray, theory: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q(t), q̇(t), q̈(t) of q̈ + k q = −C_y a_y from rest."""
     k = K[theory]
+    w = math.sqrt(k)
     force = -helpers.C_Y * A_Y
-    q = force / k * (1.0 - np.cos(math.sqrt(k) * t))
-    qddot = force * np.cos(math.sqrt(k) * t)
-    return q, qddot
+    q = force / k * (1.0 - np.cos(w * t))
+    qdot = force / w * np.sin(w * t)
+    qddot = force * np.cos(w * t)
+    return q, qdot, qddot
 
 
-@pytest.fixture()
-def step_run(tmp_path: Path):
+@pytest.fixture(scope="module")
+def step_run(tmp_path_factory: pytest.TempPathFactory):
+    tmp_path = tmp_path_factory.mktemp("step")
     helpers.write_models(tmp_path)
     text = step_scene_text(
         compare=True, method="DOP853", extra_integrator="rtol = 1e-11\natol = 1e-13"
@@ -123,21 +129,21 @@ position = [1.0, 0.0, 0.0]
 
 
 def test_step_acceleration_matches_one_minus_cosine(step_run) -> None:
-    # DOP853 with rtol 1e-11 over ~2 periods (≈100-300 steps): accumulated
-    # relative error well below 1e-8; we allow 1e-7 of the amplitude.
+    # DOP853 with rtol 1e-11 over < 2 periods (a few hundred steps): the
+    # accumulated error stays ~1e-10 of the amplitude; we allow 1e-8.
     scene = step_run.scene
     assert [p.node_index for p in scene.points] == [2, 1, 0]
     for theory in ("present", "conventional"):
         theory_run = step_run.runs[theory]
         t = theory_run.result.t
-        q, _ = closed_form_q(t, theory)
+        q = closed_form_q(t, theory)[0]
         amplitude = 2 * helpers.C_Y * A_Y / K[theory]
         expected = np.zeros((t.size, 3, 3))
         expected[:, :, 1] = np.outer(q, helpers.PHI_Y[[2, 1, 0]])
         np.testing.assert_allclose(
-            theory_run.point_displacement, expected, rtol=0, atol=1e-7 * amplitude
+            theory_run.point_displacement, expected, rtol=0, atol=1e-8 * amplitude
         )
-        np.testing.assert_allclose(theory_run.result.q[:, 0], q, rtol=0, atol=1e-7 * amplitude)
+        np.testing.assert_allclose(theory_run.result.q[:, 0], q, rtol=0, atol=1e-8 * amplitude)
         peak = theory_run.peak_displacement
         # sampled every 0.01 s: the sampled peak misses the true 1.1·amplitude
         # by at most 1 − cos(√k·0.005) < 2.5e-5 relative
@@ -149,33 +155,46 @@ def test_step_acceleration_matches_one_minus_cosine(step_run) -> None:
 
 
 def test_step_acceleration_hub_reactions(step_run) -> None:
-    # F = m a0 + C q̈ ; T_3 = c_1 a_y − C_y q a_x + d q̈ (first order in q);
-    # same integration accuracy as above, 1e-6 of the force/torque scale.
+    # Conventional theory: F = m a0 + C q̈, T = s × a0 + Γ q̈ with s = c + C q
+    # (exact for ω = 0 and g_11 = 0).  The present theory adds the foreshortening
+    # u₂ whose mass moments are fixed by Eq. 38: (∫ u₂ dm)·b_a = ½ qᵀS⁽ᵃ⁾q, so
+    # Δs = ½ s1 q² b1 (and ∫ r × u₂ dm = 0 since S⁽⁴⁻¹²⁾ = 0), giving
+    # ΔF_1 = d²(½ s1 q²)/dt² = s1 (q̇² + q q̈) and ΔT_3 = Δs_1 a_y = ½ s1 q² a_y.
+    # Accuracy as above (DOP853, rtol 1e-11): 1e-8 of the force/torque scale.
+    c1 = helpers.FIRST_MOMENT[0]
+    s1 = helpers.S1
     for theory, theory_run in step_run.runs.items():
         res = theory_run.result
-        q, qddot = closed_form_q(res.t, theory)
+        q, qdot, qddot = closed_form_q(res.t, theory)
+        fore = 1.0 if theory == "present" else 0.0
         force = np.column_stack(
-            [np.full_like(q, helpers.MASS * A_X), helpers.MASS * A_Y + helpers.C_Y * qddot, 0 * q]
+            [
+                helpers.MASS * A_X + fore * s1 * (qdot**2 + q * qddot),
+                helpers.MASS * A_Y + helpers.C_Y * qddot,
+                0 * q,
+            ]
         )
-        c1 = helpers.FIRST_MOMENT[0]
-        torque = np.column_stack(
-            [0 * q, 0 * q, c1 * A_Y - helpers.C_Y * q * A_X + helpers.D_YX * qddot]
-        )
-        np.testing.assert_allclose(res.hub_force, force, rtol=0, atol=1e-6 * helpers.MASS * A_X)
-        np.testing.assert_allclose(res.hub_torque, torque, rtol=0, atol=1e-6 * c1 * A_Y)
+        torque_3 = c1 * A_Y - helpers.C_Y * q * A_X + helpers.D_YX * qddot
+        torque_3 += fore * 0.5 * s1 * q**2 * A_Y
+        torque = np.column_stack([0 * q, 0 * q, torque_3])
+        np.testing.assert_allclose(res.hub_force, force, rtol=0, atol=1e-8 * helpers.MASS * A_X)
+        np.testing.assert_allclose(res.hub_torque, torque, rtol=0, atol=1e-8 * c1 * A_Y)
 
 
 def test_generalized_alpha_step_response(tmp_path: Path) -> None:
-    # Generalized-α is second order: the phase error after time t is about
-    # ω t (ω dt)² / 12 ≈ 1.67·5·(1.67e-3)²/12 ≈ 2e-6 rad at dt = 1e-3, so the
-    # displacement error is ≲ 2e-6 of the amplitude (plus O(dt²) amplitude
-    # error); 1e-4 of the amplitude leaves a wide margin.
+    # Generalized-α is second order; its period error is ~(ω dt)²/12, so the
+    # phase error after t = 2.5 s at dt = 2.5e-3 (ω = √2.8 = 1.67 rad/s) is
+    # about ω t (ω dt)²/12 ≈ 6e-6 rad, i.e. ≲ 6e-6 of the amplitude (plus an
+    # O((ω dt)³) numerical-damping effect, smaller still).  We allow 1e-4.
     helpers.write_models(tmp_path)
-    text = step_scene_text(compare=False, method="generalized-alpha", extra_integrator="dt = 1e-3")
+    text = step_scene_text(
+        compare=False, method="generalized-alpha", extra_integrator="dt = 2.5e-3", duration=2.5
+    )
     run = run_scene(load_scene(helpers.write_scene(tmp_path, text)))
     assert list(run.runs) == ["present"]
     res = run.primary.result
-    q, _ = closed_form_q(res.t, "present")
+    assert res.info["dt"] == pytest.approx(2.5e-3, rel=1e-12)
+    q = closed_form_q(res.t, "present")[0]
     amplitude = 2 * helpers.C_Y * A_Y / K["present"]
     np.testing.assert_allclose(
         run.primary.point_displacement[:, 0, 1], 1.1 * q, rtol=0, atol=1e-4 * amplitude

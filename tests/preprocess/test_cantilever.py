@@ -128,3 +128,22 @@ def test_motion_stiffness_scaling_law(tmp_path, box_spec_dict):
     scale = np.abs(m1.motion_stiffness).max()
     # mode signs are fixed by the largest DOF, identical in both; compare directly
     np.testing.assert_allclose(m2.motion_stiffness, m1.motion_stiffness, atol=1e-7 * scale)
+
+
+@pytest.mark.parametrize(("order", "element"), [(1, "hex"), (2, "tet")])
+def test_quadrature_projection_equals_assembled_geometric_stiffness(
+    tmp_path, box_spec_dict, order, element
+):
+    """The fast path (quadrature contraction, no K_G matrix) against Φᵀ K_G Φ from
+    the assembled UFL form of Eq. 22: same integrand, exact rules → round-off only."""
+    from preprocess.pipeline import build_model
+    from preprocess.spec import spec_from_dict
+
+    box_spec_dict["mesh"] = {"order": order, "element": element, "size": 0.05}
+    if element == "tet":
+        box_spec_dict["geometry"]["parameters"]["hex"] = False
+    spec = spec_from_dict(box_spec_dict, tmp_path)
+    fast = build_model(spec, quiet=True).model.motion_stiffness
+    ref = build_model(spec, quiet=True, geometric_stiffness_method="assembly").model
+    scale = np.abs(ref.motion_stiffness).max()
+    np.testing.assert_allclose(fast, ref.motion_stiffness, atol=1e-9 * scale)
