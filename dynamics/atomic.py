@@ -9,7 +9,7 @@ the temporary files and leaves whatever was already in the folder untouched.
 from __future__ import annotations
 
 import os
-import tempfile
+import secrets
 from pathlib import Path
 from types import TracebackType
 
@@ -54,10 +54,17 @@ class AtomicFileSet:
             raise ValueError(f"output file name {name!r} must not contain a folder")
         if name in self._pending:
             raise ValueError(f"output file {name!r} requested twice")
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=self.directory)
-        os.close(fd)
-        self._pending[name] = Path(tmp)
-        return Path(tmp)
+        while True:
+            tmp = self.directory / f".{name}.{secrets.token_hex(6)}.tmp"
+            try:
+                # mode 0o666 minus the umask, like a plainly created file
+                # (tempfile.mkstemp would make it private, 0o600)
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            except FileExistsError:
+                continue
+            os.close(fd)
+            self._pending[name] = tmp
+            return tmp
 
     def __exit__(
         self,

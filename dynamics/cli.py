@@ -57,6 +57,13 @@ def _count(text: str) -> int:
 
 
 # ----------------------------------------------------------------- handlers
+def _print_companion_plot(path: Path) -> None:
+    """Mention the PNG written next to a CSV (``simple.png``, ``campbell.png``)."""
+    plot = Path(path).with_suffix(".png")
+    if plot.is_file():
+        print(f"  and {plot}")
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from .scene import load_scene
 
@@ -87,6 +94,7 @@ def _cmd_example(args: argparse.Namespace) -> int:
 
     path = write_simple_example(args.output)
     print(f"example {args.name}: wrote {path}")
+    _print_companion_plot(path)
     return 0
 
 
@@ -105,6 +113,7 @@ def _cmd_campbell(args: argparse.Namespace) -> int:
     extra = {} if args.n_speeds is None else {"n_speeds": args.n_speeds}
     path = write_campbell(model, axis, args.max_speed, args.output, **extra)
     print(f"campbell diagram: wrote {path}")
+    _print_companion_plot(path)
     return 0
 
 

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import acceleration_matrix, couple_quadratic_matrix, load_coefficients
+from .kinematics import couple_coefficients, couple_quadratic_matrix
 from .model import FlexibleBodyModel
 from .motion import FrameState
 
@@ -55,8 +55,10 @@ __all__ = [
     "prescribed_modal_system",
     "prescribed_modal_accelerations",
     "hub_loads",
+    "frame_outputs",
 ]
 
+_I3 = np.eye(3)
 _EPS = np.zeros((3, 3, 3))
 _EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
 _EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
@@ -99,6 +101,10 @@ class BodyTerms:
         ``2 ζ_i ω_i`` [1/time].
     motion_stiffness : (21, ν, ν) or None
         Symmetrized ``S⁽ᵏ⁾``; None for the conventional theory.
+    stiffness_basis : (9 or 30, ν·ν)
+        Rows ``E_ij[a, b]`` (multiplying ``D_ab``, row-major) then, with motion
+        stiffness, ``S⁽ᵏ⁾_ij`` (multiplying ``A_k``): the time-varying part of
+        ``K(t)`` of the prescribed-motion modal system.
     """
 
     n_modes: int
@@ -116,6 +122,7 @@ class BodyTerms:
     stiffness: np.ndarray
     damping: np.ndarray
     motion_stiffness: np.ndarray | None
+    stiffness_basis: np.ndarray
 
     @property
     def n_speeds(self) -> int:
@@ -152,8 +159,10 @@ def body_terms(
     tr_e = np.trace(e, axis1=2, axis2=3)
     j2 = tr_e[:, :, None, None] * eye - e
     s = None
+    basis = np.transpose(e, (2, 3, 0, 1)).reshape(9, nu * nu)
     if motion_stiffness:
         s = 0.5 * (model.motion_stiffness + np.swapaxes(model.motion_stiffness, 1, 2))
+        basis = np.concatenate([basis, s.reshape(21, nu * nu)])
     return BodyTerms(
         n_modes=nu,
         mass=model.mass,
@@ -170,6 +179,7 @@ def body_terms(
         stiffness=model.omega**2,
         damping=2.0 * zeta * model.omega,
         motion_stiffness=s,
+        stiffness_basis=basis,
     )
 
 
@@ -194,7 +204,7 @@ def _inertia_map(x: np.ndarray) -> np.ndarray:
     """
     p = _p_matrix(x)
     tr = np.trace(p, axis1=-2, axis2=-1)[..., None, None]
-    return 2.0 * tr * np.eye(3) - p - np.swapaxes(p, -1, -2) - 2.0 * couple_quadratic_matrix(
+    return 2.0 * tr * _I3 - p - np.swapaxes(p, -1, -2) - 2.0 * couple_quadratic_matrix(
         x[..., 15:21]
     )
 
@@ -253,7 +263,7 @@ def mass_matrix(terms: BodyTerms, q) -> np.ndarray:
 def _mass_from_config(terms: BodyTerms, cfg: _Config) -> np.ndarray:
     nu = terms.n_modes
     m = np.zeros((6 + nu, 6 + nu))
-    m[0:3, 0:3] = terms.mass * np.eye(3)
+    m[0:3, 0:3] = terms.mass * _I3
     sx = np.array(
         [[0.0, -cfg.s[2], cfg.s[1]], [cfg.s[2], 0.0, -cfg.s[0]], [-cfg.s[1], cfg.s[0], 0.0]]
     )
@@ -396,17 +406,21 @@ def prescribed_modal_system(
     """
     w = np.asarray(state.angular_velocity, dtype=float)
     alpha = np.asarray(state.angular_acceleration, dtype=float)
-    a0 = state.origin_acceleration
-    d_mat = acceleration_matrix(w, alpha)
-    g = 2.0 * np.einsum("a,jia->ij", w, terms.modal_cross_moment) + np.diag(terms.damping)
-    k = np.diag(terms.stiffness) + np.einsum("ab,ijab->ij", d_mat, terms.modal_second_moment)
+    a0 = np.asarray(state.velocity_rate, dtype=float) + _cross(w, state.velocity)
+    nu = terms.n_modes
+    centripetal = np.outer(w, w) - (w @ w) * _I3
+    d_mat = centripetal + np.array(
+        [[0.0, -alpha[2], alpha[1]], [alpha[2], 0.0, -alpha[0]], [-alpha[1], alpha[0], 0.0]]
+    )
+    g = 2.0 * (terms.modal_cross_moment @ w).T + np.diag(terms.damping)
+    coeff = d_mat.ravel()
     if terms.motion_stiffness is not None:
-        coeff = load_coefficients(w, alpha, a0)
-        k = k + np.einsum("k,kij->ij", coeff, terms.motion_stiffness)
-    centripetal = np.outer(w, w) - (w @ w) * np.eye(3)
+        # A_k (DESIGN.md §2): a0, the columns of D, then the couple coefficients
+        coeff = np.concatenate([coeff, a0, d_mat.T.ravel(), couple_coefficients(w, alpha)])
+    k = (coeff @ terms.stiffness_basis).reshape(nu, nu) + np.diag(terms.stiffness)
     r = -terms.modal_momentum @ a0 - terms.modal_angular_momentum @ alpha
-    r = r - np.einsum("ab,iab->i", centripetal, terms.modal_first_moment)
-    r = r + np.einsum("a,iab,b->i", w, terms.rotary_quadratic, w)
+    r = r - terms.modal_first_moment.reshape(nu, 9) @ centripetal.ravel()
+    r = r + (terms.rotary_quadratic @ w) @ w
     if modal_force is not None:
         r = r + modal_force
     return g, k, r
@@ -424,6 +438,31 @@ def _frame_speeds(state: FrameState, qdot) -> tuple[np.ndarray, np.ndarray]:
     u = np.concatenate([state.velocity, state.angular_velocity, np.asarray(qdot, dtype=float)])
     rigid_rates = np.concatenate([state.velocity_rate, state.angular_acceleration])
     return u, rigid_rates
+
+
+def frame_outputs(
+    terms: BodyTerms, state: FrameState, q, qdot, qddot, *, force=None, torque=None
+) -> tuple[np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
+    """Hub loads, kinetic energy and momenta for prescribed motion of B.
+
+    Returns
+    -------
+    hub_force : (3,)  [force], on the body at O
+    hub_torque : (3,)  [force·length], about O
+    kinetic : float  [force·length]
+    linear_momentum : (3,)
+    angular_momentum : (3,)  about O
+    """
+    q = np.asarray(q, dtype=float)
+    u, rigid_rates = _frame_speeds(state, qdot)
+    udot = np.concatenate([rigid_rates, np.asarray(qddot, dtype=float)])
+    cfg = _configuration(terms, q)
+    m = _mass_from_config(terms, cfg)
+    lhs = m[0:6] @ udot + _velocity_terms(terms, q, u, cfg)[0:6]
+    hub_f = lhs[0:3] - (0.0 if force is None else np.asarray(force, dtype=float))
+    hub_t = lhs[3:6] - (0.0 if torque is None else np.asarray(torque, dtype=float))
+    mu = m @ u
+    return hub_f, hub_t, float(0.5 * u @ mu), mu[0:3], mu[3:6]
 
 
 def hub_loads(
@@ -446,11 +485,7 @@ def hub_loads(
     hub_torque : (3,)
         Torque the support applies about O [force·length], B components.
     """
-    q = np.asarray(q, dtype=float)
-    u, rigid_rates = _frame_speeds(state, qdot)
-    udot = np.concatenate([rigid_rates, np.asarray(qddot, dtype=float)])
-    cfg = _configuration(terms, q)
-    lhs = _mass_from_config(terms, cfg)[0:6] @ udot + _velocity_terms(terms, q, u, cfg)[0:6]
-    hub_f = lhs[0:3] - (0.0 if force is None else np.asarray(force, dtype=float))
-    hub_t = lhs[3:6] - (0.0 if torque is None else np.asarray(torque, dtype=float))
+    hub_f, hub_t, _, _, _ = frame_outputs(
+        terms, state, q, qdot, qddot, force=force, torque=torque
+    )
     return hub_f, hub_t

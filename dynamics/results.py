@@ -18,7 +18,9 @@ import h5py
 import numpy as np
 
 from .atomic import AtomicFileSet
+from .errors import SceneError
 from .model import FlexibleBodyModel
+from .motion import ConstantRates, SpinUp, TabulatedMotion
 from .scene import THEORY_CONVENTIONAL, THEORY_PRESENT, Scene
 from .simulate import SimulationResult, simulate_prescribed
 
@@ -118,24 +120,32 @@ def run_scene(scene: Scene) -> SceneRun:
     -------
     SceneRun
         Results in ``scene.theories`` order (primary first).
+
+    Raises
+    ------
+    SceneError
+        If the engine rejects the settings (prefixed with the scene file).
     """
     nodes = np.array([p.node_index for p in scene.points], dtype=int)
     settings = scene.integrator
     runs: dict[str, TheoryRun] = {}
     for theory in scene.theories:
-        result = simulate_prescribed(
-            scene.model,
-            scene.motion,
-            scene.duration,
-            motion_stiffness=(theory == THEORY_PRESENT),
-            method=settings.method,
-            dt=settings.dt,
-            rho_inf=settings.rho_inf,
-            rtol=settings.rtol,
-            atol=settings.atol,
-            damping_ratio=scene.damping_ratio,
-            output_interval=settings.output_interval,
-        )
+        try:
+            result = simulate_prescribed(
+                scene.model,
+                scene.motion,
+                scene.duration,
+                motion_stiffness=(theory == THEORY_PRESENT),
+                method=settings.method,
+                dt=settings.dt,
+                rho_inf=settings.rho_inf,
+                rtol=settings.rtol,
+                atol=settings.atol,
+                damping_ratio=scene.damping_ratio,
+                output_interval=settings.output_interval,
+            )
+        except SceneError as exc:
+            raise SceneError(f"scene file {scene.path}: {theory} theory: {exc}") from exc
         runs[theory] = TheoryRun(
             theory=theory,
             result=result,
@@ -180,6 +190,30 @@ def _set_attr(attrs: h5py.AttributeManager, key: str, value: object) -> None:
         attrs[key] = str(value)
 
 
+def _write_motion(group: h5py.Group, scene: Scene) -> None:
+    """The prescribed motion's parameters (or table), with units."""
+    motion = scene.motion
+    units = scene.model.units
+    group.attrs["type"] = scene.motion_type
+    if isinstance(motion, SpinUp):
+        group.attrs["axis"] = motion.axis
+        group.attrs["final_rate"] = motion.final_rate
+        group.attrs["rise_time"] = motion.rise_time
+    elif isinstance(motion, ConstantRates):
+        group.attrs["velocity"] = motion.velocity
+        group.attrs["angular_velocity"] = motion.angular_velocity
+    elif isinstance(motion, TabulatedMotion):
+        if scene.motion_file is not None:
+            group.attrs["file"] = str(scene.motion_file)
+        group.create_dataset("t", data=motion.time).attrs["units"] = units.time
+        group.create_dataset("velocity", data=motion.velocity).attrs["units"] = (
+            f"{units.length}/{units.time}"
+        )
+        group.create_dataset("angular_velocity", data=motion.angular_velocity).attrs["units"] = (
+            f"rad/{units.time}"
+        )
+
+
 def _write_h5(path: Path, run: SceneRun) -> None:
     scene = run.scene
     units = scene.model.units
@@ -200,7 +234,9 @@ def _write_h5(path: Path, run: SceneRun) -> None:
         f.attrs["unit_system"] = units.system
         for quantity in ("length", "mass", "time", "force"):
             f.attrs[f"unit_{quantity}"] = getattr(units, quantity)
+        f.attrs["scene_toml"] = scene.source
         f.create_dataset("/modes/omega", data=scene.model.omega).attrs["units"] = f"rad/{time}"
+        _write_motion(f.create_group("motion"), scene)
 
         points = f.create_group("points")
         points.create_dataset(

@@ -93,8 +93,9 @@ class IntegratorSettings:
     method : str
         One of :data:`INTEGRATOR_METHODS` (canonical spelling).
     dt : float or None
-        Fixed step [time] for ``generalized-alpha``, or the first step for the
-        scipy methods; ``None`` lets the engine choose.
+        Fixed step [time] for ``generalized-alpha``; for the adaptive scipy
+        methods the output spacing when ``output_interval`` is not given;
+        ``None`` lets the engine choose (``simulate.default_time_step``).
     rho_inf : float
         Spectral radius at infinite frequency of generalized-α, 0 ≤ ρ∞ ≤ 1.
     rtol, atol : float
@@ -168,6 +169,8 @@ class Scene:
         The motion table file when ``type = "table"`` names one.
     integrator : IntegratorSettings
     points : tuple of OutputPoint
+    source : str
+        The scene file's text as read (stored with the results for provenance).
     """
 
     path: Path
@@ -184,6 +187,7 @@ class Scene:
     motion_file: Path | None
     integrator: IntegratorSettings
     points: tuple[OutputPoint, ...]
+    source: str = ""
 
     @property
     def n_modes(self) -> int:
@@ -405,14 +409,14 @@ def _find_non_finite(value: object, where: str = "") -> str | None:
 
 
 # ---------------------------------------------------------------- sections
-def _read_toml(path: Path) -> dict:
+def _read_toml(path: Path) -> tuple[dict, str]:
     if not path.is_file():
         raise SceneError(
             f"scene file {path} does not exist; fix: check the path (or create the scene)"
         )
     try:
-        with path.open("rb") as f:
-            data = tomllib.load(f)
+        text = path.read_bytes().decode("utf-8")
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(
             f"scene file {path}: not valid TOML ({exc}); fix: correct the syntax there"
@@ -440,7 +444,7 @@ def _read_toml(path: Path) -> dict:
                 f"scene file {path}: missing required section [{section}]; fix: add it "
                 "(see docs/scene-format.md)"
             )
-    return data
+    return data, text
 
 
 def _load_model(table: _Table, scene_dir: Path) -> tuple[Path, FlexibleBodyModel]:
@@ -715,7 +719,7 @@ def load_scene(path: str | Path) -> Scene:
         If the model file exists but cannot be read as a flexbody model.
     """
     file = Path(path).resolve()
-    data = _read_toml(file)
+    data, source = _read_toml(file)
     scene_dir = file.parent
     table = _Table(file, "[scene]", data["scene"], _SCENE_KEYS)
     name = table.string("name", example='"my_scene"')
@@ -745,4 +749,5 @@ def load_scene(path: str | Path) -> Scene:
         motion_file=motion_file,
         integrator=integrator,
         points=points,
+        source=source,
     )

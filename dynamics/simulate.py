@@ -364,12 +364,9 @@ def _prescribed_outputs(terms, motion, times, q, qd, qdd, qforce):
     p_app = np.zeros(nt)
     for i, t in enumerate(times):
         state: FrameState = motion.state(float(t))
-        hub_f[i], hub_t[i] = eqs.hub_loads(terms, state, q[i], qd[i], qdd[i])
-        u = np.concatenate([state.velocity, state.angular_velocity, qd[i]])
-        m = eqs.mass_matrix(terms, q[i])
-        mu = m @ u
-        kinetic[i] = 0.5 * u @ mu
-        lin[i], ang[i] = mu[0:3], mu[3:6]
+        hub_f[i], hub_t[i], kinetic[i], lin[i], ang[i] = eqs.frame_outputs(
+            terms, state, q[i], qd[i], qdd[i]
+        )
         p_hub[i] = hub_f[i] @ state.velocity + hub_t[i] @ state.angular_velocity
         fq = qforce(float(t))
         if fq is not None:

@@ -13,8 +13,8 @@ Two equivalent paths:
 - :func:`modal_geometric_stiffness_by_assembly` assembles K_G⁽ᵏ⁾ with the UFL form
   of Eq. 22 and projects it; the reference the fast path is tested against.
 
-The quadrature rule is exact for the integrand on affine cells (degree 3p for
-Lagrange degree p), so both paths agree to round-off there.
+The quadrature rule is exact for the integrand on affine cells (see
+:func:`_quadrature_degree`), so both paths agree to round-off there.
 """
 
 from __future__ import annotations
@@ -68,8 +68,14 @@ def modal_geometric_stiffness_by_assembly(
     return result
 
 
-def _quadrature_degree(order: int) -> int:
-    return 3 * order
+def _quadrature_degree(order: int, simplex: bool) -> int:
+    """Degree making the rule exact for σ(d) ∇φ_i ∇φ_j on affine cells.
+
+    Simplices: each factor has degree p − 1, so 3(p − 1) in total.
+    Tensor-product cells: each factor has degree ≤ p per direction, so 3p per
+    direction (basix's hexahedron rules count the degree per direction).
+    """
+    return max(3 * (order - 1), 1) if simplex else 3 * order
 
 
 def modal_geometric_stiffness(
@@ -87,7 +93,8 @@ def modal_geometric_stiffness(
     ``max_chunk_bytes`` of mode gradients.
     """
     order = disc.space.ufl_element().degree()
-    evaluator = fem.QuadratureEvaluator(disc, _quadrature_degree(order))
+    simplex = disc.space.mesh.topology.cell_type.name in ("tetrahedron", "triangle")
+    evaluator = fem.QuadratureEvaluator(disc, _quadrature_degree(order, simplex))
     n_dofs = static_displacements.shape[0]
     n_modes = modes.shape[1]
     n_sets = static_displacements.shape[1]

@@ -123,6 +123,9 @@ class PreprocessSpec:
     clamp: ClampSelector
     modes: ModesSpec
     spec_path: Path | None = None
+    #: Raw ``[groups.<name>]`` tables (element family per physical group: beams,
+    #: shells, membranes, lumped masses); validated by ``preprocess.structural``.
+    groups: dict = field(default_factory=dict)
 
 
 _ALLOWED = {
@@ -132,6 +135,7 @@ _ALLOWED = {
     "materials": None,
     "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance"},
     "modes": {"count", "max_frequency_hz"},
+    "groups": None,
 }
 
 
@@ -307,6 +311,7 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         clamp=clamp,
         modes=modes,
         spec_path=spec_path,
+        groups=dict(data.get("groups", {})),
     )
 
 

@@ -197,8 +197,42 @@ def test_run_writes_files_and_summary(tmp_path: Path, capsys) -> None:
         assert str(out_dir / name) in out
 
 
-def test_example_simple(tmp_path: Path, capsys) -> None:
+# The example and Campbell computations belong to the engine and are tested
+# there (the simple example takes ~25 s); here only the handlers' wiring is
+# checked: the library function receives the parsed arguments and its path is
+# printed.
+def test_example_simple_calls_library(tmp_path: Path, capsys, monkeypatch) -> None:
+    examples = pytest.importorskip("dynamics.examples")
+    calls = []
+
+    def fake(outdir):
+        calls.append(Path(outdir))
+        return Path(outdir) / "simple.csv"
+
+    monkeypatch.setattr(examples, "write_simple_example", fake)
     code, out, err = run_cli(capsys, "example", "simple", "-o", str(tmp_path))
     assert code == 0, err
-    assert (tmp_path / "simple.csv").is_file() and (tmp_path / "simple.png").is_file()
-    assert "wrote" in out
+    assert calls == [tmp_path]
+    assert str(tmp_path / "simple.csv") in out
+
+
+def test_campbell_calls_library(tmp_path: Path, capsys, monkeypatch) -> None:
+    campbell = pytest.importorskip("dynamics.campbell")
+    path = helpers.write_models(tmp_path)["three"]
+    calls = []
+
+    def fake(model, spin_axis, max_speed, outdir, **kwargs):
+        calls.append((model.omega.tolist(), list(spin_axis), max_speed, Path(outdir), kwargs))
+        return Path(outdir) / "campbell.png"
+
+    monkeypatch.setattr(campbell, "write_campbell", fake)
+    argv = ["campbell", str(path), "--spin-axis", "0", "0", "1", "--max-speed", "2.5"]
+    code, out, err = run_cli(capsys, *argv, "-o", str(tmp_path / "c"))
+    assert code == 0, err
+    code, _, err = run_cli(capsys, *argv, "--n-speeds", "7", "-o", str(tmp_path / "c"))
+    assert code == 0, err
+    assert calls == [
+        ([1.0, 3.0, 3.0], [0.0, 0.0, 1.0], 2.5, tmp_path / "c", {}),
+        ([1.0, 3.0, 3.0], [0.0, 0.0, 1.0], 2.5, tmp_path / "c", {"n_speeds": 7}),
+    ]
+    assert str(tmp_path / "c" / "campbell.png") in out

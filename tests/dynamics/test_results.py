@@ -232,6 +232,9 @@ def test_write_results_files_agree(step_run, tmp_path: Path) -> None:
         assert f.attrs["primary_theory"] == "present"
         assert f.attrs["unit_length"] == "m"
         assert f.attrs["model_path"] == str(step_run.scene.model_path)
+        assert f.attrs["scene_toml"] == step_run.scene.path.read_text()
+        assert f["motion"].attrs["type"] == "table"
+        np.testing.assert_array_equal(f["motion/t"][()], [-1.0, 0.0, 2.0, 4.0, 6.0])
         np.testing.assert_array_equal(f["points/node_index"][()], [2, 1, 0])
         assert f["points/distance"][1] == pytest.approx(0.01, abs=1e-15)
         for theory, table in (("present", present), ("conventional", conventional)):

@@ -11,7 +11,7 @@ import pytest
 
 from dynamics.errors import SceneError
 from dynamics.motion import ConstantRates, SpinUp, TabulatedMotion
-from dynamics.scene import IntegratorSettings, load_scene, nearest_node
+from dynamics.scene import INTEGRATOR_METHODS, IntegratorSettings, load_scene, nearest_node
 
 _spec = importlib.util.spec_from_file_location(
     "_scene_models", Path(__file__).with_name("_scene_models.py")
@@ -435,3 +435,11 @@ def test_missing_table_file_and_inline_non_monotonic(root: Path) -> None:
 def test_missing_scene_file(tmp_path: Path) -> None:
     with pytest.raises(SceneError, match="does not exist"):
         load_scene(tmp_path / "absent.toml")
+
+
+def test_methods_match_engine() -> None:
+    # scene.py keeps its own list so that scenes validate without importing
+    # the engine; it must stay equal to the engine's.
+    from dynamics.simulate import PRESCRIBED_METHODS
+
+    assert INTEGRATOR_METHODS == tuple(PRESCRIBED_METHODS)
