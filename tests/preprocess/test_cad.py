@@ -1,0 +1,110 @@
+"""CAD input: the shipped STEP part end to end, `inspect`, and CAD-specific errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dynamics.errors import InputError
+
+REPO = Path(__file__).resolve().parents[2]
+STEP = REPO / "meshes" / "plate_with_hole.step"
+
+
+def _write_step(path: Path, build) -> Path:
+    import gmsh
+
+    gmsh.initialize(readConfigFiles=False)
+    gmsh.option.setNumber("General.Terminal", 0)
+    try:
+        gmsh.model.add("t")
+        build(gmsh.model.occ)
+        gmsh.model.occ.synchronize()
+        gmsh.write(str(path))
+    finally:
+        gmsh.finalize()
+    return path
+
+
+def _spec(source: Path, **clamp) -> dict:
+    return {
+        "geometry": {"source": str(source)},
+        "mesh": {"order": 1, "element": "tet", "size": 0.02},
+        "materials": {"body": {"E": 7.0e10, "nu": 0.33, "rho": 2700.0}},
+        "clamp": clamp or {"plane": {"normal": [1, 0, 0], "point": [0, 0, 0]}},
+        "modes": {"count": 3},
+    }
+
+
+def test_inspect_lists_faces_with_boxes_and_areas():
+    from preprocess.inspect_geometry import list_entities
+
+    entities = list_entities(STEP)
+    faces = [e for e in entities if e.dim == 2]
+    volumes = [e for e in entities if e.dim == 3]
+    assert len(volumes) == 1
+    # the clamp face x1 = 0 has area 0.10 × 0.008 m²
+    clamp = [f for f in faces if abs(f.bounding_box[0]) < 1e-6 and abs(f.bounding_box[3]) < 1e-6]
+    assert len(clamp) == 1
+    assert clamp[0].measure == pytest.approx(0.10 * 0.008, rel=1e-9)
+    # the hole's cylindrical face: 2π r t with r = 0.025, t = 0.008
+    assert any(f.measure == pytest.approx(2 * np.pi * 0.025 * 0.008, rel=1e-6) for f in faces)
+
+
+def test_step_part_builds_with_geometric_clamp(tmp_path):
+    """The sample part meshes from STEP, clamps by plane, and its mass is ρ × CAD volume."""
+    from preprocess.inspect_geometry import list_entities
+    from preprocess.pipeline import build_model
+    from preprocess.spec import load_spec
+
+    report = build_model(load_spec(REPO / "meshes" / "plate_with_hole.toml"), quiet=True)
+    cad_volume = next(e.measure for e in list_entities(STEP) if e.dim == 3)
+    # mesh volume of curved (hole) geometry with straight-sided tets: within 0.5 %
+    assert report.model.mass == pytest.approx(2700.0 * cad_volume, rel=5e-3)
+    assert report.model.omega[0] > 0
+    # the clamp face's nodes are fixed: all modes vanish on x1 = 0
+    on_clamp = np.abs(report.model.nodes[:, 0]) < 1e-9
+    assert on_clamp.sum() > 10
+    assert np.abs(report.model.phi[on_clamp]).max() == 0.0
+
+
+def test_open_shell_is_refused(tmp_path):
+    from preprocess.pipeline import build_model
+    from preprocess.spec import spec_from_dict
+
+    step = _write_step(tmp_path / "shell.step", lambda occ: occ.addRectangle(0, 0, 0, 0.2, 0.1))
+    with pytest.raises(InputError, match="no volumes .* surfaces only"):
+        build_model(spec_from_dict(_spec(step), tmp_path), quiet=True)
+
+
+def test_two_disjoint_volumes_are_refused(tmp_path):
+    from preprocess.pipeline import build_model
+    from preprocess.spec import spec_from_dict
+
+    def two_boxes(occ):
+        occ.addBox(0, 0, 0, 0.2, 0.05, 0.05)
+        occ.addBox(0.3, 0, 0, 0.2, 0.05, 0.05)
+
+    step = _write_step(tmp_path / "two.step", two_boxes)
+    with pytest.raises(InputError, match="2 disconnected parts and 1 of them touch no clamp"):
+        build_model(spec_from_dict(_spec(step), tmp_path), quiet=True)
+
+
+def test_selector_matching_no_face(tmp_path):
+    from preprocess.pipeline import build_model
+    from preprocess.spec import spec_from_dict
+
+    spec = _spec(STEP, box=[1.0, 1.0, 1.0, 2.0, 2.0, 2.0])
+    with pytest.raises(InputError, match=r"clamp selector box\(.*\) matches no surface"):
+        build_model(spec_from_dict(spec, tmp_path), quiet=True)
+
+
+def test_not_cad_for_inspect(tmp_path):
+    from preprocess.inspect_geometry import list_entities
+
+    bad = tmp_path / "notes.txt"
+    bad.write_text("hello")
+    with pytest.raises(InputError, match="not a CAD file"):
+        list_entities(bad)
