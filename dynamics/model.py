@@ -427,6 +427,9 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             for key, value in model.metadata.items():
                 meta.attrs[key] = value
             f.flush()
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual file mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -37,6 +37,41 @@ def _new_figure(n_rows: int) -> Figure:
     return fig
 
 
+#: A theory whose peak exceeds this multiple of the present theory's is drawn off scale.
+OFF_SCALE_RATIO = 4.0
+
+
+def _limit_to_present(ax, t, present: np.ndarray, others: dict[str, np.ndarray], unit: str):
+    """Keep the axis on the present theory's scale when another theory diverges.
+
+    A diverging conventional solution (1e80 and more) would flatten every other
+    curve to a line at zero; instead the axis shows ±1.3 × the present theory's
+    peak and a note says when and how far the other theory left the plot.
+    """
+    peak = float(np.max(np.abs(present))) if present.size else 0.0
+    notes = []
+    for label, values in others.items():
+        other_peak = float(np.nanmax(np.abs(values))) if values.size else 0.0
+        if peak > 0 and (other_peak > OFF_SCALE_RATIO * peak or not np.isfinite(other_peak)):
+            limit = 1.3 * peak
+            leaves = np.nonzero(~(np.abs(values) <= limit))[0]
+            when = t[leaves[0]] if leaves.size else t[-1]
+            notes.append(
+                f"{label} off scale from t = {when:.4g} (max |u| = {other_peak:.3g} {unit})"
+            )
+            ax.set_ylim(-limit, limit)
+    if notes:
+        ax.text(
+            0.01,
+            0.03,
+            "; ".join(notes),
+            transform=ax.transAxes,
+            fontsize="x-small",
+            color=THEORY_STYLE[THEORY_CONVENTIONAL]["color"],
+            va="bottom",
+        )
+
+
 def displacement_figure(run: SceneRun, point_index: int) -> Figure:
     """Displacement history of output point ``point_index``, one panel per component.
 
@@ -69,12 +104,22 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
     for c, ax in enumerate(axes):
         ax.set_ylabel(f"u_{_COMPONENTS[c]} [{units.length}]")
         ax.grid(True, alpha=0.3)
+        if THEORY_PRESENT in run.runs and THEORY_CONVENTIONAL in run.runs:
+            present = run.runs[THEORY_PRESENT]
+            conventional = run.runs[THEORY_CONVENTIONAL]
+            _limit_to_present(
+                ax,
+                conventional.result.t,
+                present.point_displacement[:, point_index, c],
+                {"conventional theory": conventional.point_displacement[:, point_index, c]},
+                units.length,
+            )
     axes[-1].set_xlabel(f"time t [{units.time}]")
     axes[0].legend(loc="best", fontsize="small")
     x, y, z = point.node_position
     fig.suptitle(
-        f"{scene.name}: elastic displacement of '{point.name}' "
-        f"(node {point.node_index} at ({x:.4g}, {y:.4g}, {z:.4g}) {units.length}), B components"
+        f"{scene.name}: elastic displacement of '{point.name}', B components\n"
+        f"(node {point.node_index} at ({x:.4g}, {y:.4g}, {z:.4g}) {units.length})"
     )
     return fig
 
@@ -92,9 +137,22 @@ def hub_torque_figure(run: SceneRun) -> Figure:
         torque = np.asarray(res.hub_torque)
         for c, ax in enumerate(axes):
             ax.plot(res.t, torque[:, c], linewidth=1.2, **THEORY_STYLE[theory])
+    unit = f"{units.force}·{units.length}"
     for c, ax in enumerate(axes):
-        ax.set_ylabel(f"T_{c + 1} [{units.force}·{units.length}]")
+        ax.set_ylabel(f"T_{c + 1} [{unit}]")
         ax.grid(True, alpha=0.3)
+        if THEORY_PRESENT in run.runs and THEORY_CONVENTIONAL in run.runs:
+            _limit_to_present(
+                ax,
+                run.runs[THEORY_CONVENTIONAL].result.t,
+                np.asarray(run.runs[THEORY_PRESENT].result.hub_torque)[:, c],
+                {
+                    "conventional theory": np.asarray(
+                        run.runs[THEORY_CONVENTIONAL].result.hub_torque
+                    )[:, c]
+                },
+                unit,
+            )
     axes[-1].set_xlabel(f"time t [{units.time}]")
     axes[0].legend(loc="best", fontsize="small")
     fig.suptitle(f"{scene.name}: hub torque on the body at O, B components")

@@ -71,6 +71,7 @@ _SCENE_KEYS = (
     "motion_stiffness",
     "compare",
     "damping_ratio",
+    "spec",
 )
 _MOTION_KEYS = {
     "spin-up": ("type", "axis", "final_rate", "rise_time"),
@@ -171,6 +172,9 @@ class Scene:
     points : tuple of OutputPoint
     source : str
         The scene file's text as read (stored with the results for provenance).
+    spec_path : Path or None
+        ``[scene] spec``: the preprocess spec the model is built from (absolute),
+        used by ``scripts/pipeline.py`` and the full-order reference; optional.
     """
 
     path: Path
@@ -188,6 +192,7 @@ class Scene:
     integrator: IntegratorSettings
     points: tuple[OutputPoint, ...]
     source: str = ""
+    spec_path: Path | None = None
 
     @property
     def n_modes(self) -> int:
@@ -447,15 +452,26 @@ def _read_toml(path: Path) -> tuple[dict, str]:
     return data, text
 
 
-def _load_model(table: _Table, scene_dir: Path) -> tuple[Path, FlexibleBodyModel]:
+def _spec_path(table: _Table, scene_dir: Path) -> Path | None:
+    if "spec" not in table.data:
+        return None
+    given = table.string("spec", example='"../meshes/cantilever.toml"')
+    return (scene_dir / given).resolve()
+
+
+def _load_model(
+    table: _Table, scene_dir: Path, spec_path: Path | None = None
+) -> tuple[Path, FlexibleBodyModel]:
     given = table.string("model", example='"../out/model.h5"')
     model_path = (scene_dir / given).resolve()
     if not model_path.is_file():
+        spec = spec_path if spec_path is not None else "SPEC.toml"
         raise table.error(
             "model",
             f"model file {model_path} does not exist (path {given!r} is relative to the scene "
             f"file's folder {scene_dir})",
-            f"build it with `python -m preprocess SPEC.toml -o {model_path}`, or correct the path",
+            f"build it with `python -m preprocess {spec} -o {model_path}` (or run the scene "
+            f"through `python scripts/pipeline.py {table.file}`), or correct the path",
         )
     try:
         return model_path, read_model(model_path)
@@ -731,7 +747,8 @@ def load_scene(path: str | Path) -> Scene:
     damping_ratio = table.number("damping_ratio", example="0.0", default=0.0, minimum=0.0)
     integrator = _integrator(data, file, duration)
     motion_type, motion, motion_file = _motion(data, file, scene_dir)
-    model_path, full_model = _load_model(table, scene_dir)
+    spec_path = _spec_path(table, scene_dir)
+    model_path, full_model = _load_model(table, scene_dir, spec_path)
     model = _truncate(table, full_model)
     points = _points(data, file, model)
     return Scene(
@@ -750,4 +767,5 @@ def load_scene(path: str | Path) -> Scene:
         integrator=integrator,
         points=points,
         source=source,
+        spec_path=spec_path,
     )

@@ -1,0 +1,76 @@
+"""Static correction: augment the modal basis with static responses to unit load sets.
+
+A few vibration modes cannot represent quasi-static inertia deformation that
+needs high-frequency content (the axial stretch of a spinning blade, the sag of
+a plate under acceleration).  The static responses d⁽ᵏ⁾ = K⁻¹ f⁽ᵏ⁾ of the needed
+unit load sets are exact for such loads; adding them to the basis, M-orthogonal
+to the kept modes and Rayleigh–Ritz-refined, keeps the model format unchanged
+(ΦᵀMΦ = I, ΦᵀKΦ = diag ω²) while making those responses exact with few modes.
+
+Since the kept modes are exact eigenvectors and the added vectors are
+M-orthogonal to them, ``Φᵀ K d' = Λ Φᵀ M d' = 0``: the kept modes and their
+frequencies are untouched; only the added vectors are mixed among themselves.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from . import solver
+
+__all__ = ["augment_with_static_responses"]
+
+
+def augment_with_static_responses(
+    stiffness,
+    mass,
+    modes: np.ndarray,
+    omega: np.ndarray,
+    static_responses: np.ndarray,
+    *,
+    drop_tolerance: float = 1e-8,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Add M-orthonormalized static responses to a modal basis.
+
+    Parameters
+    ----------
+    stiffness, mass : PETSc.Mat
+        Constrained K and M.
+    modes : (N, ν)
+        Mass-normalized modes.
+    omega : (ν,)
+    static_responses : (N, m)
+        d⁽ᵏ⁾ of the load sets to add.
+    drop_tolerance : float
+        Directions whose M-norm after projection is below this fraction of the
+        largest are already represented and are dropped.
+
+    Returns
+    -------
+    omega : (ν + r,)
+        Ascending; the r ≤ m added vectors carry their Ritz frequencies.
+    vectors : (N, ν + r)
+    is_static_correction : (ν + r,) bool
+    """
+    m_modes = solver.matrix_times_columns(mass, modes)
+    residual = static_responses - modes @ (m_modes.T @ static_responses)
+    # second pass for round-off (classical Gram–Schmidt twice is enough)
+    residual -= modes @ (m_modes.T @ residual)
+    m_res = solver.matrix_times_columns(mass, residual)
+    gram = residual.T @ m_res
+    gram = 0.5 * (gram + gram.T)
+    evals, evecs = np.linalg.eigh(gram)
+    keep = evals > drop_tolerance * max(evals.max(), 1e-300)
+    if not keep.any():
+        return omega, modes, np.zeros(omega.size, dtype=bool)
+    orthonormal = residual @ (evecs[:, keep] / np.sqrt(evals[keep]))
+    k_small = orthonormal.T @ solver.matrix_times_columns(stiffness, orthonormal)
+    m_small = orthonormal.T @ solver.matrix_times_columns(mass, orthonormal)
+    lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
+    added = orthonormal @ z
+    all_omega = np.concatenate([omega, np.sqrt(np.clip(lam, 0.0, None))])
+    all_vectors = np.hstack([modes, added])
+    flags = np.concatenate([np.zeros(omega.size, bool), np.ones(lam.size, bool)])
+    order = np.argsort(all_omega, kind="stable")
+    return all_omega[order], all_vectors[:, order], flags[order]
