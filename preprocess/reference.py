@@ -43,6 +43,11 @@ __all__ = [
 ]
 
 
+#: Modified Newton re-factorizes when a correction is larger than this fraction
+#: of the previous one (i.e. when the stale Jacobian no longer contracts fast).
+_REFRESH_RATIO = 0.1
+
+
 class NewtonConvergenceError(FlexbodyError):
     """Newton's method did not converge in a step of the reference solution."""
 
@@ -209,6 +214,8 @@ class _FullOrderProblem:
         self._mass = None
         self._matrices: dict[int, PETSc.Mat] = {}
         self.ksp = _lu_solver(self.comm)
+        self._factored_form = None
+        self.n_factorizations = 0
         self.residual_vector = dolfinx.fem.petsc.create_vector(self.dynamic_residual)
         self.increment = self.u.vector.copy()
 
@@ -248,27 +255,51 @@ class _FullOrderProblem:
 
     # -- solves ----------------------------------------------------------------------
 
-    def newton(self, residual, jacobian, unknown, rtol: float, atol: float, max_it: int) -> int:
-        """Full Newton on ``residual(unknown) = 0``; returns the iterations used.
+    def newton(
+        self,
+        residual,
+        jacobian,
+        unknown,
+        rtol: float,
+        atol: float,
+        max_it: int,
+        reuse_jacobian: bool = False,
+    ) -> int:
+        """Newton's method on ``residual(unknown) = 0``; returns the iterations used.
 
         Converged when the correction satisfies ``‖δu‖∞ ≤ rtol ‖u‖∞ + atol``.
+        With ``reuse_jacobian`` the last factorized Jacobian is kept (modified
+        Newton) until a correction shrinks by less than
+        :data:`_REFRESH_RATIO` against the previous one; then it is re-assembled
+        and re-factorized.  The converged solution is the same either way (it
+        depends on the residual only); the Jacobian only sets the convergence rate.
         """
         b, du = self.residual_vector, self.increment
+        refresh = not reuse_jacobian or self._factored_form is not jacobian
+        previous = None
+        du_norm = u_norm = np.nan
         for iteration in range(1, max_it + 1):
             _assemble_residual(b, residual, self.bcs, unknown)
-            matrix = self._jacobian_matrix(jacobian)
-            self.ksp.setOperators(matrix)
+            if refresh:
+                self.ksp.setOperators(self._jacobian_matrix(jacobian))
+                self._factored_form = jacobian
+                self.n_factorizations += 1
             self.ksp.solve(b, du)
             unknown.vector.axpy(-1.0, du)
             unknown.x.scatter_forward()
             du_norm = du.norm(PETSc.NormType.NORM_INFINITY)
             u_norm = unknown.vector.norm(PETSc.NormType.NORM_INFINITY)
             if not (np.isfinite(du_norm) and np.isfinite(u_norm)):
+                self._factored_form = None
                 raise NewtonConvergenceError(
                     "the Newton iteration produced NaN/Inf (the step diverged); reduce dt"
                 )
             if du_norm <= rtol * u_norm + atol:
                 return iteration
+            slow = previous is not None and du_norm > _REFRESH_RATIO * previous
+            refresh = not reuse_jacobian or slow
+            previous = du_norm
+        self._factored_form = None
         raise NewtonConvergenceError(
             f"Newton did not converge in {max_it} iterations (last correction {du_norm:.3e}, "
             f"|u| = {u_norm:.3e}); reduce dt or raise max_newton_iterations"
@@ -291,8 +322,10 @@ class _FullOrderProblem:
         self.state_v.x.array[:] = velocity.x.array
         self.state_a.x.array[:] = 0.0
         b = _assemble_residual(self.residual_vector, self.state_residual, self.bcs)
-        self.ksp.setOperators(self.mass)
-        self.ksp.solve(b, self.increment)
+        ksp = _lu_solver(self.comm)
+        ksp.setOperators(self.mass)
+        ksp.solve(b, self.increment)
+        ksp.destroy()
         return -np.array(self.increment.getArray(readonly=True))
 
     def hub_reaction(self, frame_state, u, v, a) -> tuple[np.ndarray, np.ndarray]:
@@ -423,6 +456,7 @@ def simulate_full_order(
     newton_tol: float = 1e-9,
     newton_atol: float | None = None,
     max_newton_iterations: int = 25,
+    reuse_jacobian: bool = True,
     quadrature_degree: int | None = None,
     compute_hub_reaction: bool = True,
     progress: Callable[[int, int], None] | None = None,
@@ -457,6 +491,11 @@ def simulate_full_order(
         ``‖δu‖∞ ≤ newton_tol ‖u‖∞ + newton_atol``; ``newton_atol`` defaults to
         ``1e-14 ×`` the body's largest extent.
     max_newton_iterations : int
+    reuse_jacobian : bool
+        Modified Newton (default): keep the factorized Jacobian across iterations
+        and steps, re-factorize when the iteration contracts by less than 10× per
+        correction.  False: full Newton (a new Jacobian every iteration).  The
+        solution is the same to ``newton_tol``; only the cost differs.
     quadrature_degree : int, optional
         Default ``2 × element degree`` (exact for the mass and the linearized
         stiffness of affine cells).
@@ -549,6 +588,7 @@ def simulate_full_order(
             newton_tol,
             atol,
             max_newton_iterations,
+            reuse_jacobian,
         )
         total_iterations += iterations
         max_iterations = max(max_iterations, iterations)
@@ -579,6 +619,8 @@ def simulate_full_order(
         "newton_atol": atol,
         "newton_iterations_total": total_iterations,
         "newton_iterations_max": max_iterations,
+        "jacobian": "modified Newton (reused factorization)" if reuse_jacobian else "full Newton",
+        "jacobian_factorizations": problem.n_factorizations,
         "static_newton_iterations": static_iterations,
         "wall_time_s": time.perf_counter() - wall0,
     }

@@ -1,0 +1,160 @@
+"""Modes and static solves of the structural model on ONE sparse LU factorization of K.
+
+``K φ = ω² M φ`` on the free DOFs by ARPACK shift-invert about σ = 0, whose
+operator ``K⁻¹`` is the SuperLU factorization also used for every unit-load
+static solve.  The converged vectors are Rayleigh–Ritz refined (exactly
+M-orthonormal, rotary inertia included), clusters of (near-)repeated
+frequencies are kept or dropped whole (DESIGN.md §7) and rotated so each mode's
+modal momentum points along one body axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from dynamics.errors import InputError
+
+from ..modes import cluster_slices
+from ..spec import ModesSpec
+
+__all__ = ["StiffnessFactorization", "StructuralModes", "factorize", "compute_modes"]
+
+
+@dataclass
+class StiffnessFactorization:
+    """SuperLU factors of the reduced K with a residual-checked solve."""
+
+    stiffness: sp.csc_matrix
+    lu: spla.SuperLU
+
+    def solve(self, rhs: np.ndarray, *, what: str = "static load") -> np.ndarray:
+        """Solve ``K x = b`` for (N_f,) or (N_f, m) ``rhs``; refuses a singular K."""
+        b = np.asarray(rhs, dtype=float)
+        x = self.lu.solve(b)
+        residual = np.abs(self.stiffness @ x - b).max()
+        scale = abs(self.stiffness).max() * np.abs(x).max() + np.abs(b).max()
+        if not np.all(np.isfinite(x)) or residual > 1e-9 * max(scale, 1e-300):
+            raise InputError(
+                f"the static solve for {what} failed: the stiffness matrix is singular "
+                "(a mechanism: e.g. a flat membrane has no out-of-plane stiffness, or a part "
+                "is not held by the clamp)"
+            )
+        return x
+
+
+def factorize(stiffness: sp.csc_matrix) -> StiffnessFactorization:
+    """SuperLU factorization of the reduced stiffness."""
+    try:
+        lu = spla.splu(stiffness.tocsc())
+    except RuntimeError as exc:
+        raise InputError(
+            f"the stiffness matrix is singular ({exc}): check the clamp and that every part of "
+            "the structure is stiffened (membranes need a curved shape or shells nearby)"
+        ) from exc
+    return StiffnessFactorization(stiffness.tocsc(), lu)
+
+
+@dataclass
+class StructuralModes:
+    """Mass-normalized modes on the free DOFs.
+
+    Attributes
+    ----------
+    omega : (ν,)  [rad/time]
+    vectors : (N_f, ν)
+    n_converged : int
+    """
+
+    omega: np.ndarray
+    vectors: np.ndarray
+    n_converged: int
+
+
+def _align_cluster(vectors: np.ndarray, momenta: np.ndarray) -> np.ndarray:
+    """Rotate a cluster (p ≤ 3 modes) so its momenta ``(p, 3)`` align with body axes."""
+    p = vectors.shape[1]
+    if p == 1 or p > 3:
+        return vectors
+    strength = np.linalg.norm(momenta, axis=0)
+    if strength.max() <= 1e-12:
+        return vectors
+    axes = np.argsort(strength)[::-1][:p]
+    u, _, vt = np.linalg.svd(momenta[:, axes])
+    return vectors @ (u @ vt)
+
+
+def compute_modes(
+    factor: StiffnessFactorization,
+    mass: sp.csc_matrix,
+    spec: ModesSpec,
+    momentum_rows: np.ndarray,
+) -> StructuralModes:
+    """Lowest modes as the spec asks (a count, or all below ``max_frequency_hz``).
+
+    Parameters
+    ----------
+    factor : StiffnessFactorization
+        Of the reduced K (the shift-invert operator at σ = 0).
+    mass : (N_f, N_f) sparse
+        Reduced consistent mass.
+    spec : ModesSpec
+    momentum_rows : (3, N_f)
+        ``∫ φ dm = momentum_rows @ φ`` (to align modes inside clusters).
+    """
+    k_mat = factor.stiffness
+    n_free = k_mat.shape[0]
+    op = spla.LinearOperator((n_free, n_free), matvec=factor.lu.solve, dtype=float)
+    n_request = (spec.count + 4) if spec.count is not None else 12
+    omega_max = None if spec.max_frequency_hz is None else 2 * np.pi * spec.max_frequency_hz
+    while True:
+        n_ask = min(n_request, n_free - 2)
+        if n_ask < 1:
+            raise InputError(f"the model has only {n_free} free DOFs: too few for a modal basis")
+        rng = np.random.default_rng(12345)
+        _, vecs = spla.eigsh(
+            k_mat, k=n_ask, M=mass, sigma=0.0, which="LM", OPinv=op, tol=1e-12,
+            v0=rng.standard_normal(n_free),
+        )
+        k_small = vecs.T @ (k_mat @ vecs)
+        m_small = vecs.T @ (mass @ vecs)
+        lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
+        vecs = vecs @ z
+        if lam[0] <= 0:
+            raise InputError(
+                f"the lowest eigenvalue is {lam[0]:.3e} (not positive): the structure has a "
+                "mechanism; check the clamp"
+            )
+        omega_all = np.sqrt(lam)
+        if spec.count is not None:
+            n_keep = min(spec.count, omega_all.size)
+        else:
+            n_keep = int(np.searchsorted(omega_all, omega_max, side="right"))
+            if n_keep == 0:
+                raise InputError(
+                    f"no mode lies below max_frequency_hz = {spec.max_frequency_hz} Hz "
+                    f"(the first is {omega_all[0] / (2 * np.pi):.4g} Hz)"
+                )
+        for g in cluster_slices(omega_all):
+            if g.start < n_keep < g.stop:
+                n_keep = g.stop
+        short = n_keep >= omega_all.size and (spec.count is not None or omega_all[-1] <= omega_max)
+        if not short or n_ask >= n_free - 2:
+            break
+        if n_request >= 500:
+            raise InputError("more than 500 modes would be needed; lower max_frequency_hz")
+        n_request = min(2 * n_request, 500)
+    vecs = vecs[:, :n_keep]
+    omega = omega_all[:n_keep]
+    for g in cluster_slices(omega):
+        if g.stop - g.start > 1:
+            vecs[:, g] = _align_cluster(vecs[:, g], (momentum_rows @ vecs[:, g]).T)
+    for j in range(vecs.shape[1]):
+        i = int(np.argmax(np.abs(vecs[:, j])))
+        if vecs[i, j] < 0:
+            vecs[:, j] *= -1.0
+    return StructuralModes(omega, vecs, omega_all.size)

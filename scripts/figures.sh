@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Regenerate the figures shown in README.md and docs/ from the repository's own commands.
+#   bash scripts/figures.sh
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+PY=.venv/bin/python
+mkdir -p docs/figures
+make demo
+cp out/cantilever_spinup/displacement_tip.png docs/figures/cantilever_spinup_tip.png
+$PY -m dynamics campbell out/cantilever.h5 --spin-axis 0 0 1 --max-speed 300 -o out/campbell
+cp out/campbell/campbell.png docs/figures/cantilever_campbell.png
+$PY -m dynamics example simple -o out/simple
+cp out/simple/simple.png docs/figures/simple_example.png
+echo "figures written to docs/figures/"
