@@ -160,7 +160,7 @@ def body_terms(
     j2 = tr_e[:, :, None, None] * eye - e
     s = None
     basis = np.transpose(e, (2, 3, 0, 1)).reshape(9, nu * nu)
-    if motion_stiffness:
+    if motion_stiffness and np.any(model.motion_stiffness != 0.0):
         s = 0.5 * (model.motion_stiffness + np.swapaxes(model.motion_stiffness, 1, 2))
         basis = np.concatenate([basis, s.reshape(21, nu * nu)])
     return BodyTerms(
@@ -225,20 +225,26 @@ class _Config:
 
 
 def _configuration(terms: BodyTerms, q: np.ndarray) -> _Config:
+    nu = terms.n_modes
     s = terms.first_moment + terms.modal_momentum.T @ q
-    b = terms.modal_momentum.T.copy()
-    j = terms.inertia + np.einsum("j,jab->ab", q, terms.inertia_first_order)
-    j = j + np.einsum("j,k,jkab->ab", q, q, terms.inertia_second_order)
-    j2sym = terms.inertia_second_order + np.swapaxes(terms.inertia_second_order, 0, 1)
-    dj = terms.inertia_first_order + np.einsum("k,ikab->iab", q, j2sym)
-    h = terms.modal_angular_momentum.T + np.einsum("k,kja->aj", q, terms.modal_cross_moment)
+    b = terms.modal_momentum.T
+    j1 = terms.inertia_first_order.reshape(nu, 9)
+    j2 = terms.inertia_second_order.reshape(nu, nu * 9)
+    j2q = (q @ j2).reshape(nu, 9)  # Σ_j q_j (trE_jk U − E_jk), index k
+    j = terms.inertia + (q @ j1 + q @ j2q).reshape(3, 3)
+    # ∂/∂q_i Σ_jk q_j q_k X_jk = Σ_k q_k (X_ik + X_ki)
+    dj = j1 + j2q + np.tensordot(terms.inertia_second_order, q, axes=([1], [0])).reshape(nu, 9)
+    dj = dj.reshape(nu, 3, 3)
+    h = terms.modal_angular_momentum.T + np.tensordot(q, terms.modal_cross_moment, axes=1).T
     if terms.motion_stiffness is not None:
         sq = terms.motion_stiffness @ q  # (21, ν): S_k q
         quad = 0.5 * sq @ q  # (21,): ½ qᵀ S_k q
         s = s + quad[0:3]
         b = b + sq[0:3]
-        j = j + _inertia_map(quad)
-        dj = dj + _inertia_map(sq.T)
+        stacked = np.concatenate([quad[None, :], sq.T])  # (1+ν, 21)
+        jm = _inertia_map(stacked)
+        j = j + jm[0]
+        dj = dj + jm[1:]
         h = h + _angular_map(sq.T).T
     return _Config(s=s, b=b, j=j, dj=dj, h=h)
 
@@ -284,7 +290,7 @@ def _velocity_terms(terms: BodyTerms, q, speeds, cfg: _Config) -> np.ndarray:
     hqd = cfg.h @ qd
     wxv = _cross(w, v)
     n_v = terms.mass * wxv + _cross(w, _cross(w, cfg.s)) + 2.0 * _cross(w, bqd)
-    jdot = np.einsum("i,iab->ab", qd, cfg.dj)
+    jdot = (qd @ cfg.dj.reshape(-1, 9)).reshape(3, 3)
     n_w = _cross(cfg.s, wxv) + _cross(w, cfg.j @ w) + jdot @ w + _cross(w, hqd)
     # 2 Σ_j (ω·g_ji) q̇_j − v·(ω × B_i) − ½ ωᵀ ∂J/∂q_i ω ;  −v·(ω × B_i) = B_i·(ω × v)
     n_q = 2.0 * (terms.modal_cross_moment @ w).T @ qd

@@ -30,6 +30,7 @@ __all__ = [
     "generalized_alpha_parameters",
     "generalized_alpha_linear",
     "implicit_midpoint",
+    "cayley_attitude",
     "solve_ivp_reference",
     "time_grid",
 ]
@@ -145,12 +146,13 @@ def implicit_midpoint(
     y0: np.ndarray,
     *,
     tol: float = 1e-12,
-    max_iter: int = 20,
+    max_iter: int = 12,
 ) -> tuple[np.ndarray, int]:
     """Implicit midpoint rule ``y₁ = y₀ + h f(t₀ + h/2, (y₀ + y₁)/2)``.
 
-    Newton iterations with a finite-difference Jacobian evaluated once per
-    step at the start-of-step midpoint estimate (simplified Newton).
+    Simplified Newton iterations with a finite-difference Jacobian, which is
+    kept from step to step and refreshed when the iteration converges slowly
+    (more than 4 iterations) or fails.
 
     Parameters
     ----------
@@ -162,7 +164,8 @@ def implicit_midpoint(
         Convergence when the max-norm of the Newton update is below
         ``tol · max(1, |y|)``.
     max_iter : int
-        Newton iterations per step before giving up.
+        Newton iterations per step before refreshing the Jacobian (once) and
+        then giving up.
 
     Returns
     -------
@@ -176,35 +179,82 @@ def implicit_midpoint(
         If Newton's method does not converge (reduce the step).
     """
     nt = times.shape[0]
-    y = np.empty((nt, y0.shape[0]))
+    n = y0.shape[0]
+    y = np.empty((nt, n))
     y[0] = y0
     nfev = 0
-    eye = np.eye(y0.shape[0])
-    for n in range(nt - 1):
-        h = float(times[n + 1] - times[n])
-        tm = float(times[n]) + 0.5 * h
-        f0 = fun(tm, y[n])
+    eye = np.eye(n)
+    jac = None
+    for step in range(nt - 1):
+        h = float(times[step + 1] - times[step])
+        tm = float(times[step]) + 0.5 * h
+        y_old = y[step]
+        f0 = fun(tm, y_old)
         nfev += 1
-        jac = _jacobian(fun, tm, y[n], f0)
-        nfev += y0.shape[0]
-        lu = eye - 0.5 * h * jac
-        y_new = y[n] + h * f0
-        scale = max(1.0, float(np.max(np.abs(y[n]))))
-        for _ in range(max_iter):
-            mid = 0.5 * (y[n] + y_new)
-            res = y_new - y[n] - h * fun(tm, mid)
-            nfev += 1
-            delta = np.linalg.solve(lu, -res)
-            y_new = y_new + delta
-            if np.max(np.abs(delta)) <= tol * scale:
+        scale = max(1.0, float(np.max(np.abs(y_old))))
+        for attempt in range(2):
+            if jac is None or attempt == 1:
+                jac = _jacobian(fun, tm, y_old, f0)
+                nfev += n
+            lhs = eye - 0.5 * h * jac
+            y_new = y_old + h * f0
+            converged = False
+            for iteration in range(max_iter):
+                res = y_new - y_old - h * fun(tm, 0.5 * (y_old + y_new))
+                nfev += 1
+                delta = np.linalg.solve(lhs, -res)
+                y_new = y_new + delta
+                if np.max(np.abs(delta)) <= tol * scale:
+                    converged = True
+                    break
+            if converged:
+                if iteration > 4:
+                    jac = None
                 break
         else:
             raise RuntimeError(
-                f"implicit midpoint: Newton did not converge at t = {times[n]:.6g} "
+                f"implicit midpoint: Newton did not converge at t = {times[step]:.6g} "
                 f"(step {h:.3g}); reduce dt"
             )
-        y[n + 1] = y_new
+        y[step + 1] = y_new
     return y, nfev
+
+
+def cayley_attitude(
+    times: np.ndarray, quaternion0: np.ndarray, angular_velocity: np.ndarray
+) -> np.ndarray:
+    """Attitude of B by Cayley steps with the midpoint angular velocity.
+
+    ``C_{n+1} = C_n cay(h [ω̄×])`` with ``ω̄ = (ω_n + ω_{n+1})/2``; as a
+    quaternion ``p_{n+1} = p_n ⊗ (1, h ω̄/2)/√(1 + h²|ω̄|²/4)``.  Paired with
+    the implicit midpoint rule for the body-frame momenta (``ṗ = −ω × p``
+    becomes ``p_{n+1} = cay(−h[ω̄×]) p_n``) the N components ``C p`` are
+    conserved exactly.
+
+    Parameters
+    ----------
+    times : (nt,) array
+    quaternion0 : (4,) array
+        Scalar first, unit.
+    angular_velocity : (nt, 3) array
+        ω at the step times, B components.
+
+    Returns
+    -------
+    (nt, 4) array
+    """
+    nt = times.shape[0]
+    out = np.empty((nt, 4))
+    out[0] = quaternion0
+    for n in range(nt - 1):
+        h = float(times[n + 1] - times[n])
+        wbar = 0.5 * (angular_velocity[n] + angular_velocity[n + 1])
+        half = 0.5 * h * wbar
+        d0, d = 1.0, half
+        e0, e = out[n, 0], out[n, 1:]
+        prod = np.concatenate([[e0 * d0 - e @ d], e0 * d + d0 * e + np.cross(e, d)])
+        out[n + 1] = prod / np.sqrt(1.0 + half @ half)
+    return out
 
 
 def solve_ivp_reference(

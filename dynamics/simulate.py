@@ -31,6 +31,7 @@ from . import equations as eqs
 from .errors import SceneError
 from .integrators import (
     SCIPY_METHODS,
+    cayley_attitude,
     generalized_alpha_linear,
     implicit_midpoint,
     solve_ivp_reference,
@@ -546,11 +547,17 @@ def simulate_free(
     if prescribed_motion is not None and axes:
         u0[list(axes)] = prescribed(0.0)[0]
 
-    def evaluate(t: float, y: np.ndarray):
-        pos, att, q, u = y[0:3], y[3:7], y[7 : 7 + nu], y[7 + nu : 13 + 2 * nu].copy()
+    def effective_speeds(t: float, u_state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        u = u_state.copy()
         val, rate = prescribed(t)
         if axes:
             u[list(axes)] = val
+        return u, rate
+
+    def evaluate(t: float, z: np.ndarray):
+        """Dynamics of z = (q, u, work accumulators); independent of attitude."""
+        q = z[0:nu]
+        u, rate = effective_speeds(t, z[nu : 6 + 2 * nu])
         force = _call_vector("external_force", external_force, t, 3)
         torque = _call_vector("external_torque", external_torque, t, 3)
         fq = _call_vector("modal_force", modal_force, t, nu)
@@ -559,11 +566,12 @@ def simulate_free(
         )
         reaction = np.zeros(6)
         if axes:
-            ud = np.empty(6 + nu)
-            ud[list(axes)] = rate
+            ax = list(axes)
             fi = list(free)
-            ud[fi] = np.linalg.solve(m[np.ix_(fi, fi)], f[fi] - m[np.ix_(fi, list(axes))] @ rate)
-            reaction[list(axes)] = m[list(axes)] @ ud - f[list(axes)]
+            ud = np.empty(6 + nu)
+            ud[ax] = rate
+            ud[fi] = np.linalg.solve(m[np.ix_(fi, fi)], f[fi] - m[np.ix_(fi, ax)] @ rate)
+            reaction[ax] = m[ax] @ ud - f[ax]
         else:
             ud = np.linalg.solve(m, f)
         p_app = 0.0
@@ -575,18 +583,22 @@ def simulate_free(
             p_app += fq @ u[6:]
         p_hub = reaction @ u[0:6]
         p_damp = u[6:] @ (terms.damping * u[6:])
-        rot = quaternion_to_matrix(att)
-        ydot = np.concatenate(
-            [rot @ u[0:3], quaternion_rate(att, u[3:6]), u[6:], ud, [p_app, p_hub, p_damp]]
-        )
-        return ydot, u, reaction, m
+        zdot = np.concatenate([u[6:], ud, [p_app, p_hub, p_damp]])
+        return zdot, u, reaction, m
 
-    def rhs(t: float, y: np.ndarray) -> np.ndarray:
-        return evaluate(t, y)[0]
+    def dynamics(t: float, z: np.ndarray) -> np.ndarray:
+        return evaluate(t, z)[0]
+
+    def full_rhs(t: float, y: np.ndarray) -> np.ndarray:
+        zdot, u, _, _ = evaluate(t, y[7:])
+        att = y[3:7]
+        return np.concatenate(
+            [quaternion_to_matrix(att) @ u[0:3], quaternion_rate(att, u[3:6]), zdot]
+        )
 
     if dt is None:
         dt = default_time_step(model, t_end, float(np.linalg.norm(u0[3:6])))
-    y0 = np.concatenate([pos0, att0, q_init, u0, np.zeros(3)])
+    z0 = np.concatenate([q_init, u0, np.zeros(3)])
     info: dict = {
         "formulation": "free",
         "method": method,
@@ -599,13 +611,26 @@ def simulate_free(
     start = time.perf_counter()
     if method == "implicit-midpoint":
         times = time_grid(t_end, dt)
-        y, nfev = implicit_midpoint(rhs, times, y0)
+        z, nfev = implicit_midpoint(dynamics, times, z0)
+        u_all = np.array(
+            [effective_speeds(float(t), z[i, nu : 6 + 2 * nu])[0] for i, t in enumerate(times)]
+        )
+        att = cayley_attitude(times, att0, u_all[:, 3:6])
+        vel_n = np.einsum("nab,nb->na", quaternion_to_matrix(att), u_all[:, 0:3])
+        pos = pos0 + np.concatenate(
+            [np.zeros((1, 3)), np.cumsum(0.5 * (vel_n[1:] + vel_n[:-1]) * np.diff(times)[:, None], 0)]
+        )
+        y = np.column_stack([pos, att, z])
         idx = _subsample(times.shape[0], _output_stride(output_interval, times[1] - times[0]))
         info.update(dt=float(times[1] - times[0]), n_steps=times.shape[0] - 1)
+        info["attitude_update"] = "Cayley (midpoint ω); position by trapezoid"
     else:
         spacing = output_interval if output_interval is not None else dt
         times = time_grid(t_end, spacing)
-        y, nfev = solve_ivp_reference(rhs, t_end, y0, times, method=method, rtol=rtol, atol=atol)
+        y0 = np.concatenate([pos0, att0, z0])
+        y, nfev = solve_ivp_reference(
+            full_rhs, t_end, y0, times, method=method, rtol=rtol, atol=atol
+        )
         idx = np.arange(times.shape[0])
         info.update(dt=None, output_dt=float(times[1] - times[0]), rtol=rtol, atol=atol)
         info.update(n_steps=times.shape[0] - 1)
@@ -618,7 +643,7 @@ def simulate_free(
     lin_b = np.empty((nt, 3))
     ang_b = np.empty((nt, 3))
     for i, t in enumerate(times):
-        _, u, reactions[i], m = evaluate(float(t), y[i])
+        _, u, reactions[i], m = evaluate(float(t), y[i, 7:])
         speeds[i] = u
         mu = m @ u
         kinetic[i] = 0.5 * u @ mu
@@ -630,12 +655,13 @@ def simulate_free(
     rot = quaternion_to_matrix(att)
     lin_n = np.einsum("nab,nb->na", rot, lin_b)
     ang_n = np.einsum("nab,nb->na", rot, ang_b) + np.cross(pos, lin_n)
+    acc = 7 + 6 + 2 * nu
     energy = {
         "kinetic": kinetic,
         "strain": 0.5 * np.sum(terms.stiffness * q * q, axis=1),
-        "work_applied": y[:, 13 + 2 * nu],
-        "work_hub": y[:, 14 + 2 * nu],
-        "dissipated": y[:, 15 + 2 * nu],
+        "work_applied": y[:, acc],
+        "work_hub": y[:, acc + 1],
+        "dissipated": y[:, acc + 2],
     }
     energy["work"] = energy["work_applied"] + energy["work_hub"]
     total = energy["kinetic"] + energy["strain"]

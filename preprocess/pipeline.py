@@ -14,7 +14,7 @@ import numpy as np
 
 from dynamics.model import FlexibleBodyModel
 
-from . import fem, forms, geometric_stiffness, invariants, loads, mesh, modes
+from . import fem, forms, geometric_stiffness, invariants, loads, mesh, modes, static_correction
 from .export import assemble_model, export_model
 from .progress import StageTimer
 from .spec import PreprocessSpec
@@ -102,6 +102,16 @@ def build_model(
         static = loads.solve_unit_loads(
             basis.static_solver, load_vectors, lambda i, n: timer.item("static solves", i, n)
         )
+    correction_modes: list[int] = []
+    if spec.modes.static_correction:
+        with timer.stage("static correction"):
+            sets = list(spec.modes.static_correction)
+            omega_aug, vectors_aug, flags = static_correction.augment_with_static_responses(
+                stiffness, mass, basis.vectors, basis.omega, static[:, sets]
+            )
+            basis = modes.ModalBasis(omega_aug, vectors_aug, basis.static_solver, basis.n_converged)
+            correction_modes = [int(i) + 1 for i in np.nonzero(flags)[0]]
+        nu = basis.omega.size
     with timer.stage("geometric stiffness"):
         stiffness_sets = project(
             disc,
@@ -129,6 +139,7 @@ def build_model(
             for g, m in spec.materials.items()
         ),
         "preprocess_wall_time_s": 0.0,
+        "static_correction_modes": ",".join(map(str, correction_modes)),
     }
     model = assemble_model(
         node_coordinates=disc.node_coordinates,

@@ -31,6 +31,8 @@ Example (``meshes/cantilever.toml``)::
 
     [modes]
     count = 6                     # or: max_frequency_hz = 200.0
+    static_correction = false     # true, or load-set names e.g. ["D_11", "D_22"]:
+                                  # add their static responses to the basis
 
 Every number is checked (finite, in range); unknown keys are refused with the
 list of allowed ones.
@@ -106,10 +108,19 @@ class ClampSelector:
 
 @dataclass(frozen=True)
 class ModesSpec:
-    """How many modes: a count, or all below a frequency."""
+    """How many modes: a count, or all below a frequency; optional static correction.
+
+    Attributes
+    ----------
+    static_correction : tuple of int
+        0-based indices of the unit force sets (0..11) whose static responses
+        are added to the basis (see :mod:`preprocess.static_correction`); empty:
+        none.
+    """
 
     count: int | None = 6
     max_frequency_hz: float | None = None
+    static_correction: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -134,7 +145,7 @@ _ALLOWED = {
     "mesh": {"order", "element", "size"},
     "materials": None,
     "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance"},
-    "modes": {"count", "max_frequency_hz"},
+    "modes": {"count", "max_frequency_hz", "static_correction"},
     "groups": None,
 }
 
@@ -182,6 +193,29 @@ def _check_finite_tree(obj, where: str) -> None:
     elif isinstance(obj, list):
         for i, v in enumerate(obj):
             _check_finite_tree(v, f"{where}[{i}]")
+
+
+def _static_correction(value, where: str) -> tuple[int, ...]:
+    """``false`` → (), ``true`` → all 12 force sets, or a list of set names."""
+    from dynamics.model import LOAD_SET_NAMES
+
+    force_sets = LOAD_SET_NAMES[:12]
+    if value is False:
+        return ()
+    if value is True:
+        return tuple(range(12))
+    if isinstance(value, list) and value and all(isinstance(v, str) for v in value):
+        unknown = [v for v in value if v not in force_sets]
+        if unknown:
+            raise InputError(
+                f"{where} static_correction: unknown load set(s) {unknown}; use names from "
+                f"{list(force_sets)}"
+            )
+        return tuple(sorted({force_sets.index(v) for v in value}))
+    raise InputError(
+        f"{where} static_correction = {value!r}; use true (all 12 force sets), false, or a "
+        f'list of set names such as ["D_11", "D_22"]'
+    )
 
 
 def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) -> PreprocessSpec:
@@ -294,14 +328,15 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
     wm = _where(p, "modes")
     if "count" in modes_raw and "max_frequency_hz" in modes_raw:
         raise InputError(f"{wm}: give either count or max_frequency_hz, not both")
+    correction = _static_correction(modes_raw.get("static_correction", False), wm)
     if "max_frequency_hz" in modes_raw:
         fmax = _number(modes_raw["max_frequency_hz"], f"{wm} max_frequency_hz", positive=True)
-        modes = ModesSpec(count=None, max_frequency_hz=fmax)
+        modes = ModesSpec(count=None, max_frequency_hz=fmax, static_correction=correction)
     else:
         count = modes_raw.get("count", 6)
         if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 500:
             raise InputError(f"{wm} count = {count!r}; use an integer 1..500")
-        modes = ModesSpec(count=count)
+        modes = ModesSpec(count=count, static_correction=correction)
 
     return PreprocessSpec(
         name=name,

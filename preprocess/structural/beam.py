@@ -119,13 +119,21 @@ def _hermite(xi: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
     """Cubic Hermite functions (value/slope at both ends) and their s-derivatives."""
     L = length
     h = np.stack(
-        [1 - 3 * xi**2 + 2 * xi**3, L * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3,
-         L * (-(xi**2) + xi**3)],
+        [
+            1 - 3 * xi**2 + 2 * xi**3,
+            L * (xi - 2 * xi**2 + xi**3),
+            3 * xi**2 - 2 * xi**3,
+            L * (-(xi**2) + xi**3),
+        ],
         axis=-1,
     )
     dh = np.stack(
-        [(-6 * xi + 6 * xi**2) / L, 1 - 4 * xi + 3 * xi**2, (6 * xi - 6 * xi**2) / L,
-         -2 * xi + 3 * xi**2],
+        [
+            (-6 * xi + 6 * xi**2) / L,
+            1 - 4 * xi + 3 * xi**2,
+            (6 * xi - 6 * xi**2) / L,
+            -2 * xi + 3 * xi**2,
+        ],
         axis=-1,
     )
     return h, dh

@@ -47,6 +47,8 @@ def motion_stiffness(
             continue
         resultants = element_resultants(block, displacements)  # (m, r, K)
         phi_e = modes[block.dofs]  # (m, p, ν)
-        projected = np.einsum("epi,ercp,epj->erij", phi_e, block.unit_geometric, phi_e, optimize=True)
+        projected = np.einsum(
+            "epi,ercp,epj->erij", phi_e, block.unit_geometric, phi_e, optimize=True
+        )
         out += np.einsum("erk,erij->kij", resultants, projected, optimize=True)
     return 0.5 * (out + out.transpose(0, 2, 1))

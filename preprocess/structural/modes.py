@@ -117,7 +117,13 @@ def compute_modes(
             raise InputError(f"the model has only {n_free} free DOFs: too few for a modal basis")
         rng = np.random.default_rng(12345)
         _, vecs = spla.eigsh(
-            k_mat, k=n_ask, M=mass, sigma=0.0, which="LM", OPinv=op, tol=1e-12,
+            k_mat,
+            k=n_ask,
+            M=mass,
+            sigma=0.0,
+            which="LM",
+            OPinv=op,
+            tol=1e-12,
             v0=rng.standard_normal(n_free),
         )
         k_small = vecs.T @ (k_mat @ vecs)

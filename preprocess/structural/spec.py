@@ -298,7 +298,10 @@ def _mass(name: str, table: dict, where: str) -> MassGroup:
     ):
         raise InputError(f"{where} inertia must be a 3×3 nested list, got {raw!r}")
     inertia = np.array(
-        [[_number(v, f"{where} inertia[{i}][{j}]") for j, v in enumerate(r)] for i, r in enumerate(raw)]
+        [
+            [_number(v, f"{where} inertia[{i}][{j}]") for j, v in enumerate(r)]
+            for i, r in enumerate(raw)
+        ]
     )
     scale = max(np.abs(inertia).max(), 1e-300)
     if np.abs(inertia - inertia.T).max() > 1e-9 * scale:

@@ -1,0 +1,254 @@
+"""Full-order nonlinear reference (preprocess.reference) against independent answers.
+
+Body: a 1 m × 20 mm (b2) × 40 mm (b3) steel cantilever along b1, clamped at
+x1 = 0 (meshes/cantilever.py), 10 × 2 × 2 P2 hexahedra (1575 DOFs).  The
+answers come from outside the code under test: the exact modal solution of
+the *linear* FE equations (K, M assembled here from preprocess.forms, all modes
+by dense scipy eigh, closed-form Duhamel integrals), the Southwell formula
+ω² = ω₀² + K Ω² with the beam-theory coefficient, and Greenhill's critical
+base acceleration ρ A a L³ / EI = 7.837.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from dynamics.motion import ConstantRates, FrameState
+
+from .conftest import REPO
+
+L, W, H = 1.0, 0.02, 0.04
+E, NU, RHO = 2.1e11, 0.3, 7850.0
+AREA = W * H
+I_IN_PLANE = H * W**3 / 12  # bending toward b2
+SOUTHWELL_FIRST_MODE = 1.193  # K₁ of a cantilever spinning about its root (beam theory)
+GREENHILL = 7.837  # ρ A a L³ / EI at buckling under axial base acceleration
+TIP = {"tip": (L, 0.0, 0.0)}
+
+
+def _spec_dict(n_length: int = 5) -> dict:
+    """Spec of the test cantilever; 'hex' meshing subdivides once: 2 n_length × 2 × 2 cells."""
+    return {
+        "model": {"name": "reference-test"},
+        "geometry": {
+            "source": str(REPO / "meshes" / "cantilever.py"),
+            "parameters": {
+                "length": L,
+                "width": W,
+                "height": H,
+                "n_length": n_length,
+                "n_width": 1,
+                "n_height": 1,
+                "hex": True,
+            },
+        },
+        "mesh": {"order": 2, "element": "hex"},
+        "materials": {"body": {"E": E, "nu": NU, "rho": RHO}},
+        "clamp": {"group": "clamp"},
+        "modes": {"count": 4},
+    }
+
+
+def _spec():
+    from preprocess.spec import spec_from_dict
+
+    return spec_from_dict(_spec_dict(), REPO)
+
+
+class LinearFE:
+    """Linear FE model of the same mesh, all modes (dense), B components, free DOFs only."""
+
+    def __init__(self, disc):
+        from preprocess import fem, forms
+        from preprocess.invariants import petsc_to_scipy
+
+        k = fem.compile_form(
+            forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
+        )
+        m = fem.compile_form(forms.mass_form(disc.trial, disc.test, disc.density, disc.dx))
+        stiffness = petsc_to_scipy(fem.assemble(k)).toarray()
+        mass = petsc_to_scipy(fem.assemble(m)).toarray()
+        n = disc.n_nodes
+        clamped = np.zeros((n, 3), dtype=bool)
+        clamped[disc.clamped_nodes] = True
+        self.free = np.flatnonzero(~clamped.reshape(-1))
+        self.n_nodes = n
+        self.mass_rows = mass[self.free]  # rows of free DOFs, all columns (clamp included)
+        self.mass_full = mass
+        omega2, self.modes = scipy.linalg.eigh(
+            stiffness[np.ix_(self.free, self.free)], mass[np.ix_(self.free, self.free)]
+        )
+        self.omega = np.sqrt(omega2)
+
+    def rigid_field(self, axis: int) -> np.ndarray:
+        """Unit rigid translation along b_axis, every node, (3n,)."""
+        field = np.zeros((self.n_nodes, 3))
+        field[:, axis] = 1.0
+        return field.reshape(-1)
+
+    def nodal(self, free_values: np.ndarray) -> np.ndarray:
+        """(…, n_free) free-DOF values → (…, n, 3) nodal values (zero on the clamp)."""
+        out = np.zeros(free_values.shape[:-1] + (3 * self.n_nodes,))
+        out[..., self.free] = free_values
+        return out.reshape(free_values.shape[:-1] + (self.n_nodes, 3))
+
+    def first_bending_mode(self, axis: int, node: int) -> tuple[float, np.ndarray]:
+        """Lowest mode whose displacement at ``node`` is mostly along b_axis: (ω, (n, 3))."""
+        for j in range(self.modes.shape[1]):
+            shape = self.nodal(self.modes[:, j])
+            if abs(shape[node, axis]) > 0.9 * np.linalg.norm(shape[node]):
+                return float(self.omega[j]), shape
+        raise AssertionError(f"no bending mode along b{axis + 1}")
+
+
+@pytest.fixture(scope="module")
+def disc():
+    from preprocess import fem, mesh
+
+    spec = _spec()
+    body = mesh.mesh_body(spec.mesh, spec.clamp)
+    return fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
+
+
+@pytest.fixture(scope="module")
+def linear(disc):
+    return LinearFE(disc)
+
+
+@pytest.fixture(scope="module")
+def tip_node(disc):
+    coords = disc.node_coordinates
+    return int(np.argmin(np.linalg.norm(coords - np.array(TIP["tip"]), axis=1)))
+
+
+# --------------------------------------------------------------------------- 1. linear
+
+
+class SmoothPulse:
+    """B translates along b2 with a0 = A sin²(π t / T) for t < T, 0 after (analytic)."""
+
+    def __init__(self, amplitude: float, duration: float):
+        self.amplitude, self.duration = amplitude, duration
+
+    def state(self, t: float) -> FrameState:
+        a, tp = self.amplitude, self.duration
+        w = 2 * np.pi / tp
+        if t < tp:
+            v = a * (t / 2 - np.sin(w * t) / (2 * w))
+            vdot = a * np.sin(np.pi * t / tp) ** 2
+        else:
+            v, vdot = a * tp / 2, 0.0
+        zero = np.zeros(3)
+        return FrameState(np.array([0.0, v, 0.0]), np.array([0.0, vdot, 0.0]), zero, zero.copy())
+
+
+def _pulse_modal_response(omega, forcing, amplitude, duration, t):
+    """Exact q_j(t), q̈_j(t) of q̈ + ω² q = −F_j a0(t), q(0) = q̇(0) = 0, a0 = SmoothPulse.
+
+    a0 = (A/2)(1 − cos Ω t) on [0, T]: q = c[(1 − cos ωt)/ω² − (cos Ωt − cos ωt)/(ω² − Ω²)],
+    c = −F A/2; free vibration from (q(T), q̇(T)) after.
+    """
+    big = 2 * np.pi / duration
+    w = omega[None, :]
+    c = -forcing[None, :] * amplitude / 2
+    tt = np.minimum(t, duration)[:, None]
+    q = c * ((1 - np.cos(w * tt)) / w**2 - (np.cos(big * tt) - np.cos(w * tt)) / (w**2 - big**2))
+    qd = c * (np.sin(w * tt) / w - (w * np.sin(w * tt) - big * np.sin(big * tt)) / (w**2 - big**2))
+    s = np.maximum(t - duration, 0.0)[:, None]
+    q = np.where(t[:, None] > duration, q * np.cos(w * s) + qd / w * np.sin(w * s), q)
+    a0 = np.where(t < duration, amplitude * np.sin(np.pi * t / duration) ** 2, 0.0)
+    qdd = -forcing[None, :] * a0[:, None] - w**2 * q
+    return q, qdd, a0
+
+
+def test_small_base_pulse_matches_exact_linear_modal_solution(disc, linear, tip_node):
+    """Tiny in-plane base pulse: tip u2(t) and hub force = exact linear FE solution, 2 %.
+
+    Tip deflection ~1e-5 L, so geometric nonlinearity is ~1e-10 relative.  The
+    trapezoidal rule at 80 steps per first period lags the phase by
+    (ω dt)²/12 ≈ 5e-4 rad/rad, ≈ 1 % of the amplitude after 3 periods; the
+    poorly resolved higher modes carry < 1 % of the tip response of this smooth
+    pulse.  Hence 2 % of the peak, on the whole history.
+    """
+    from preprocess.reference import simulate_full_order
+
+    omega1, _ = linear.first_bending_mode(1, tip_node)
+    period = 2 * np.pi / omega1
+    amplitude, duration = 0.1, 0.7 * period  # m/s², s (not resonant with any mode)
+    result = simulate_full_order(
+        disc, SmoothPulse(amplitude, duration), 3 * period, period / 80, TIP, newton_tol=1e-8
+    )
+    assert result.node_indices["tip"] == tip_node and result.node_distances["tip"] < 1e-12
+
+    rigid = linear.rigid_field(1)
+    forcing = linear.modes.T @ (linear.mass_rows @ rigid)  # Φᵀ M e₂ (clamp nodes move with B)
+    q, qdd, a0 = _pulse_modal_response(linear.omega, forcing, amplitude, duration, result.t)
+    tip_linear = linear.nodal(q @ linear.modes.T)[:, tip_node, 1]
+    tip_full = result.displacements["tip"][:, 1]
+    peak = np.abs(tip_linear).max()
+    assert peak > 1e-6  # the pulse does deflect the tip (about 2e-5 m)
+    assert np.abs(tip_full - tip_linear).max() < 0.02 * peak
+
+    # Hub force along b2 = d/dt of the b2 momentum = m a0 + e₂ᵀ M ü (linear theory).
+    mass = rigid @ linear.mass_full @ rigid
+    momentum_rate = mass * a0 + (linear.mass_full @ rigid)[linear.free] @ (qdd @ linear.modes.T).T
+    hub = result.hub_force[:, 1]
+    assert np.abs(hub - momentum_rate).max() < 0.02 * np.abs(momentum_rate).max()
+
+
+# --------------------------------------------------------------------------- 2. spin
+
+
+def _zero_crossing_frequency(t: np.ndarray, x: np.ndarray) -> float:
+    """Angular frequency from linearly interpolated zero crossings (first to last)."""
+    s = np.sign(x)
+    idx = np.flatnonzero(s[:-1] * s[1:] < 0)
+    crossings = t[idx] - x[idx] * (t[idx + 1] - t[idx]) / (x[idx + 1] - x[idx])
+    assert crossings.size >= 4, "too few zero crossings to measure a frequency"
+    return np.pi * (crossings.size - 1) / (crossings[-1] - crossings[0])
+
+
+def test_spinning_cantilever_frequencies_follow_southwell(disc, linear, tip_node):
+    """Steady spin Ω about b3: flapwise ω² = ω₀² + K Ω², in-plane ω² = ω₀² + (K−1) Ω², 2 %.
+
+    Start from the nonlinear equilibrium at spin (centrifugal stretch) with a
+    small velocity along the first linear b2 and b3 modes; frequencies from the
+    zero crossings of the tip history (rotating frame).  ω₀ from the linear FE
+    eigenvalues of the same mesh, K = 1.193 from beam theory.  Ω = ω₀(flap) makes
+    the stiffening large (+48 % flap, +33 % in-plane).  Error budget: the
+    trapezoidal period elongation (ω dt)²/12 ≤ 0.2 % at ≥ 40 steps per period,
+    the mesh's own Southwell coefficient (≈ 1 % off 1.193 on this mesh → ≤ 0.3 %
+    in ω), Coriolis coupling to the (stiff) axial motion ≪ 1 %.
+    """
+    from preprocess.reference import simulate_full_order
+
+    omega_in, shape_in = linear.first_bending_mode(1, tip_node)
+    omega_flap, shape_flap = linear.first_bending_mode(2, tip_node)
+    spin = omega_flap
+    expected_in = np.sqrt(omega_in**2 + (SOUTHWELL_FIRST_MODE - 1) * spin**2)
+    expected_flap = np.sqrt(omega_flap**2 + SOUTHWELL_FIRST_MODE * spin**2)
+    # ~1e-3 m/s at the tip: amplitudes ~1e-5 m, linear regime about the spinning state.
+    kick = 1e-3 * (shape_in / shape_in[tip_node, 1] + shape_flap / shape_flap[tip_node, 2])
+    period_flap = 2 * np.pi / expected_flap
+    result = simulate_full_order(
+        disc,
+        ConstantRates(np.zeros(3), np.array([0.0, 0.0, spin])),
+        3.2 * 2 * np.pi / expected_in,
+        period_flap / 40,
+        TIP,
+        initial_displacement="equilibrium",
+        initial_velocity=kick,
+        newton_tol=1e-8,
+    )
+    tip = result.displacements["tip"]
+    # The equilibrium is stretched along b1 only (≈ ρ Ω² L³ / 3E at the tip).
+    assert tip[0, 0] == pytest.approx(RHO * spin**2 * L**3 / (3 * E), rel=0.05)
+    measured_in = _zero_crossing_frequency(result.t, tip[:, 1] - tip[0, 1])
+    measured_flap = _zero_crossing_frequency(result.t, tip[:, 2] - tip[0, 2])
+    assert measured_in == pytest.approx(expected_in, rel=0.02)
+    assert measured_flap == pytest.approx(expected_flap, rel=0.02)
+    # And the stiffening is really there (the non-spinning values are ≥ 9 % away).
+    assert abs(measured_in / omega_in - 1) > 0.25
+    assert abs(measured_flap / omega_flap - 1) > 0.4
