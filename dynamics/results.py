@@ -128,6 +128,17 @@ def run_scene(scene: Scene) -> SceneRun:
     """
     nodes = np.array([p.node_index for p in scene.points], dtype=int)
     settings = scene.integrator
+    if THEORY_PRESENT in scene.theories:
+        from .pruning import active_load_sets, missing_load_sets
+
+        missing = missing_load_sets(scene.model, active_load_sets(scene.motion, scene.duration))
+        if missing:
+            raise SceneError(
+                f"scene file {scene.path}: the motion excites load sets the model "
+                f"{scene.model_path} does not hold: {', '.join(missing)}; fix: rebuild the model "
+                f"for this scene (`python -m preprocess SPEC.toml -o MODEL --scene {scene.path}`) "
+                "or without --scene to compute all sets"
+            )
     runs: dict[str, TheoryRun] = {}
     for theory in scene.theories:
         try:

@@ -31,6 +31,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10 with tomli install
     import tomli as tomllib  # type: ignore[no-redef]
 
 __all__ = [
+    "load_scene_motion",
     "THEORY_PRESENT",
     "THEORY_CONVENTIONAL",
     "INTEGRATOR_METHODS",
@@ -708,6 +709,23 @@ def _points(data: Mapping, file: Path, model: FlexibleBodyModel) -> tuple[Output
             )
         )
     return tuple(points)
+
+
+def load_scene_motion(path: str | Path):
+    """Only the prescribed motion and duration of a scene (the model file is not read).
+
+    Used to decide which load sets a model must hold before it is built.
+
+    Returns
+    -------
+    (motion, duration)
+    """
+    file = Path(path).resolve()
+    data, _ = _read_toml(file)
+    table = _Table(file, "[scene]", data["scene"], _SCENE_KEYS)
+    duration = table.number("duration", example="60.0", required=True, strictly_positive=True)
+    _, motion, _ = _motion(data, file, file.parent)
+    return motion, duration
 
 
 def load_scene(path: str | Path) -> Scene:

@@ -21,7 +21,22 @@ def _build(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     output = args.output or f"{spec.name}.h5"
     print(f"preprocess {args.spec} -> {output}", file=sys.stderr)
-    report = build_model(spec, output, quiet=args.quiet)
+    load_sets, reason = None, ""
+    if args.scene:
+        from dynamics.model import LOAD_SET_NAMES
+        from dynamics.pruning import active_load_sets
+        from dynamics.scene import load_scene_motion
+
+        motion, duration = load_scene_motion(args.scene)
+        load_sets = active_load_sets(motion, duration)
+        names = [LOAD_SET_NAMES[k] for k in range(12) if load_sets[k]]
+        reason = f"A_k = 0 throughout scene {args.scene}"
+        print(
+            f"scene {args.scene} excites force sets {', '.join(names) or 'none'}", file=sys.stderr
+        )
+    report = build_model(
+        spec, output, quiet=args.quiet, load_sets=load_sets, load_set_reason=reason
+    )
     print(summary_table(report))
     return 0
 
@@ -45,6 +60,10 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("spec", help="spec TOML (see meshes/cantilever.toml)")
     b.add_argument("-o", "--output", help="model file to write (default: <name>.h5)")
     b.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    b.add_argument(
+        "--scene",
+        help="compute only the load sets this scene's motion excites (others flagged pruned)",
+    )
     b.set_defaults(handler=_build)
     i = sub.add_parser("inspect", help="list a CAD file's volumes and faces")
     i.add_argument("file", help="STEP/IGES/BREP (or .geo/.msh) file")

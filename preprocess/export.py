@@ -30,6 +30,8 @@ def assemble_model(
     force_set_modal_forcing: np.ndarray,
     units: str,
     metadata: dict,
+    force_sets_computed: np.ndarray | None = None,
+    pruned_reason: str = "not needed by the scene",
 ) -> FlexibleBodyModel:
     """The model of a solid body: 12 force sets computed, 9 couple sets flagged.
 
@@ -40,13 +42,19 @@ def assemble_model(
     mode_shapes : (n, 3, ν)
     force_set_stiffness : (12, ν, ν)
     force_set_modal_forcing : (ν, 12)
+    force_sets_computed : (12,) bool, optional
+        Which force sets hold computed S⁽ᵏ⁾; the others are flagged pruned.
     """
     nu = omega.size
     motion_stiffness = np.zeros((N_LOAD_SETS, nu, nu))
     motion_stiffness[:12] = force_set_stiffness
     modal_forcing = np.zeros((nu, N_LOAD_SETS))
     modal_forcing[:, :12] = force_set_modal_forcing
-    status = (STATUS_COMPUTED,) * 12 + (STATUS_NO_ROTARY,) * 9
+    computed = np.ones(12, bool) if force_sets_computed is None else force_sets_computed
+    status = (
+        tuple(STATUS_COMPUTED if c else f"pruned ({pruned_reason})" for c in computed)
+        + (STATUS_NO_ROTARY,) * 9
+    )
     return FlexibleBodyModel(
         nodes=node_coordinates,
         omega=omega,

@@ -53,6 +53,8 @@ def build_model(
     *,
     quiet: bool = False,
     geometric_stiffness_method: str = "quadrature",
+    load_sets=None,
+    load_set_reason: str = "not needed by the scene",
 ) -> PipelineReport:
     """Run the whole pipeline for a solid body and (optionally) write the model file.
 
@@ -66,6 +68,10 @@ def build_model(
     geometric_stiffness_method : {"quadrature", "assembly"}
         Project Eq. 22 on the modes at the quadrature points (fast, default) or by
         assembling each K_G⁽ᵏ⁾ (reference).
+    load_sets : (21,) bool array, optional
+        Only these unit load sets get static solves and S⁽ᵏ⁾ (pruning from a
+        scene, :func:`dynamics.pruning.active_load_sets`); the others are flagged
+        ``"pruned (<load_set_reason>)"``.  Default: all 12 force sets.
     """
     project = {
         "quadrature": geometric_stiffness.modal_geometric_stiffness,
@@ -98,9 +104,16 @@ def build_model(
         momentum_rows = -load_vectors[:, :3].T  # X_aᵀ M (clamp rows zero; φ is zero there)
         basis = modes.compute_modes(stiffness, mass, spec.modes, momentum_rows)
     nu = basis.omega.size
-    with timer.stage("static solves (12 sets)"):
-        static = loads.solve_unit_loads(
-            basis.static_solver, load_vectors, lambda i, n: timer.item("static solves", i, n)
+    wanted = np.ones(12, dtype=bool) if load_sets is None else np.asarray(load_sets)[:12].copy()
+    needed = wanted.copy()
+    needed[list(spec.modes.static_correction)] = True  # static correction needs its responses
+    solve_sets = np.nonzero(needed)[0]
+    with timer.stage(f"static solves ({solve_sets.size} sets)"):
+        static = np.zeros_like(load_vectors)
+        static[:, solve_sets] = loads.solve_unit_loads(
+            basis.static_solver,
+            load_vectors[:, solve_sets],
+            lambda i, n: timer.item("static solves", i, n),
         )
     correction_modes: list[int] = []
     if spec.modes.static_correction:
@@ -113,12 +126,15 @@ def build_model(
             correction_modes = [int(i) + 1 for i in np.nonzero(flags)[0]]
         nu = basis.omega.size
     with timer.stage("geometric stiffness"):
-        stiffness_sets = project(
-            disc,
-            static,
-            basis.vectors,
-            lambda i, n: timer.item("geometric stiffness", i, n),
-        )
+        kept = np.nonzero(wanted)[0]
+        stiffness_sets = np.zeros((12, nu, nu))
+        if kept.size:
+            stiffness_sets[kept] = project(
+                disc,
+                static[:, kept],
+                basis.vectors,
+                lambda i, n: timer.item("geometric stiffness", i, n),
+            )
     with timer.stage("invariants"):
         shapes = basis.vectors.reshape(n_nodes, 3, nu)
         inv = invariants.body_invariants(scalar_mass, disc.node_coordinates, shapes)
@@ -150,6 +166,8 @@ def build_model(
         force_set_modal_forcing=modal_forcing,
         units=spec.units,
         metadata=metadata,
+        force_sets_computed=wanted,
+        pruned_reason=load_set_reason,
     )
     for name, seconds in timer.timings.items():
         model.metadata[f"time_{name.split(' ')[0].replace(',', '')}_s"] = round(seconds, 4)

@@ -48,7 +48,7 @@ def motion_stiffness(
         resultants = element_resultants(block, displacements)  # (m, r, K)
         phi_e = modes[block.dofs]  # (m, p, ν)
         projected = np.einsum(
-            "epi,ercp,epj->erij", phi_e, block.unit_geometric, phi_e, optimize=True
+            "epi,erpq,eqj->erij", phi_e, block.unit_geometric, phi_e, optimize=True
         )
         out += np.einsum("erk,erij->kij", resultants, projected, optimize=True)
     return 0.5 * (out + out.transpose(0, 2, 1))

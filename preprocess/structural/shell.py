@@ -114,12 +114,24 @@ def _quadratic(lam: np.ndarray, grad: np.ndarray) -> tuple[np.ndarray, np.ndarra
     l1, l2, l3 = lam
     g1, g2, g3 = grad
     n = np.array(
-        [l1 * (2 * l1 - 1), l2 * (2 * l2 - 1), l3 * (2 * l3 - 1), 4 * l2 * l3, 4 * l3 * l1,
-         4 * l1 * l2]
+        [
+            l1 * (2 * l1 - 1),
+            l2 * (2 * l2 - 1),
+            l3 * (2 * l3 - 1),
+            4 * l2 * l3,
+            4 * l3 * l1,
+            4 * l1 * l2,
+        ]
     )
     dn = np.array(
-        [(4 * l1 - 1) * g1, (4 * l2 - 1) * g2, (4 * l3 - 1) * g3, 4 * (l3 * g2 + l2 * g3),
-         4 * (l1 * g3 + l3 * g1), 4 * (l2 * g1 + l1 * g2)]
+        [
+            (4 * l1 - 1) * g1,
+            (4 * l2 - 1) * g2,
+            (4 * l3 - 1) * g3,
+            4 * (l3 * g2 + l2 * g3),
+            4 * (l1 * g3 + l3 * g1),
+            4 * (l2 * g1 + l1 * g2),
+        ]
     )
     return n, dn
 

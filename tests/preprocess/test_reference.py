@@ -58,9 +58,15 @@ def _spec():
 
 
 class LinearFE:
-    """Linear FE model of the same mesh, all modes (dense), B components, free DOFs only."""
+    """Linear FE model of the same mesh (B components, free DOFs), lowest modes by scipy.
 
-    def __init__(self, disc):
+    K and M come from preprocess.forms (linear elasticity, consistent mass), not
+    from the code under test; eigenpairs by ARPACK shift-invert (σ = 0).
+    """
+
+    def __init__(self, disc, n_modes: int = 40):
+        import scipy.sparse.linalg as spla
+
         from preprocess import fem, forms
         from preprocess.invariants import petsc_to_scipy
 
@@ -68,25 +74,34 @@ class LinearFE:
             forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
         )
         m = fem.compile_form(forms.mass_form(disc.trial, disc.test, disc.density, disc.dx))
-        stiffness = petsc_to_scipy(fem.assemble(k)).toarray()
-        mass = petsc_to_scipy(fem.assemble(m)).toarray()
+        stiffness = petsc_to_scipy(fem.assemble(k)).tocsc()
+        mass = petsc_to_scipy(fem.assemble(m)).tocsc()
         n = disc.n_nodes
         clamped = np.zeros((n, 3), dtype=bool)
         clamped[disc.clamped_nodes] = True
         self.free = np.flatnonzero(~clamped.reshape(-1))
         self.n_nodes = n
-        self.mass_rows = mass[self.free]  # rows of free DOFs, all columns (clamp included)
-        self.mass_full = mass
-        omega2, self.modes = scipy.linalg.eigh(
-            stiffness[np.ix_(self.free, self.free)], mass[np.ix_(self.free, self.free)]
+        self.mass = mass  # unconstrained: the clamp nodes move with B
+        k_ff = stiffness[self.free][:, self.free].tocsc()
+        m_ff = mass[self.free][:, self.free].tocsc()
+        self.stiffness_lu = spla.splu(k_ff)
+        omega2, modes = spla.eigsh(k_ff, k=n_modes, M=m_ff, sigma=0.0, which="LM")
+        order = np.argsort(omega2)
+        self.omega = np.sqrt(omega2[order])
+        self.modes = modes[:, order] / np.sqrt(
+            np.einsum("ij,ij->j", modes[:, order], m_ff @ modes[:, order])
         )
-        self.omega = np.sqrt(omega2)
 
     def rigid_field(self, axis: int) -> np.ndarray:
         """Unit rigid translation along b_axis, every node, (3n,)."""
         field = np.zeros((self.n_nodes, 3))
         field[:, axis] = 1.0
         return field.reshape(-1)
+
+    def residual_flexibility(self, load: np.ndarray) -> np.ndarray:
+        """Quasi-static response of the modes not kept: (K⁻¹ − Σ φφᵀ/ω²) f, (n_free,)."""
+        kept = self.modes @ ((self.modes.T @ load) / self.omega**2)
+        return self.stiffness_lu.solve(load) - kept
 
     def nodal(self, free_values: np.ndarray) -> np.ndarray:
         """(…, n_free) free-DOF values → (…, n, 3) nodal values (zero on the clamp)."""
@@ -148,7 +163,7 @@ def _pulse_modal_response(omega, forcing, amplitude, duration, t):
     """Exact q_j(t), q̈_j(t) of q̈ + ω² q = −F_j a0(t), q(0) = q̇(0) = 0, a0 = SmoothPulse.
 
     a0 = (A/2)(1 − cos Ω t) on [0, T]: q = c[(1 − cos ωt)/ω² − (cos Ωt − cos ωt)/(ω² − Ω²)],
-    c = −F A/2; free vibration from (q(T), q̇(T)) after.
+    c = −F A/2; free vibration from (q(T), q̇(T)) after.  Also returns a0(t), ä0(t).
     """
     big = 2 * np.pi / duration
     w = omega[None, :]
@@ -158,19 +173,23 @@ def _pulse_modal_response(omega, forcing, amplitude, duration, t):
     qd = c * (np.sin(w * tt) / w - (w * np.sin(w * tt) - big * np.sin(big * tt)) / (w**2 - big**2))
     s = np.maximum(t - duration, 0.0)[:, None]
     q = np.where(t[:, None] > duration, q * np.cos(w * s) + qd / w * np.sin(w * s), q)
-    a0 = np.where(t < duration, amplitude * np.sin(np.pi * t / duration) ** 2, 0.0)
+    during = t < duration
+    a0 = np.where(during, amplitude * np.sin(np.pi * t / duration) ** 2, 0.0)
+    a0_ddot = np.where(during, 0.5 * amplitude * big**2 * np.cos(big * t), 0.0)
     qdd = -forcing[None, :] * a0[:, None] - w**2 * q
-    return q, qdd, a0
+    return q, qdd, a0, a0_ddot
 
 
 def test_small_base_pulse_matches_exact_linear_modal_solution(disc, linear, tip_node):
-    """Tiny in-plane base pulse: tip u2(t) and hub force = exact linear FE solution, 2 %.
+    """Tiny in-plane base pulse: tip u2(t) and hub force vs the exact linear FE solution.
 
-    Tip deflection ~1e-5 L, so geometric nonlinearity is ~1e-10 relative.  The
-    trapezoidal rule at 80 steps per first period lags the phase by
-    (ω dt)²/12 ≈ 5e-4 rad/rad, ≈ 1 % of the amplitude after 3 periods; the
-    poorly resolved higher modes carry < 1 % of the tip response of this smooth
-    pulse.  Hence 2 % of the peak, on the whole history.
+    Linear answer: 40 modes with exact Duhamel integrals plus the quasi-static
+    response of the rest (mode acceleration; those modes are > 30× faster than
+    the pulse, so this is exact to ~1e-3).  Tip deflection ~1e-5 L: geometric
+    nonlinearity ~1e-10 relative.  What is left is the trapezoidal rule's
+    second-order error: measured 0.56 % (tip) and 1.5 % (hub force) of the peak
+    at 100 steps per first period, 0.14 % and 0.42 % at 200 (period elongation
+    (ω dt)²/12 accumulated over 3 periods).  Tolerances 1.5 % and 3 %.
     """
     from preprocess.reference import simulate_full_order
 
@@ -178,24 +197,30 @@ def test_small_base_pulse_matches_exact_linear_modal_solution(disc, linear, tip_
     period = 2 * np.pi / omega1
     amplitude, duration = 0.1, 0.7 * period  # m/s², s (not resonant with any mode)
     result = simulate_full_order(
-        disc, SmoothPulse(amplitude, duration), 3 * period, period / 80, TIP, newton_tol=1e-8
+        disc, SmoothPulse(amplitude, duration), 3 * period, period / 100, TIP, newton_tol=1e-8
     )
     assert result.node_indices["tip"] == tip_node and result.node_distances["tip"] < 1e-12
 
     rigid = linear.rigid_field(1)
-    forcing = linear.modes.T @ (linear.mass_rows @ rigid)  # Φᵀ M e₂ (clamp nodes move with B)
-    q, qdd, a0 = _pulse_modal_response(linear.omega, forcing, amplitude, duration, result.t)
-    tip_linear = linear.nodal(q @ linear.modes.T)[:, tip_node, 1]
+    load = -(linear.mass @ rigid)[linear.free]  # f = −M e₂ a0(t) on the free DOFs
+    forcing = -(linear.modes.T @ load)  # q̈ + ω² q = −F a0
+    q, qdd, a0, a0_ddot = _pulse_modal_response(
+        linear.omega, forcing, amplitude, duration, result.t
+    )
+    residual = linear.residual_flexibility(load)
+    u = q @ linear.modes.T + np.outer(a0, residual)
+    udd = qdd @ linear.modes.T + np.outer(a0_ddot, residual)
+    tip_linear = linear.nodal(u)[:, tip_node, 1]
     tip_full = result.displacements["tip"][:, 1]
     peak = np.abs(tip_linear).max()
     assert peak > 1e-6  # the pulse does deflect the tip (about 2e-5 m)
-    assert np.abs(tip_full - tip_linear).max() < 0.02 * peak
+    assert np.abs(tip_full - tip_linear).max() < 0.015 * peak
 
-    # Hub force along b2 = d/dt of the b2 momentum = m a0 + e₂ᵀ M ü (linear theory).
-    mass = rigid @ linear.mass_full @ rigid
-    momentum_rate = mass * a0 + (linear.mass_full @ rigid)[linear.free] @ (qdd @ linear.modes.T).T
+    # Hub force along b2 = rate of b2 momentum = m a0 + e₂ᵀ M ü (linear theory).
+    mass = rigid @ (linear.mass @ rigid)
+    momentum_rate = mass * a0 + udd @ (linear.mass @ rigid)[linear.free]
     hub = result.hub_force[:, 1]
-    assert np.abs(hub - momentum_rate).max() < 0.02 * np.abs(momentum_rate).max()
+    assert np.abs(hub - momentum_rate).max() < 0.03 * np.abs(momentum_rate).max()
 
 
 # --------------------------------------------------------------------------- 2. spin
