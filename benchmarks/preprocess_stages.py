@@ -27,6 +27,7 @@ MODAL_STAGES = ("mesh", "assemble K, M", "modes (SLEPc)")
 
 def spec_for_dofs(target_dofs: int, n_modes: int) -> dict:
     """A 1 m × 0.02 × 0.04 cantilever meshed with n × m × 2m Q2 hexahedra."""
+
     # P2 hex nodes: (2 nl + 1)(2 nw + 1)(2 nh + 1), nh = 2 nw, nl = 25 nw
     def dofs(nw: int) -> int:
         return 3 * (50 * nw + 1) * (2 * nw + 1) * (4 * nw + 1)

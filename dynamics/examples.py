@@ -136,6 +136,7 @@ def simulate_simple_example(
     motion_stiffness: bool = True,
     method: str = "generalized-alpha",
     dt: float | None = 0.005,
+    output_interval: float | None = None,
     **model_kwargs,
 ) -> tuple[np.ndarray, np.ndarray, SimulationResult]:
     """Spin-up (Eq. 1 about b3) of the two-rod system.
@@ -149,7 +150,13 @@ def simulate_simple_example(
     model = simple_example_model(**model_kwargs)
     motion = SpinUp(axis=[0.0, 0.0, 1.0], final_rate=final_rate, rise_time=rise_time)
     res = simulate_prescribed(
-        model, motion, t_end, motion_stiffness=motion_stiffness, method=method, dt=dt
+        model,
+        motion,
+        t_end,
+        motion_stiffness=motion_stiffness,
+        method=method,
+        dt=dt,
+        output_interval=output_interval,
     )
     return res.t, simple_example_angle(model, res.q[:, 0]), res
 
@@ -178,8 +185,13 @@ def write_simple_example(outdir: str | os.PathLike, *, dt: float = 0.005) -> Pat
         "hub_radius": p["hub_radius"],
         "natural_frequency": p["natural_frequency"],
     }
-    t, theta_present, _ = simulate_simple_example(dt=dt, motion_stiffness=True, **model_kwargs)
-    _, theta_conv, _ = simulate_simple_example(dt=dt, motion_stiffness=False, **model_kwargs)
+    every = max(dt, 0.02)
+    t, theta_present, _ = simulate_simple_example(
+        dt=dt, output_interval=every, motion_stiffness=True, **model_kwargs
+    )
+    _, theta_conv, _ = simulate_simple_example(
+        dt=dt, output_interval=every, motion_stiffness=False, **model_kwargs
+    )
     path = out / "simple.csv"
     with path.open("w", newline="") as fh:
         writer = csv.writer(fh)

@@ -81,7 +81,10 @@ class SimulationResult:
     energy : dict of str to (nt,) arrays
         ``kinetic``, ``strain``, ``work`` (= ``work_hub`` + ``work_applied``),
         ``work_hub``, ``work_applied`` (external force/torque and modal
-        forces), ``dissipated`` (modal damping), ``balance`` (kinetic +
+        forces), ``dissipated`` (modal damping) — for the fixed-step
+        generalized-α run these three are trapezoidal sums over the stored
+        output times, so keep the output dense for a tight balance; the
+        adaptive methods integrate them with the state — ``balance`` (kinetic +
         strain + dissipated − work − initial energy; zero up to integration
         error), momenta ``linear_momentum_B1..3`` and
         ``angular_momentum_B1..3`` (about O, B components), and for free
@@ -303,9 +306,11 @@ def simulate_prescribed(
         q, qd, qdd = generalized_alpha_linear(system, times, q_init, qd_init, rho_inf)
         info.update(dt=float(times[1] - times[0]), rho_inf=float(rho_inf))
         info.update(n_steps=times.shape[0] - 1, n_rhs_evaluations=times.shape[0])
+        idx = _subsample(times.shape[0], _output_stride(output_interval, info["dt"]))
+        times, q, qd, qdd = times[idx], q[idx], qd[idx], qdd[idx]
         hub_f, hub_t, extra = _prescribed_outputs(terms, motion, times, q, qd, qdd, qforce)
         energy = _prescribed_energy_fixed(times, extra)
-        idx = _subsample(times.shape[0], _output_stride(output_interval, info["dt"]))
+        idx = np.arange(times.shape[0])
     else:
         spacing = output_interval if output_interval is not None else dt
         times = time_grid(t_end, spacing)

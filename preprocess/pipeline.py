@@ -12,9 +12,19 @@ from pathlib import Path
 
 import numpy as np
 
-from dynamics.model import FlexibleBodyModel
+from dynamics.model import LOAD_SET_NAMES, FlexibleBodyModel
 
-from . import fem, forms, geometric_stiffness, invariants, loads, mesh, modes, static_correction
+from . import (
+    fem,
+    forms,
+    geometric_stiffness,
+    invariants,
+    loads,
+    mesh,
+    modes,
+    static_correction,
+    truncation,
+)
 from .export import assemble_model, export_model
 from .progress import StageTimer
 from .spec import PreprocessSpec
@@ -37,6 +47,9 @@ class PipelineReport:
     n_cells : int
     checks : dict of str to float
         Self-checks (orthonormality error, S asymmetry, ...).
+    truncation_errors : dict of str to float
+        Relative energy-norm error of the modal representation of each solved
+        load set's static response (:mod:`preprocess.truncation`).
     """
 
     model: FlexibleBodyModel
@@ -45,6 +58,7 @@ class PipelineReport:
     n_dofs: int
     n_cells: int
     checks: dict[str, float] = field(default_factory=dict)
+    truncation_errors: dict[str, float] = field(default_factory=dict)
 
 
 def build_model(
@@ -135,6 +149,12 @@ def build_model(
                 basis.vectors,
                 lambda i, n: timer.item("geometric stiffness", i, n),
             )
+    errors = truncation.static_truncation_errors(
+        stiffness, mass, basis.vectors, static[:, solve_sets]
+    )
+    truncation_errors = {
+        LOAD_SET_NAMES[k]: float(e) for k, e in zip(solve_sets, errors, strict=True)
+    }
     with timer.stage("invariants"):
         shapes = basis.vectors.reshape(n_nodes, 3, nu)
         inv = invariants.body_invariants(scalar_mass, disc.node_coordinates, shapes)
@@ -169,6 +189,8 @@ def build_model(
         force_sets_computed=wanted,
         pruned_reason=load_set_reason,
     )
+    for name, err in truncation_errors.items():
+        model.metadata[f"truncation_error_{name}"] = err
     for name, seconds in timer.timings.items():
         model.metadata[f"time_{name.split(' ')[0].replace(',', '')}_s"] = round(seconds, 4)
     out_path = None
@@ -176,7 +198,9 @@ def build_model(
         with timer.stage("write model"):
             model.metadata["preprocess_wall_time_s"] = round(time.perf_counter() - t0, 3)
             out_path = export_model(output, model)
-    return PipelineReport(model, out_path, dict(timer.timings), 3 * n_nodes, n_cells, checks)
+    return PipelineReport(
+        model, out_path, dict(timer.timings), 3 * n_nodes, n_cells, checks, truncation_errors
+    )
 
 
 def fem_mass_times(mass, columns: np.ndarray) -> np.ndarray:

@@ -46,6 +46,13 @@ def summary_table(report: PipelineReport) -> str:
         lines.append(f"  {name:<28s} {seconds:8.2f} s")
         total += seconds
     lines.append(f"  {'total':<28s} {total:8.2f} s")
+    if report.truncation_errors:
+        lines.append(
+            "modal truncation error of each unit load set's static response (energy norm):"
+        )
+        items = [f"{k} {v:.2%}" for k, v in report.truncation_errors.items() if np.isfinite(v)]
+        for i in range(0, len(items), 6):
+            lines.append("  " + ", ".join(items[i : i + 6]))
     lines.append("checks: " + ", ".join(f"{k} = {v:.2e}" for k, v in report.checks.items()))
     status = m.load_set_status
     lines.append(

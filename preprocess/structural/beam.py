@@ -13,15 +13,20 @@ vector made orthogonal to x, z = x × y.  Local DOFs per node
   ``rotary_inertia`` the slice inertia ``dI = ρ w_q L diag(Ip, Iy, Iz)`` acts on
   the section rotation (θx linear, θy = −w', θz = v').  Timoshenko elements use
   the same (Euler–Bernoulli) interpolation for mass.
-- Geometric stiffness from the axial force only, ``N = EA (u2 − u1)/L`` (constant
-  per element), acting on all three centreline displacement gradients and, via
-  the polar radius of gyration, on the twist rate (Eq. 22 integrated over a
-  section with uniform σ_xx = N/A)::
+- Geometric stiffness: Eq. 22 integrated over the section for a section that
+  rotates rigidly with θ (``u(x, y, z) = u0 + θ × ρ``) under the normal stress
+  ``σ_xx = N/A + (M_y/I_y) z − (M_z/I_z) y`` of a doubly symmetric section::
 
-      K_G = N ∫ (u'δu' + v'δv' + w'δw' + (Ip/A) θx'δθx') ds.
+      K_G = ∫ N (u0'·δu0' + θ'ᵀ diag(Ip, Iy, Iz) δθ' / A) ds
+          + ∫ M_y (u0'·(δθ' × e_z) + δu0'·(θ' × e_z)) ds
+          − ∫ M_z (u0'·(δθ' × e_y) + δu0'·(θ' × e_y)) ds
 
-  Bending moments, torque and transverse shear do not enter K_G (as the paper's
-  EAL element).
+  with ``N = EA u'`` (constant per element) and ``M_y = −E I_y w''``,
+  ``M_z = E I_z v''`` at the 3 Gauss points.  The moment terms are the classical
+  lateral–torsional coupling (``−M v'θx' ~ M v''θx``); they make the
+  inertia-couple sets (pure couples: no axial force in a tree-like structure)
+  produce motion stiffness.  Torque and transverse shear stresses are not
+  included.
 """
 
 from __future__ import annotations
@@ -139,6 +144,22 @@ def _hermite(xi: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
     return h, dh
 
 
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def _curvature_rows(xi: float, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (12,) giving v'' and w'' at ξ from the local element DOFs."""
+    L = length
+    d2h = np.array([(-6 + 12 * xi) / L**2, (-4 + 6 * xi) / L, (6 - 12 * xi) / L**2,
+                    (-2 + 6 * xi) / L])
+    v2 = np.zeros(12)
+    w2 = np.zeros(12)
+    v2[[1, 5, 7, 11]] = d2h
+    w2[[2, 4, 8, 10]] = d2h * np.array([1.0, -1.0, 1.0, -1.0])
+    return v2, w2
+
+
 def _interpolation(xi: np.ndarray, length: float) -> tuple[np.ndarray, ...]:
     """Local translation N (q,3,12), rotation R (q,3,12) and their s-derivatives."""
     q = xi.size
@@ -162,6 +183,13 @@ def _interpolation(xi: np.ndarray, length: float) -> tuple[np.ndarray, ...]:
     drot[:, 0, [3, 9]] = dlin
     rot[:, 1, wcols] = -dh * wsign  # θy = −w'
     rot[:, 2, vcols] = dh  # θz = v'
+    d2h = np.stack(
+        [(-6 + 12 * xi) / length**2, (-4 + 6 * xi) / length, (6 - 12 * xi) / length**2,
+         (-2 + 6 * xi) / length],
+        axis=-1,
+    )
+    drot[:, 1, wcols] = -d2h * wsign
+    drot[:, 2, vcols] = d2h
     return trans, dtrans, rot, drot
 
 
@@ -194,8 +222,10 @@ def beam_block(group: BeamGroup, nodes: np.ndarray, lines: np.ndarray) -> Elemen
     q_inertia = np.zeros((m, 4, 3, 3))
     q_trans = np.empty((m, 4, 3, 12))
     q_rot = np.empty((m, 4, 3, 12))
-    resultant = np.zeros((m, 1, 12))
-    unit_geometric = np.empty((m, 1, 12, 12))
+    n_res = 1 + 2 * xi3.size  # N, then (M_y, M_z) at each Gauss point
+    resultant = np.zeros((m, n_res, 12))
+    unit_geometric = np.empty((m, n_res, 12, 12))
+    skew_y, skew_z = _skew(np.array([0.0, 1.0, 0.0])), _skew(np.array([0.0, 0.0, 1.0]))
     section_inertia = np.diag([sec.polar_moment, sec.second_moment_y, sec.second_moment_z])
     gyration = sec.polar_moment / sec.area
     for e in range(m):
@@ -214,11 +244,19 @@ def beam_block(group: BeamGroup, nodes: np.ndarray, lines: np.ndarray) -> Elemen
         axial[0], axial[6] = -1.0 / L, 1.0 / L
         resultant[e, 0] = mat.youngs_modulus * sec.area * (axial @ t)
         _, dtrans, _, drot = _interpolation(xi3, L)
-        g_local = L * (
+        g_local = np.empty((n_res, 12, 12))
+        g_local[0] = L * (
             np.einsum("q,qap,qak->pk", w3, dtrans, dtrans)
-            + gyration * np.einsum("q,qp,qk->pk", w3, drot[:, 0, :], drot[:, 0, :])
+            + np.einsum("q,qap,ab,qbk->pk", w3, drot, section_inertia, drot) / sec.area
         )
-        unit_geometric[e, 0] = t.T @ g_local @ t
+        for iq in range(xi3.size):
+            v2, w2 = _curvature_rows(xi3[iq], L)
+            resultant[e, 1 + 2 * iq] = -mat.youngs_modulus * sec.second_moment_y * (w2 @ t)
+            resultant[e, 2 + 2 * iq] = mat.youngs_modulus * sec.second_moment_z * (v2 @ t)
+            du, dth = dtrans[iq], drot[iq]
+            g_local[1 + 2 * iq] = -w3[iq] * L * (du.T @ skew_z @ dth + dth.T @ skew_z.T @ du)
+            g_local[2 + 2 * iq] = w3[iq] * L * (du.T @ skew_y @ dth + dth.T @ skew_y.T @ du)
+        unit_geometric[e] = np.einsum("pa,cpq,qb->cab", t, g_local, t)
     return ElementBlock(
         family="beam",
         group=group.name,

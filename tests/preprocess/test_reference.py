@@ -236,22 +236,26 @@ def _zero_crossing_frequency(t: np.ndarray, x: np.ndarray) -> float:
 
 
 def test_spinning_cantilever_frequencies_follow_southwell(disc, linear, tip_node):
-    """Steady spin Ω about b3: flapwise ω² = ω₀² + K Ω², in-plane ω² = ω₀² + (K−1) Ω², 2 %.
+    """Steady spin Ω about b3: flapwise ω² = ω₀² + K Ω², in-plane ω² = ω₀² + (K−1) Ω², 1.5 %.
 
     Start from the nonlinear equilibrium at spin (centrifugal stretch) with a
     small velocity along the first linear b2 and b3 modes; frequencies from the
     zero crossings of the tip history (rotating frame).  ω₀ from the linear FE
-    eigenvalues of the same mesh, K = 1.193 from beam theory.  Ω = ω₀(flap) makes
-    the stiffening large (+48 % flap, +33 % in-plane).  Error budget: the
-    trapezoidal period elongation (ω dt)²/12 ≤ 0.2 % at ≥ 40 steps per period,
-    the mesh's own Southwell coefficient (≈ 1 % off 1.193 on this mesh → ≤ 0.3 %
-    in ω), Coriolis coupling to the (stiff) axial motion ≪ 1 %.
+    eigenvalues of the same mesh, K = 1.193 from beam theory.  Ω = ω₀(in-plane)
+    stiffens the in-plane mode by 9 % and the flapwise one by 14 %.  Error
+    budget: this mesh's own Southwell coefficient is ≈ 1.5 % below 1.193
+    (≤ 0.8 % in ω), trapezoidal period elongation (ω dt)²/12 ≤ 0.2 % at ≥ 40
+    steps per period, Coriolis coupling to the stiff axial motion ~0.1 %;
+    measured −0.35 % (in-plane) and −0.2 % (flapwise).  Ω is kept at
+    Ω √(ρAL⁴/EI) ≈ 3.5: Southwell's linear-in-Ω² law is the small-spin slope
+    and is itself 4 % high for the in-plane mode at twice this spin, where this
+    solver gives 135.3 rad/s against 140.8 (Southwell) — see docs/reference.md.
     """
     from preprocess.reference import simulate_full_order
 
     omega_in, shape_in = linear.first_bending_mode(1, tip_node)
     omega_flap, shape_flap = linear.first_bending_mode(2, tip_node)
-    spin = omega_flap
+    spin = omega_in
     expected_in = np.sqrt(omega_in**2 + (SOUTHWELL_FIRST_MODE - 1) * spin**2)
     expected_flap = np.sqrt(omega_flap**2 + SOUTHWELL_FIRST_MODE * spin**2)
     # ~1e-3 m/s at the tip: amplitudes ~1e-5 m, linear regime about the spinning state.
@@ -268,12 +272,72 @@ def test_spinning_cantilever_frequencies_follow_southwell(disc, linear, tip_node
         newton_tol=1e-8,
     )
     tip = result.displacements["tip"]
-    # The equilibrium is stretched along b1 only (≈ ρ Ω² L³ / 3E at the tip).
-    assert tip[0, 0] == pytest.approx(RHO * spin**2 * L**3 / (3 * E), rel=0.05)
+    # The equilibrium is stretched along b1 only (ρ Ω² L³ / 3E at the tip of a bar).
+    assert tip[0, 0] == pytest.approx(RHO * spin**2 * L**3 / (3 * E), rel=0.02)
+    assert np.abs(tip[0, 1:]).max() < 1e-12
     measured_in = _zero_crossing_frequency(result.t, tip[:, 1] - tip[0, 1])
     measured_flap = _zero_crossing_frequency(result.t, tip[:, 2] - tip[0, 2])
-    assert measured_in == pytest.approx(expected_in, rel=0.02)
-    assert measured_flap == pytest.approx(expected_flap, rel=0.02)
-    # And the stiffening is really there (the non-spinning values are ≥ 9 % away).
-    assert abs(measured_in / omega_in - 1) > 0.25
-    assert abs(measured_flap / omega_flap - 1) > 0.4
+    assert measured_in == pytest.approx(expected_in, rel=0.015)
+    assert measured_flap == pytest.approx(expected_flap, rel=0.015)
+    # The stiffening is really there (expected +9.2 % and +13.9 %).
+    assert measured_in / omega_in - 1 > 0.06
+    assert measured_flap / omega_flap - 1 > 0.1
+
+
+# --------------------------------------------------------------------------- 3. Greenhill
+
+
+class UniformAcceleration:
+    """O accelerates uniformly along b_axis (no rotation): a0 = a b_axis."""
+
+    def __init__(self, acceleration: float, axis: int = 0):
+        self.direction = np.eye(3)[axis]
+        self.acceleration = acceleration
+
+    def state(self, t: float) -> FrameState:
+        zero = np.zeros(3)
+        a = self.acceleration * self.direction
+        return FrameState(a * t, a, zero, zero.copy())
+
+
+@pytest.mark.parametrize("load_ratio", [0.85, 1.15])
+def test_greenhill_axial_base_acceleration_buckles_above_7_837(load_ratio):
+    """Base acceleration toward the tip, ρ A a L³ / EI = ratio × 7.837 (Greenhill).
+
+    From the straight compressed equilibrium, a small in-plane velocity kick
+    v(x) = v₀ (x/L)².  Below the critical load the kick oscillates with a
+    bounded amplitude (about v₀/ω, ω ≈ ω₀ √(1 − ratio) ≥ 0.39 ω₀ for 0.85);
+    above it grows like sinh(s t)/s (s ≈ 0.39 ω₀ for 1.15, about e⁸ over the run).
+    The 15 % margins cover this mesh's own buckling load (≈ 1 % off beam theory)
+    by far; the thresholds (< 5 and > 100 times v₀/ω₀) separate the two regimes
+    by more than an order of magnitude each.  Also runs the spec path
+    (run_reference).
+    """
+    from preprocess.reference import run_reference
+
+    ei = E * I_IN_PLANE
+    acceleration = load_ratio * GREENHILL * ei / (RHO * AREA * L**3)
+    omega0 = 1.8751040687**2 * np.sqrt(ei / (RHO * AREA * L**4))  # Euler–Bernoulli ω₁
+    v0 = 1e-3
+
+    def kick(x):
+        return np.vstack([0 * x[0], v0 * (x[0] / L) ** 2, 0 * x[0]])
+
+    result = run_reference(
+        _spec(),
+        UniformAcceleration(acceleration),
+        4.0 * 2 * np.pi / omega0,
+        2 * np.pi / omega0 / 60,
+        TIP,
+        initial_displacement="equilibrium",
+        initial_velocity=kick,
+        newton_tol=1e-8,
+    )
+    tip = result.displacements["tip"]
+    # Straight compressed equilibrium: tip moves toward the root by ρ a L² / 2E.
+    assert tip[0, 0] == pytest.approx(-RHO * acceleration * L**2 / (2 * E), rel=0.02)
+    growth = np.abs(tip[:, 1]).max() / (v0 / omega0)
+    if load_ratio < 1:
+        assert growth < 5
+    else:
+        assert growth > 100

@@ -105,3 +105,22 @@ def test_static_correction_makes_axial_stretch_exact(tmp_path):
     )
     assert abs(axial(plain) - axial_ref) > 0.5 * abs(axial_ref)
     assert axial(corrected) == pytest.approx(axial_ref, rel=0.01)
+
+
+def test_truncation_error_estimates(tmp_path):
+    """e_k drops to zero when d⁽ᵏ⁾ is in the basis, and never grows with more modes."""
+    from preprocess.pipeline import build_model
+    from preprocess.spec import spec_from_dict
+
+    two = build_model(spec_from_dict(_spec(False), tmp_path), quiet=True)
+    corrected = build_model(spec_from_dict(_spec(["D_11"]), tmp_path), quiet=True)
+    more = _spec(False)
+    more["modes"]["count"] = 6
+    six = build_model(spec_from_dict(more, tmp_path), quiet=True)
+    assert two.truncation_errors["D_11"] > 0.9  # axial stretch: bending modes miss it
+    assert corrected.truncation_errors["D_11"] < 1e-6
+    for name, err in two.truncation_errors.items():
+        if np.isfinite(err):
+            assert six.truncation_errors[name] <= err + 1e-9
+    # the transverse sets a0_2 (b2) and a0_3 (b3) are mostly first-mode shapes
+    assert two.truncation_errors["a0_2"] < 0.2 and two.truncation_errors["a0_3"] < 0.2

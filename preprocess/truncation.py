@@ -1,0 +1,47 @@
+"""Modal-truncation error of each unit load set's static response.
+
+For load set k the exact static response is d⁽ᵏ⁾ = K⁻¹ f⁽ᵏ⁾; the kept modes
+represent its M-projection Φ Φᵀ M d⁽ᵏ⁾.  The relative energy-norm error
+
+    e_k = ‖d⁽ᵏ⁾ − Φ Φᵀ M d⁽ᵏ⁾‖_K / ‖d⁽ᵏ⁾‖_K
+
+is the share of the quasi-static inertia deformation of that set the modal
+basis misses — it tells a user whether more modes (or static correction) are
+needed for a scene that excites the set.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import solver
+
+__all__ = ["static_truncation_errors"]
+
+
+def static_truncation_errors(
+    stiffness, mass, modes: np.ndarray, static_responses: np.ndarray
+) -> np.ndarray:
+    """``e_k`` for every column of ``static_responses``.
+
+    Parameters
+    ----------
+    stiffness, mass : PETSc.Mat
+        Constrained K and M.
+    modes : (N, ν)
+        Mass-normalized basis.
+    static_responses : (N, m)
+
+    Returns
+    -------
+    (m,) array
+        In [0, 1]; NaN for a zero response (set with no load on this body).
+    """
+    projected = modes @ (solver.matrix_times_columns(mass, modes).T @ static_responses)
+    residual = static_responses - projected
+    k_res = solver.matrix_times_columns(stiffness, residual)
+    k_full = solver.matrix_times_columns(stiffness, static_responses)
+    num = np.einsum("ij,ij->j", residual, k_res)
+    den = np.einsum("ij,ij->j", static_responses, k_full)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, np.sqrt(np.clip(num, 0, None) / den), np.nan)

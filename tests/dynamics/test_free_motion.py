@@ -1,0 +1,154 @@
+"""Free motion: conservation laws and consistency with prescribed motion."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+
+from dynamics.errors import SceneError
+from dynamics.model import FlexibleBodyModel
+from dynamics.motion import SpinUp
+from dynamics.simulate import simulate_free, simulate_prescribed
+
+
+def _beam():
+    name = "beam_reference"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+def _vec(energy, name):
+    return np.stack([energy[f"{name}{i}"] for i in (1, 2, 3)], axis=1)
+
+
+def _rigid_model(first_moment=(0.0, 0.0, 0.0)):
+    # one mode that couples to nothing: q stays 0, the body is rigid
+    return FlexibleBodyModel.from_arrays(
+        omega=[10.0],
+        mass=2.0,
+        first_moment=first_moment,
+        inertia=np.diag([3.0, 2.0, 1.0]),
+        modal_momentum=np.zeros((1, 3)),
+        modal_first_moment=np.zeros((1, 3, 3)),
+        modal_second_moment=np.zeros((1, 1, 3, 3)),
+        motion_stiffness=np.zeros((21, 1, 1)),
+    )
+
+
+@pytest.mark.parametrize(
+    ("method", "options", "first_moment", "velocity"),
+    [
+        # torque-free Euler top, implicit midpoint + Cayley attitude
+        ("implicit-midpoint", {"dt": 0.02}, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+        # O off the mass centre and moving: adaptive reference method
+        ("DOP853", {"rtol": 1e-11, "atol": 1e-13, "dt": 0.5}, (0.3, -0.2, 0.1), (0.1, 0.2, -0.1)),
+    ],
+)
+def test_rigid_body_conserves_momentum_and_energy(method, options, first_moment, velocity):
+    # Spin about the minor axis (J3 = 1 < 2 < 3: stable) with a small nutation,
+    # 100 spin periods. Exact invariants: H (in N, about N's origin) and T.
+    # Tolerance 1e-8 relative (the brief); the midpoint rule conserves both
+    # quadratic invariants to Newton tolerance, DOP853 to ~rtol per unit time.
+    spin = 2.0 * np.pi
+    u0 = [*velocity, 0.05, 0.03, spin]
+    res = simulate_free(_rigid_model(first_moment), 100.0, initial_speeds=u0, method=method,
+                        output_interval=0.5, **options)
+    h = _vec(res.energy, "angular_momentum_N")
+    assert np.max(np.linalg.norm(h - h[0], axis=1)) < 1e-8 * np.linalg.norm(h[0])
+    t = res.energy["kinetic"]
+    assert np.max(np.abs(t / t[0] - 1.0)) < 1e-8
+    assert np.max(np.abs(res.q)) == 0.0
+    np.testing.assert_allclose(np.linalg.norm(res.attitude, axis=1), 1.0, atol=1e-12)
+
+
+def test_flexible_free_body_conserves_momentum_and_energy():
+    # Free-floating beam (2 modes per plane), spinning and nutating with modal
+    # motion, no damping: H_N, P_N and T + V are exact invariants of the
+    # (Lagrangian) equations; DOP853 at rtol 1e-10 over 10 s keeps them to
+    # < 1e-7 relative.
+    fe = _beam().cantilever(n_elements=6, n_modes_per_plane=2, ei_chord=1.0, ei_flap=2.0)
+    nu = fe.model.n_modes
+    qd0 = 0.05 * np.ones(nu)
+    res = simulate_free(fe.model, 10.0, initial_speeds=[0.01, 0.02, 0.0, 0.1, 0.2, 2.0],
+                        qdot0=qd0, method="DOP853", rtol=1e-10, atol=1e-12, dt=0.1)
+    h = _vec(res.energy, "angular_momentum_N")
+    p = _vec(res.energy, "linear_momentum_N")
+    assert np.max(np.abs(res.q)) > 1e-3  # the body really deforms
+    assert np.max(np.linalg.norm(h - h[0], axis=1)) < 1e-7 * np.linalg.norm(h[0])
+    assert np.max(np.linalg.norm(p - p[0], axis=1)) < 1e-7 * np.linalg.norm(p[0])
+    e = res.energy["kinetic"] + res.energy["strain"]
+    assert np.max(np.abs(e / e[0] - 1.0)) < 1e-7
+
+
+def test_flexible_free_body_implicit_midpoint_energy():
+    # Same body with the fixed-step implicit midpoint rule: T + V is conserved
+    # to O(h²) without drift; 1e-4 relative at 40 steps per shortest period.
+    fe = _beam().cantilever(n_elements=6, n_modes_per_plane=1, ei_chord=1.0, ei_flap=2.0)
+    res = simulate_free(fe.model, 5.0, initial_speeds=[0, 0, 0, 0.1, 0.2, 2.0],
+                        qdot0=[0.05, 0.05], dt=0.02, output_interval=0.1)
+    e = res.energy["kinetic"] + res.energy["strain"]
+    assert np.max(np.abs(e / e[0] - 1.0)) < 1e-4
+    h = _vec(res.energy, "angular_momentum_N")
+    assert np.max(np.linalg.norm(h - h[0], axis=1)) < 1e-4 * np.linalg.norm(h[0])
+
+
+def test_prescribed_motion_replayed_as_free_motion_with_hub_loads():
+    # Spin-up of a pinned beam (prescribed), then the same body free with the
+    # measured hub force and torque applied as external loads (cubic splines
+    # on a 0.01 s grid: interpolation error ~ h⁴ q'''' ≪ 1e-5 of the peak).
+    # The free run must reproduce q(t): tolerance 1e-4 of max|q|.
+    fe = _beam().cantilever(n_elements=6, n_modes_per_plane=1, ei_chord=1.0, ei_flap=2.0)
+    motion = SpinUp(axis=[0, 0, 1], final_rate=2.0, rise_time=3.0)
+    opts = dict(method="DOP853", rtol=1e-10, atol=1e-12, dt=0.01)
+    ref = simulate_prescribed(fe.model, motion, 4.0, **opts)
+    force = CubicSpline(ref.t, ref.hub_force, axis=0)
+    torque = CubicSpline(ref.t, ref.hub_torque, axis=0)
+    free = simulate_free(fe.model, 4.0, initial_speeds=np.zeros(6), external_force=force,
+                         external_torque=torque, **opts)
+    scale = np.max(np.abs(ref.q))
+    assert np.max(np.abs(free.q - ref.q)) < 1e-4 * scale
+    np.testing.assert_allclose(free.speeds[-1, 5], 2.0, atol=1e-4)
+
+
+def test_all_axes_prescribed_equals_prescribed_motion():
+    # simulate_free with all six rigid speeds prescribed is the prescribed
+    # problem: same q(t) and hub loads to integration tolerance (1e-6 rel).
+    fe = _beam().cantilever(n_elements=6, n_modes_per_plane=1, ei_chord=1.0, ei_flap=2.0)
+    motion = SpinUp(axis=[0, 0, 1], final_rate=2.0, rise_time=3.0)
+    opts = dict(method="DOP853", rtol=1e-10, atol=1e-12, dt=0.05)
+    ref = simulate_prescribed(fe.model, motion, 4.0, **opts)
+    free = simulate_free(fe.model, 4.0, initial_speeds=np.zeros(6), prescribed_axes=range(6),
+                         prescribed_motion=motion, **opts)
+    np.testing.assert_allclose(free.q, ref.q, atol=1e-6 * np.max(np.abs(ref.q)))
+    np.testing.assert_allclose(free.hub_torque, ref.hub_torque,
+                               atol=1e-6 * np.max(np.abs(ref.hub_torque)))
+
+
+def test_input_validation():
+    model = _rigid_model()
+    with pytest.raises(SceneError, match="t_end"):
+        simulate_free(model, -1.0, initial_speeds=np.zeros(6))
+    with pytest.raises(SceneError, match="method"):
+        simulate_free(model, 1.0, initial_speeds=np.zeros(6), method="euler")
+    with pytest.raises(SceneError, match="dt"):
+        simulate_free(model, 1.0, initial_speeds=np.zeros(6), dt=0.0)
+    with pytest.raises(SceneError, match="initial_speeds"):
+        simulate_free(model, 1.0, initial_speeds=np.zeros(5))
+    with pytest.raises(SceneError, match="prescribed axis"):
+        simulate_free(model, 1.0, initial_speeds=np.zeros(6), prescribed_axes=["w9"])
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
+    with pytest.raises(SceneError, match="t_end"):
+        simulate_prescribed(model, motion, float("nan"))
+    with pytest.raises(SceneError, match="method"):
+        simulate_prescribed(model, motion, 1.0, method="RK4")
+    with pytest.raises(SceneError, match="rho_inf"):
+        simulate_prescribed(model, motion, 1.0, rho_inf=1.5)
+    with pytest.raises(SceneError, match="motion"):
+        simulate_prescribed(model, object(), 1.0)

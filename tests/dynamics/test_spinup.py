@@ -1,0 +1,44 @@
+"""Spin-up of a cantilever above its first (chordwise) frequency (paper Fig. 6)."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from dynamics.motion import SpinUp
+from dynamics.simulate import simulate_prescribed
+
+
+def _beam():
+    name = "beam_reference"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+def test_spin_up_bounded_with_motion_stiffness_growing_without():
+    # ω₁ = 3.516 rad/s (chordwise); Ω = 1.5 ω₁ about b3, T = 10 s. The
+    # conventional chordwise stiffness ω₁² − Ω² < 0 makes it grow like
+    # exp(√(Ω²−ω₁²) t) ≈ exp(3.9 t) after Ω passes ω₁; the present theory
+    # (ω₁² + 0.193 Ω²) stays at the quasi-static bending of the spin-up, whose
+    # scale is C·a/ω² ~ (Ω/T)/ω₁² ~ 0.05.
+    fe = _beam().cantilever(n_elements=8, n_modes_per_plane=2, ei_chord=1.0, ei_flap=2.0)
+    omega_1 = fe.model.omega[0]
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.5 * omega_1, rise_time=10.0)
+    common = dict(dt=0.005, output_interval=0.05)
+    present = simulate_prescribed(fe.model, motion, 15.0, motion_stiffness=True, **common)
+    conv = simulate_prescribed(fe.model, motion, 15.0, motion_stiffness=False, **common)
+    amp_p = np.max(np.abs(present.q), axis=1)
+    amp_c = np.max(np.abs(conv.q), axis=1)
+    late = present.t > 10.0
+    assert np.max(amp_p) < 0.2
+    # bounded: after spin-up the present response does not grow
+    assert np.max(amp_p[present.t > 12.5]) < 1.5 * np.max(amp_p[(present.t > 10) & (present.t < 12.5)])
+    assert amp_c[-1] > 1e4 * np.max(amp_p[late])
+    # the energy bookkeeping closes (generalized-α, dense output): 1e-3 of the work
+    scale = np.max(np.abs(present.energy["work"]))
+    assert np.max(np.abs(present.energy["balance"])) < 1e-3 * scale
