@@ -31,6 +31,7 @@ __all__ = [
     "generalized_alpha_linear",
     "implicit_midpoint",
     "cayley_attitude",
+    "cayley_position",
     "solve_ivp_reference",
     "time_grid",
 ]
@@ -254,6 +255,49 @@ def cayley_attitude(
         e0, e = out[n, 0], out[n, 1:]
         prod = np.concatenate([[e0 * d0 - e @ d], e0 * d + d0 * e + np.cross(e, d)])
         out[n + 1] = prod / np.sqrt(1.0 + half @ half)
+    return out
+
+
+def cayley_position(
+    times: np.ndarray,
+    position0: np.ndarray,
+    quaternions: np.ndarray,
+    velocity: np.ndarray,
+    angular_velocity: np.ndarray,
+) -> np.ndarray:
+    """Position of O companion to :func:`cayley_attitude`.
+
+    ``X_{n+1} = X_n + h C_n (v̄ + (h/2) ω̄ × v̄) / (1 + h²|ω̄|²/4)`` with
+    midpoint ``v̄``, ``ω̄``: with the implicit midpoint rule for the speeds of
+    a rigid body this makes the angular momentum about N's origin,
+    ``X × P + C π``, an exact invariant of the discrete map (with
+    ``(N a) × (N b) = det N · N⁻ᵀ (a × b)`` for ``N = U − (h/2)[ω̄×]``).
+
+    Parameters
+    ----------
+    times : (nt,)
+    position0 : (3,)
+        Position of O in N.
+    quaternions : (nt, 4)
+        Attitude from :func:`cayley_attitude`.
+    velocity, angular_velocity : (nt, 3)
+        ``v`` and ``ω`` at the step times, B components.
+
+    Returns
+    -------
+    (nt, 3) array
+    """
+    from .kinematics import quaternion_to_matrix
+
+    rot = quaternion_to_matrix(quaternions)
+    out = np.empty((times.shape[0], 3))
+    out[0] = position0
+    for n in range(times.shape[0] - 1):
+        h = float(times[n + 1] - times[n])
+        vbar = 0.5 * (velocity[n] + velocity[n + 1])
+        wbar = 0.5 * (angular_velocity[n] + angular_velocity[n + 1])
+        step = (vbar + 0.5 * h * np.cross(wbar, vbar)) / (1.0 + 0.25 * h * h * (wbar @ wbar))
+        out[n + 1] = out[n] + h * rot[n] @ step
     return out
 
 

@@ -32,6 +32,7 @@ from .errors import SceneError
 from .integrators import (
     SCIPY_METHODS,
     cayley_attitude,
+    cayley_position,
     generalized_alpha_linear,
     implicit_midpoint,
     solve_ivp_reference,
@@ -621,14 +622,11 @@ def simulate_free(
             [effective_speeds(float(t), z[i, nu : 6 + 2 * nu])[0] for i, t in enumerate(times)]
         )
         att = cayley_attitude(times, att0, u_all[:, 3:6])
-        vel_n = np.einsum("nab,nb->na", quaternion_to_matrix(att), u_all[:, 0:3])
-        pos = pos0 + np.concatenate(
-            [np.zeros((1, 3)), np.cumsum(0.5 * (vel_n[1:] + vel_n[:-1]) * np.diff(times)[:, None], 0)]
-        )
+        pos = cayley_position(times, pos0, att, u_all[:, 0:3], u_all[:, 3:6])
         y = np.column_stack([pos, att, z])
         idx = _subsample(times.shape[0], _output_stride(output_interval, times[1] - times[0]))
         info.update(dt=float(times[1] - times[0]), n_steps=times.shape[0] - 1)
-        info["attitude_update"] = "Cayley (midpoint ω); position by trapezoid"
+        info["attitude_update"] = "Cayley steps with the midpoint ω (momentum-consistent)"
     else:
         spacing = output_interval if output_interval is not None else dt
         times = time_grid(t_end, spacing)

@@ -65,20 +65,32 @@ class StaticSolver:
     stiffness: PETSc.Mat
 
     def solve(self, rhs: np.ndarray, *, what: str = "static load") -> np.ndarray:
-        """Solve for one right-hand side (N_local,) and check the residual."""
+        """Solve for one right-hand side (N_local,), refine once and check the error.
+
+        The check is on the normwise backward error ``‖r‖ / (‖K‖ ‖x‖ + ‖b‖)``,
+        which is ~1e-16 for a backward-stable LU whatever the conditioning
+        (slender bodies have cond(K) ~ 1e10); a singular K gives O(1) or NaN.
+        """
         b = vector_from_array(self.stiffness, rhs)
         x = self.stiffness.createVecRight()
         self.ksp.solve(b, x)
-        solution = array_from_vector(x)
         r = self.stiffness.createVecLeft()
-        self.stiffness.mult(x, r)
-        r.axpy(-1.0, b)
-        bnorm = b.norm()
-        if not np.all(np.isfinite(solution)) or r.norm() > 1e-6 * max(bnorm, 1e-300):
+        correction = self.stiffness.createVecRight()
+        for _ in range(2):  # residual, one step of iterative refinement, final residual
+            self.stiffness.mult(x, r)
+            r.aypx(-1.0, b)  # r = b - K x
+            if _ == 0:
+                self.ksp.solve(r, correction)
+                x.axpy(1.0, correction)
+        solution = array_from_vector(x)
+        k_norm = self.stiffness.norm(PETSc.NormType.INFINITY)
+        scale = k_norm * x.norm(PETSc.NormType.INFINITY) + b.norm(PETSc.NormType.INFINITY)
+        backward = r.norm(PETSc.NormType.INFINITY) / max(scale, 1e-300)
+        if not np.all(np.isfinite(solution)) or backward > 1e-10:
             raise InputError(
-                f"the static solve for {what} failed (relative residual "
-                f"{r.norm() / max(bnorm, 1e-300):.2e}): the stiffness matrix is singular. "
-                "Check that the clamp group constrains every connected part of the body."
+                f"the static solve for {what} failed (backward error {backward:.2e}): the "
+                "stiffness matrix is singular. Check that the clamp group constrains every "
+                "connected part of the body."
             )
         return solution
 

@@ -300,17 +300,17 @@ class UniformAcceleration:
         return FrameState(a * t, a, zero, zero.copy())
 
 
-@pytest.mark.parametrize("load_ratio", [0.85, 1.15])
+@pytest.mark.parametrize("load_ratio", [0.95, 1.05])
 def test_greenhill_axial_base_acceleration_buckles_above_7_837(load_ratio):
     """Base acceleration toward the tip, ρ A a L³ / EI = ratio × 7.837 (Greenhill).
 
     From the straight compressed equilibrium, a small in-plane velocity kick
-    v(x) = v₀ (x/L)².  Below the critical load the kick oscillates with a
-    bounded amplitude (about v₀/ω, ω ≈ ω₀ √(1 − ratio) ≥ 0.39 ω₀ for 0.85);
-    above it grows like sinh(s t)/s (s ≈ 0.39 ω₀ for 1.15, about e⁸ over the run).
-    The 15 % margins cover this mesh's own buckling load (≈ 1 % off beam theory)
-    by far; the thresholds (< 5 and > 100 times v₀/ω₀) separate the two regimes
-    by more than an order of magnitude each.  Also runs the spec path
+    v(x) = v₀ (x/L)², 4 periods of the unloaded beam.  Below the critical load
+    the kick oscillates with a bounded amplitude ≈ v₀/ω, ω ≈ ω₀ √(1 − ratio)
+    (≤ 4.5 v₀/ω₀ at 0.95; measured 3.6); above it grows like sinh(s t)/s
+    (measured 295 v₀/ω₀ at 1.05).  Thresholds 6 and 60.  The 5 % margins
+    cover this mesh's own buckling load: runs at 0.97 and 1.03 still separate
+    (4.3 vs 91), so it is within 3 % of 7.837.  Also runs the spec path
     (run_reference).
     """
     from preprocess.reference import run_reference
@@ -334,10 +334,48 @@ def test_greenhill_axial_base_acceleration_buckles_above_7_837(load_ratio):
         newton_tol=1e-8,
     )
     tip = result.displacements["tip"]
-    # Straight compressed equilibrium: tip moves toward the root by ρ a L² / 2E.
+    # Straight compressed equilibrium: the tip moves toward the root by ρ a L² / 2E.
     assert tip[0, 0] == pytest.approx(-RHO * acceleration * L**2 / (2 * E), rel=0.02)
+    assert result.info["n_cells"] == 40 and result.info["element"] == "hex P2"
     growth = np.abs(tip[:, 1]).max() / (v0 / omega0)
     if load_ratio < 1:
-        assert growth < 5
+        assert growth < 6
     else:
-        assert growth > 100
+        assert growth > 60
+
+
+# --------------------------------------------------------------------------- API details
+
+
+def test_full_and_modified_newton_agree(disc, tip_node):
+    """Reusing the factorized Jacobian changes the cost, not the answer (to newton_tol)."""
+    from preprocess.reference import simulate_full_order
+
+    motion = UniformAcceleration(2000.0, axis=1)
+    runs = [
+        simulate_full_order(disc, motion, 2e-3, 5e-4, TIP, newton_tol=1e-10, reuse_jacobian=reuse)
+        for reuse in (False, True)
+    ]
+    full, modified = (r.final_displacement for r in runs)
+    assert np.abs(full - modified).max() < 1e-8 * np.abs(full).max()
+    assert runs[0].info["jacobian_factorizations"] == runs[0].info["newton_iterations_total"]
+    assert runs[1].info["jacobian_factorizations"] < runs[0].info["jacobian_factorizations"]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"dt": 0.0}, "dt must be > 0"),
+        ({"t_end": -1.0}, "t_end must be > t_start"),
+        ({"output_points": {"p": (1.0, 2.0)}}, "must be 3 finite numbers"),
+        ({"initial_displacement": "relaxed"}, "'equilibrium'"),
+        ({"initial_velocity": np.zeros(7)}, "initial_velocity must have shape"),
+    ],
+)
+def test_bad_input_is_refused_with_a_message(disc, kwargs, message):
+    from dynamics.errors import InputError
+    from preprocess.reference import simulate_full_order
+
+    args = {"t_end": 1e-3, "dt": 1e-3, "output_points": TIP} | kwargs
+    with pytest.raises(InputError, match=message):
+        simulate_full_order(disc, ConstantRates(np.zeros(3), np.zeros(3)), **args)
