@@ -204,8 +204,8 @@ def _inertia_map(x: np.ndarray) -> np.ndarray:
     """
     p = _p_matrix(x)
     tr = np.trace(p, axis1=-2, axis2=-1)[..., None, None]
-    return 2.0 * tr * _I3 - p - np.swapaxes(p, -1, -2) - 2.0 * couple_quadratic_matrix(
-        x[..., 15:21]
+    return (
+        2.0 * tr * _I3 - p - np.swapaxes(p, -1, -2) - 2.0 * couple_quadratic_matrix(x[..., 15:21])
     )
 
 
@@ -491,7 +491,5 @@ def hub_loads(
     hub_torque : (3,)
         Torque the support applies about O [force·length], B components.
     """
-    hub_f, hub_t, _, _, _ = frame_outputs(
-        terms, state, q, qdot, qddot, force=force, torque=torque
-    )
+    hub_f, hub_t, _, _, _ = frame_outputs(terms, state, q, qdot, qddot, force=force, torque=torque)
     return hub_f, hub_t

@@ -92,8 +92,10 @@ def simple_example_model(
     if spring_stiffness is not None:
         omega1 = np.sqrt(spring_stiffness / (m * rod**2))
     else:
-        omega1 = FIG4_PARAMETERS["natural_frequency"] if natural_frequency is None else float(
-            natural_frequency
+        omega1 = (
+            FIG4_PARAMETERS["natural_frequency"]
+            if natural_frequency is None
+            else float(natural_frequency)
         )
     arm = hub + rod
     b1, b2 = np.eye(3)[0], np.eye(3)[1]

@@ -200,7 +200,9 @@ def implicit_midpoint(
             lhs = eye - 0.5 * h * jac
             y_new = y_old + h * f0
             converged = False
-            for iteration in range(max_iter):
+            n_iter = 0
+            for _ in range(max_iter):
+                n_iter += 1
                 res = y_new - y_old - h * fun(tm, 0.5 * (y_old + y_new))
                 nfev += 1
                 delta = np.linalg.solve(lhs, -res)
@@ -209,7 +211,7 @@ def implicit_midpoint(
                     converged = True
                     break
             if converged:
-                if iteration > 4:
+                if n_iter > 5:
                     jac = None
                 break
         else:
@@ -326,7 +328,14 @@ def solve_ivp_reference(
     if method not in SCIPY_METHODS:
         raise ValueError(f"unknown scipy method {method!r}; use one of {SCIPY_METHODS}")
     sol = solve_ivp(
-        fun, (0.0, t_end), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol, dense_output=False
+        fun,
+        (0.0, t_end),
+        y0,
+        method=method,
+        t_eval=t_eval,
+        rtol=rtol,
+        atol=atol,
+        dense_output=False,
     )
     if not sol.success:
         raise RuntimeError(f"solve_ivp ({method}) failed: {sol.message}")

@@ -567,9 +567,7 @@ def simulate_free(
         force = _call_vector("external_force", external_force, t, 3)
         torque = _call_vector("external_torque", external_torque, t, 3)
         fq = _call_vector("modal_force", modal_force, t, nu)
-        m, f = eqs.mass_and_right_hand_side(
-            terms, q, u, force=force, torque=torque, modal_force=fq
-        )
+        m, f = eqs.mass_and_right_hand_side(terms, q, u, force=force, torque=torque, modal_force=fq)
         reaction = np.zeros(6)
         if axes:
             ax = list(axes)

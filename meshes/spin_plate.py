@@ -15,13 +15,13 @@ def build(model, length=72.0, width=48.0, n_length=12, n_width=8, quads=True):
     clamp, corner = [], []
     for _, tag in model.getEntities(1):
         box = model.getBoundingBox(1, tag)
-        horizontal = abs(box[4] - box[1]) < 1e-9 * width
+        horizontal = abs(box[4] - box[1]) < 1e-5 * width
         model.mesh.setTransfiniteCurve(tag, (n_length if horizontal else n_width) + 1)
-        if abs(box[0]) < 1e-9 * length and abs(box[3]) < 1e-9 * length:
+        if abs(box[0]) < 1e-5 * length and abs(box[3]) < 1e-5 * length:
             clamp.append(tag)
     for _, tag in model.getEntities(0):
         box = model.getBoundingBox(0, tag)
-        if abs(box[0] - length) < 1e-9 * length and abs(box[1] - width / 2) < 1e-9 * width:
+        if abs(box[0] - length) < 1e-5 * length and abs(box[1] - width / 2) < 1e-5 * width:
             corner.append(tag)
     model.mesh.setTransfiniteSurface(surface)
     if quads:

@@ -6,11 +6,13 @@ import argparse
 import sys
 import warnings
 
+import numpy as np
+
 from dynamics.errors import FlexbodyError
 
 __all__ = ["main"]
 
-_SUBCOMMANDS = ("build", "inspect")
+_SUBCOMMANDS = ("build", "inspect", "reference")
 
 
 def _build(args: argparse.Namespace) -> int:
@@ -48,6 +50,34 @@ def _inspect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reference(args: argparse.Namespace) -> int:
+    from .reference_scene import load_reference_scene, run_reference_scene, write_reference
+
+    scene = load_reference_scene(args.scene, dt=args.dt)
+    print(
+        f"full-order reference: {scene.name}, mesh of {scene.spec_path}, dt {scene.dt:g}, "
+        f"{scene.duration:g} long",
+        file=sys.stderr,
+    )
+    result = run_reference_scene(scene)
+    files = write_reference(args.output, scene, result)
+    for name in scene.points:
+        peak = float(np.abs(result.displacements[name]).max())
+        print(
+            f"  {name}: node {result.node_indices[name]} at "
+            f"{np.round(result.node_coordinates[name], 6).tolist()}, peak |u_i| {peak:.6g}"
+        )
+    info = result.info
+    print(
+        f"  {info.get('n_steps')} steps, {info.get('n_dofs')} DOFs, "
+        f"{info.get('newton_iterations_total')} Newton iterations, "
+        f"wall time {info.get('wall_time_s', float('nan')):.1f} s"
+    )
+    for path in files.values():
+        print(f"  wrote {path}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m preprocess",
@@ -68,6 +98,13 @@ def _parser() -> argparse.ArgumentParser:
     i = sub.add_parser("inspect", help="list a CAD file's volumes and faces")
     i.add_argument("file", help="STEP/IGES/BREP (or .geo/.msh) file")
     i.set_defaults(handler=_inspect)
+    r = sub.add_parser(
+        "reference", help="full-order geometrically nonlinear FE run of a scene (the truth)"
+    )
+    r.add_argument("scene", help="scene TOML with [scene] spec naming the mesh")
+    r.add_argument("-o", "--output", required=True, help="output folder")
+    r.add_argument("--dt", type=float, help="time step (default: the scene's [integrator] dt)")
+    r.set_defaults(handler=_reference)
     return parser
 
 

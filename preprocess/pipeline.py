@@ -87,6 +87,15 @@ def build_model(
         scene, :func:`dynamics.pruning.active_load_sets`); the others are flagged
         ``"pruned (<load_set_reason>)"``.  Default: all 12 force sets.
     """
+    from .structural.pipeline import build_structural_model, uses_structural_families
+
+    if uses_structural_families(spec):
+        report = build_structural_model(spec, output=None, quiet=quiet)
+        if load_sets is not None:
+            report.model = _prune_statuses(report.model, load_sets, load_set_reason)
+        if output is not None:
+            report.output = export_model(output, report.model)
+        return report
     project = {
         "quadrature": geometric_stiffness.modal_geometric_stiffness,
         "assembly": geometric_stiffness.modal_geometric_stiffness_by_assembly,
@@ -201,6 +210,20 @@ def build_model(
     return PipelineReport(
         model, out_path, dict(timer.timings), 3 * n_nodes, n_cells, checks, truncation_errors
     )
+
+
+def _prune_statuses(model: FlexibleBodyModel, load_sets, reason: str) -> FlexibleBodyModel:
+    """Flag (and zero) the computed sets outside ``load_sets`` as pruned."""
+    import dataclasses
+
+    mask = np.asarray(load_sets, dtype=bool)
+    status = list(model.load_set_status)
+    s = model.motion_stiffness.copy()
+    for k in range(len(status)):
+        if not mask[k] and status[k] == "computed":
+            status[k] = f"pruned ({reason})"
+            s[k] = 0.0
+    return dataclasses.replace(model, motion_stiffness=s, load_set_status=tuple(status))
 
 
 def fem_mass_times(mass, columns: np.ndarray) -> np.ndarray:

@@ -10,7 +10,9 @@ acceleration ``a = a0 + α × (X+u) + ω × (ω × (X+u)) + 2 ω × u̇ + ü``; 
 
 Time integration: generalized-α (Chung & Hulbert 1993) with spectral radius
 ``rho_inf`` (1 = non-dissipative trapezoidal rule); every step is solved by
-full Newton (Jacobian by ``ufl.derivative``, MUMPS LU).  See ``docs/reference.md``.
+Newton's method (exact Jacobian by ``ufl.derivative``, MUMPS LU), by default
+re-using the factorization while it still contracts fast (modified Newton).
+See ``docs/reference.md``.
 
 The DOLFINx/PETSc calls beyond :mod:`preprocess.fem` (vector assembly, boundary
 rows, the LU solver) are gathered in the ``_assemble_*`` / ``_lu_solver``
@@ -604,7 +606,7 @@ def simulate_full_order(
             progress(k, n_steps)
 
     info = {
-        "method": "generalized-alpha (Chung-Hulbert 1993), full Newton, MUMPS LU",
+        "method": "generalized-alpha (Chung-Hulbert 1993), Newton, MUMPS LU",
         "formulation": "total Lagrangian, St. Venant-Kirchhoff, moving frame B",
         "rho_inf": float(rho_inf),
         "alpha_m": integrator.alpha_m,

@@ -137,6 +137,9 @@ class PreprocessSpec:
     #: Raw ``[groups.<name>]`` tables (element family per physical group: beams,
     #: shells, membranes, lumped masses); validated by ``preprocess.structural``.
     groups: dict = field(default_factory=dict)
+    #: Raw ``[load_sets]`` table (``count = 12 | 21``), validated by
+    #: ``preprocess.structural.spec``; solids always compute the 12 force sets.
+    load_sets: dict = field(default_factory=dict)
 
 
 _ALLOWED = {
@@ -147,6 +150,7 @@ _ALLOWED = {
     "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance"},
     "modes": {"count", "max_frequency_hz", "static_correction"},
     "groups": None,
+    "load_sets": {"count"},
 }
 
 
@@ -347,6 +351,7 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         modes=modes,
         spec_path=spec_path,
         groups=dict(data.get("groups", {})),
+        load_sets=dict(data.get("load_sets", {})),
     )
 
 

@@ -151,8 +151,9 @@ def _skew(v: np.ndarray) -> np.ndarray:
 def _curvature_rows(xi: float, length: float) -> tuple[np.ndarray, np.ndarray]:
     """Rows (12,) giving v'' and w'' at ξ from the local element DOFs."""
     L = length
-    d2h = np.array([(-6 + 12 * xi) / L**2, (-4 + 6 * xi) / L, (6 - 12 * xi) / L**2,
-                    (-2 + 6 * xi) / L])
+    d2h = np.array(
+        [(-6 + 12 * xi) / L**2, (-4 + 6 * xi) / L, (6 - 12 * xi) / L**2, (-2 + 6 * xi) / L]
+    )
     v2 = np.zeros(12)
     w2 = np.zeros(12)
     v2[[1, 5, 7, 11]] = d2h
@@ -184,8 +185,12 @@ def _interpolation(xi: np.ndarray, length: float) -> tuple[np.ndarray, ...]:
     rot[:, 1, wcols] = -dh * wsign  # θy = −w'
     rot[:, 2, vcols] = dh  # θz = v'
     d2h = np.stack(
-        [(-6 + 12 * xi) / length**2, (-4 + 6 * xi) / length, (6 - 12 * xi) / length**2,
-         (-2 + 6 * xi) / length],
+        [
+            (-6 + 12 * xi) / length**2,
+            (-4 + 6 * xi) / length,
+            (6 - 12 * xi) / length**2,
+            (-2 + 6 * xi) / length,
+        ],
         axis=-1,
     )
     drot[:, 1, wcols] = -d2h * wsign
@@ -227,7 +232,6 @@ def beam_block(group: BeamGroup, nodes: np.ndarray, lines: np.ndarray) -> Elemen
     unit_geometric = np.empty((m, n_res, 12, 12))
     skew_y, skew_z = _skew(np.array([0.0, 1.0, 0.0])), _skew(np.array([0.0, 0.0, 1.0]))
     section_inertia = np.diag([sec.polar_moment, sec.second_moment_y, sec.second_moment_z])
-    gyration = sec.polar_moment / sec.area
     for e in range(m):
         L = lengths[e]
         r = frames[e]

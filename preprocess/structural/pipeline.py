@@ -30,8 +30,14 @@ from ..spec import ClampSelector, PreprocessSpec
 from . import assembly, beam, geometric_stiffness, invariants, loads, mass, modes, shell
 from .elements import DOFS_PER_NODE, ElementBlock
 from .mesh import StructuralMesh, read_structural_mesh
-from .spec import BeamGroup, MassGroup, ShellGroup, StructuralGroup, parse_groups
-from .spec import parse_load_set_count
+from .spec import (
+    BeamGroup,
+    MassGroup,
+    ShellGroup,
+    StructuralGroup,
+    parse_groups,
+    parse_load_set_count,
+)
 
 __all__ = [
     "STATUS_COUPLES_NEGLECTED",

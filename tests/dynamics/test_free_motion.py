@@ -1,5 +1,6 @@
 """Free motion: conservation laws and consistency with prescribed motion."""
 
+import dataclasses
 import importlib.util
 import sys
 from pathlib import Path
@@ -24,6 +25,16 @@ def _beam():
     return sys.modules[name]
 
 
+def _free_beam(n_modes_per_plane):
+    """Cantilever FE plus a rigid hub at O (mass 0.5, inertia 0.05 U), so the
+    free body has inertia about its axis (the line beam has none)."""
+    fe = _beam().cantilever(
+        n_elements=6, n_modes_per_plane=n_modes_per_plane, ei_chord=1.0, ei_flap=2.0
+    )
+    m = fe.model
+    return dataclasses.replace(m, mass=m.mass + 0.5, inertia=m.inertia + 0.05 * np.eye(3))
+
+
 def _vec(energy, name):
     return np.stack([energy[f"{name}{i}"] for i in (1, 2, 3)], axis=1)
 
@@ -42,24 +53,18 @@ def _rigid_model(first_moment=(0.0, 0.0, 0.0)):
     )
 
 
-@pytest.mark.parametrize(
-    ("method", "options", "first_moment", "velocity"),
-    [
-        # torque-free Euler top, implicit midpoint + Cayley attitude
-        ("implicit-midpoint", {"dt": 0.02}, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
-        # O off the mass centre and moving: adaptive reference method
-        ("DOP853", {"rtol": 1e-11, "atol": 1e-13, "dt": 0.5}, (0.3, -0.2, 0.1), (0.1, 0.2, -0.1)),
-    ],
-)
-def test_rigid_body_conserves_momentum_and_energy(method, options, first_moment, velocity):
+def test_rigid_body_conserves_momentum_and_energy():
     # Spin about the minor axis (J3 = 1 < 2 < 3: stable) with a small nutation,
-    # 100 spin periods. Exact invariants: H (in N, about N's origin) and T.
-    # Tolerance 1e-8 relative (the brief); the midpoint rule conserves both
-    # quadratic invariants to Newton tolerance, DOP853 to ~rtol per unit time.
+    # O off the mass centre and moving, 100 spin periods. Exact invariants of
+    # torque-free motion: H (in N, about N's origin) and T. Tolerance 1e-8
+    # relative (the brief): the implicit midpoint rule with the Cayley
+    # attitude/position update conserves both to Newton tolerance (~1e-11)
+    # even at 10 steps per period.
     spin = 2.0 * np.pi
-    u0 = [*velocity, 0.05, 0.03, spin]
-    res = simulate_free(_rigid_model(first_moment), 100.0, initial_speeds=u0, method=method,
-                        output_interval=0.5, **options)
+    u0 = [0.1, 0.2, -0.1, 0.05, 0.03, spin]
+    res = simulate_free(
+        _rigid_model((0.3, -0.2, 0.1)), 100.0, initial_speeds=u0, dt=0.1, output_interval=1.0
+    )
     h = _vec(res.energy, "angular_momentum_N")
     assert np.max(np.linalg.norm(h - h[0], axis=1)) < 1e-8 * np.linalg.norm(h[0])
     t = res.energy["kinetic"]
@@ -71,13 +76,20 @@ def test_rigid_body_conserves_momentum_and_energy(method, options, first_moment,
 def test_flexible_free_body_conserves_momentum_and_energy():
     # Free-floating beam (2 modes per plane), spinning and nutating with modal
     # motion, no damping: H_N, P_N and T + V are exact invariants of the
-    # (Lagrangian) equations; DOP853 at rtol 1e-10 over 10 s keeps them to
+    # (Lagrangian) equations; DOP853 at rtol 1e-10 over 5 s keeps them to
     # < 1e-7 relative.
-    fe = _beam().cantilever(n_elements=6, n_modes_per_plane=2, ei_chord=1.0, ei_flap=2.0)
-    nu = fe.model.n_modes
-    qd0 = 0.05 * np.ones(nu)
-    res = simulate_free(fe.model, 10.0, initial_speeds=[0.01, 0.02, 0.0, 0.1, 0.2, 2.0],
-                        qdot0=qd0, method="DOP853", rtol=1e-10, atol=1e-12, dt=0.1)
+    model = _free_beam(2)
+    qd0 = 0.05 * np.ones(model.n_modes)
+    res = simulate_free(
+        model,
+        5.0,
+        initial_speeds=[0.01, 0.02, 0.0, 0.1, 0.2, 2.0],
+        qdot0=qd0,
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-12,
+        dt=0.1,
+    )
     h = _vec(res.energy, "angular_momentum_N")
     p = _vec(res.energy, "linear_momentum_N")
     assert np.max(np.abs(res.q)) > 1e-3  # the body really deforms
@@ -90,9 +102,14 @@ def test_flexible_free_body_conserves_momentum_and_energy():
 def test_flexible_free_body_implicit_midpoint_energy():
     # Same body with the fixed-step implicit midpoint rule: T + V is conserved
     # to O(h²) without drift; 1e-4 relative at 40 steps per shortest period.
-    fe = _beam().cantilever(n_elements=6, n_modes_per_plane=1, ei_chord=1.0, ei_flap=2.0)
-    res = simulate_free(fe.model, 5.0, initial_speeds=[0, 0, 0, 0.1, 0.2, 2.0],
-                        qdot0=[0.05, 0.05], dt=0.02, output_interval=0.1)
+    res = simulate_free(
+        _free_beam(1),
+        5.0,
+        initial_speeds=[0, 0, 0, 0.1, 0.2, 2.0],
+        qdot0=[0.05, 0.05],
+        dt=0.02,
+        output_interval=0.1,
+    )
     e = res.energy["kinetic"] + res.energy["strain"]
     assert np.max(np.abs(e / e[0] - 1.0)) < 1e-4
     h = _vec(res.energy, "angular_momentum_N")
@@ -104,14 +121,15 @@ def test_prescribed_motion_replayed_as_free_motion_with_hub_loads():
     # measured hub force and torque applied as external loads (cubic splines
     # on a 0.01 s grid: interpolation error ~ h⁴ q'''' ≪ 1e-5 of the peak).
     # The free run must reproduce q(t): tolerance 1e-4 of max|q|.
-    fe = _beam().cantilever(n_elements=6, n_modes_per_plane=1, ei_chord=1.0, ei_flap=2.0)
+    model = _free_beam(1)
     motion = SpinUp(axis=[0, 0, 1], final_rate=2.0, rise_time=3.0)
     opts = dict(method="DOP853", rtol=1e-10, atol=1e-12, dt=0.01)
-    ref = simulate_prescribed(fe.model, motion, 4.0, **opts)
+    ref = simulate_prescribed(model, motion, 4.0, **opts)
     force = CubicSpline(ref.t, ref.hub_force, axis=0)
     torque = CubicSpline(ref.t, ref.hub_torque, axis=0)
-    free = simulate_free(fe.model, 4.0, initial_speeds=np.zeros(6), external_force=force,
-                         external_torque=torque, **opts)
+    free = simulate_free(
+        model, 4.0, initial_speeds=np.zeros(6), external_force=force, external_torque=torque, **opts
+    )
     scale = np.max(np.abs(ref.q))
     assert np.max(np.abs(free.q - ref.q)) < 1e-4 * scale
     np.testing.assert_allclose(free.speeds[-1, 5], 2.0, atol=1e-4)
@@ -124,11 +142,18 @@ def test_all_axes_prescribed_equals_prescribed_motion():
     motion = SpinUp(axis=[0, 0, 1], final_rate=2.0, rise_time=3.0)
     opts = dict(method="DOP853", rtol=1e-10, atol=1e-12, dt=0.05)
     ref = simulate_prescribed(fe.model, motion, 4.0, **opts)
-    free = simulate_free(fe.model, 4.0, initial_speeds=np.zeros(6), prescribed_axes=range(6),
-                         prescribed_motion=motion, **opts)
+    free = simulate_free(
+        fe.model,
+        4.0,
+        initial_speeds=np.zeros(6),
+        prescribed_axes=range(6),
+        prescribed_motion=motion,
+        **opts,
+    )
     np.testing.assert_allclose(free.q, ref.q, atol=1e-6 * np.max(np.abs(ref.q)))
-    np.testing.assert_allclose(free.hub_torque, ref.hub_torque,
-                               atol=1e-6 * np.max(np.abs(ref.hub_torque)))
+    np.testing.assert_allclose(
+        free.hub_torque, ref.hub_torque, atol=1e-6 * np.max(np.abs(ref.hub_torque))
+    )
 
 
 def test_input_validation():

@@ -61,8 +61,9 @@ class _ConstantAcceleration:
         self.a = a
 
     def state(self, t):
-        return FrameState(np.array([self.a * t, 0, 0]), np.array([self.a, 0, 0]),
-                          np.zeros(3), np.zeros(3))
+        return FrameState(
+            np.array([self.a * t, 0, 0]), np.array([self.a, 0, 0]), np.zeros(3), np.zeros(3)
+        )
 
 
 def test_simulation_grows_above_and_stays_bounded_below():
@@ -74,8 +75,15 @@ def test_simulation_grows_above_and_stays_bounded_below():
     q0[0] = 1e-3
     peaks = {}
     for factor in (0.9, 1.1):
-        res = simulate_prescribed(fe.model, _ConstantAcceleration(factor * GREENHILL), 8.0,
-                                  q0=q0, dt=0.01, rho_inf=1.0, output_interval=0.1)
+        res = simulate_prescribed(
+            fe.model,
+            _ConstantAcceleration(factor * GREENHILL),
+            8.0,
+            q0=q0,
+            dt=0.01,
+            rho_inf=1.0,
+            output_interval=0.1,
+        )
         peaks[factor] = np.max(np.abs(res.q[:, 0]))
     assert peaks[0.9] < 2e-3
     assert peaks[1.1] > 1e-2

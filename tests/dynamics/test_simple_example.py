@@ -6,8 +6,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from dynamics.examples import FIG4_PARAMETERS, simple_example_model, simulate_simple_example
-from dynamics.examples import write_simple_example
+from dynamics.examples import (
+    FIG4_PARAMETERS,
+    simple_example_model,
+    simulate_simple_example,
+    write_simple_example,
+)
 from dynamics.motion import spin_up_rate
 
 W1 = FIG4_PARAMETERS["natural_frequency"]  # √(k/(mL²)), R = L = 1, m = 1
@@ -45,8 +49,9 @@ def test_model_reproduces_eq8():
 def test_model_matches_exact_nonlinear_two_rod_equation():
     # Slower spin-up (T = 60 s) keeps θ < 0.05 rad; the model is the exact
     # equation linearized in θ, so the difference is O(θ²) relative: < 1% of peak.
-    t, theta, _ = simulate_simple_example(final_rate=np.pi, rise_time=60.0, t_end=80.0, dt=DT,
-                                          output_interval=0.1)
+    t, theta, _ = simulate_simple_example(
+        final_rate=np.pi, rise_time=60.0, t_end=80.0, dt=DT, output_interval=0.1
+    )
 
     def exact(t, y):
         w, wd = spin_up_rate(t, np.pi, 60.0)
@@ -61,7 +66,9 @@ def test_model_matches_exact_nonlinear_two_rod_equation():
 
 def test_conventional_matches_eq3_below_critical_speed():
     # Ω = 2 rad/s < √(k/mL²) = 2.72 rad/s: Eq. 3 is bounded; same tolerance as Eq. 8.
-    t, theta, _ = simulate_simple_example(final_rate=2.0, t_end=50.0, dt=DT, output_interval=0.1, motion_stiffness=False)
+    t, theta, _ = simulate_simple_example(
+        final_rate=2.0, t_end=50.0, dt=DT, output_interval=0.1, motion_stiffness=False
+    )
     ref = _reference(_linear_rhs(2.0, 30.0, False), t)
     assert np.max(np.abs(theta - ref)) < 5e-4 * np.max(np.abs(ref))
 
@@ -70,8 +77,9 @@ def test_conventional_diverges_above_critical_speed_present_does_not():
     # Fig. 4: Ω = π > 2.72 rad/s. Eq. 3 grows like exp(√(Ω² − k/mL²) t) after
     # spin-up (≈ e^47 by t = 60 s); Eq. 8 stays at its quasi-static level.
     _, th_present, _ = simulate_simple_example(t_end=60.0, dt=0.02, output_interval=0.5)
-    _, th_conv, _ = simulate_simple_example(t_end=60.0, dt=0.02, output_interval=0.5,
-                                          motion_stiffness=False)
+    _, th_conv, _ = simulate_simple_example(
+        t_end=60.0, dt=0.02, output_interval=0.5, motion_stiffness=False
+    )
     assert np.max(np.abs(th_present)) < 0.1
     assert np.max(np.abs(th_conv)) > 1e6 * np.max(np.abs(th_present))
 

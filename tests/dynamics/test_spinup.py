@@ -37,7 +37,9 @@ def test_spin_up_bounded_with_motion_stiffness_growing_without():
     late = present.t > 10.0
     assert np.max(amp_p) < 0.2
     # bounded: after spin-up the present response does not grow
-    assert np.max(amp_p[present.t > 12.5]) < 1.5 * np.max(amp_p[(present.t > 10) & (present.t < 12.5)])
+    assert np.max(amp_p[present.t > 12.5]) < 1.5 * np.max(
+        amp_p[(present.t > 10) & (present.t < 12.5)]
+    )
     assert amp_c[-1] > 1e4 * np.max(amp_p[late])
     # the energy bookkeeping closes (generalized-α, dense output): 1e-3 of the work
     scale = np.max(np.abs(present.energy["work"]))

@@ -44,8 +44,12 @@ def test_bending_in_two_planes_rectangle():
     along_b2 = [j for j in range(4) if e[j, j, 1, 1] > 0.9]
     along_b3 = [j for j in range(4) if e[j, j, 2, 2] > 0.9]
     for n in range(2):
-        assert model.omega[along_b2[n]] == pytest.approx(_eb(n, height * width**3 / 12, area), rel=5e-3)
-        assert model.omega[along_b3[n]] == pytest.approx(_eb(n, width * height**3 / 12, area), rel=5e-3)
+        assert model.omega[along_b2[n]] == pytest.approx(
+            _eb(n, height * width**3 / 12, area), rel=5e-3
+        )
+        assert model.omega[along_b3[n]] == pytest.approx(
+            _eb(n, width * height**3 / 12, area), rel=5e-3
+        )
     assert checks["orthonormality_error"] < 1e-10
 
 
@@ -54,7 +58,10 @@ def test_torsion_and_axial_tube_with_rotary_inertia():
     model, checks = straight_beam(
         L,
         40,
-        {"section": {"type": "tube", "outer_diameter": d_out, "wall": wall}, "rotary_inertia": True},
+        {
+            "section": {"type": "tube", "outer_diameter": d_out, "wall": wall},
+            "rotary_inertia": True,
+        },
         Material(E, NU, RHO),
         n_modes=16,
     )

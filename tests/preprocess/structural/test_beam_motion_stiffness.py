@@ -25,7 +25,10 @@ def tube_model():
     model, _ = straight_beam(
         1.0,
         40,
-        {"section": {"type": "tube", "outer_diameter": 0.02, "wall": 0.001}, "rotary_inertia": False},
+        {
+            "section": {"type": "tube", "outer_diameter": 0.02, "wall": 0.001},
+            "rotary_inertia": False,
+        },
         Material(7.0e10, 0.33, 2700.0),
         n_modes=4,
     )

@@ -36,7 +36,11 @@ def models():
     material = Material(7.0e10, 0.3, beam_mass / (1e-4 * L))
     table = {"section": section, "orientation": [0, 1, 0], "rotary_inertia": False}
     with_inertia, _ = straight_beam(
-        L, 8, table, material, n_modes=6,
+        L,
+        8,
+        table,
+        material,
+        n_modes=6,
         tip_mass={"mass": TIP_MASS, "inertia": TIP_INERTIA.tolist()},
     )
     without, _ = straight_beam(L, 8, table, material, n_modes=6, tip_mass={"mass": TIP_MASS})
