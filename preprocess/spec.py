@@ -41,11 +41,11 @@ list of allowed ones.
 from __future__ import annotations
 
 import math
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import tomllib
 
 from dynamics.errors import InputError
 
