@@ -1,12 +1,35 @@
 """flexbody.dynamics — large-motion simulation of flexible bodies with motion stiffness.
 
 Light: numpy, scipy, h5py (and matplotlib for plots).  Never imports dolfinx,
-petsc4py or gmsh.
+petsc4py or gmsh.  The main entry points:
+
+- :func:`read_model` / :func:`write_model` / :class:`FlexibleBodyModel` — the model file;
+- :class:`SpinUp`, :class:`ConstantRates`, :class:`TabulatedMotion` — prescribed motion of B;
+- :func:`simulate_prescribed`, :func:`simulate_free` → :class:`SimulationResult`;
+- :func:`load_scene`, :func:`run_scene`, :func:`write_results` — scene files.
 """
 
 from .errors import FlexbodyError, ModelFileError, SceneError
 from .model import FlexibleBodyModel, Units, read_model, write_model
 from .motion import ConstantRates, FrameState, SpinUp, TabulatedMotion
+
+
+def __getattr__(name: str):
+    # simulation and scene APIs are imported lazily so `import dynamics` stays light
+    if name in ("simulate_prescribed", "simulate_free", "SimulationResult"):
+        from . import simulate
+
+        return getattr(simulate, name)
+    if name == "load_scene":
+        from .scene import load_scene
+
+        return load_scene
+    if name in ("run_scene", "write_results"):
+        from . import results
+
+        return getattr(results, name)
+    raise AttributeError(f"module 'dynamics' has no attribute {name!r}")
+
 
 __all__ = [
     "FlexbodyError",
@@ -20,4 +43,10 @@ __all__ = [
     "SpinUp",
     "ConstantRates",
     "TabulatedMotion",
+    "simulate_prescribed",
+    "simulate_free",
+    "SimulationResult",
+    "load_scene",
+    "run_scene",
+    "write_results",
 ]

@@ -120,7 +120,7 @@ def build(
     strut_radius: float = 2.25,
     strut_angle_offset_deg: float = 45.0,
     strut_hub_fraction: float = 0.6,
-    size_reflector: float = 8.0,
+    size_reflector: float = 9.0,
     size_struts: float = 10.0,
     size_hub: float = 8.0,
     circle_points: int = 6,
