@@ -20,7 +20,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .errors import FlexbodyError
+from .errors import FlexbodyError, SceneError
 
 __all__ = ["EXIT_USER_ERROR", "build_parser", "main"]
 
@@ -68,6 +68,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .scene import load_scene
 
     scene = load_scene(args.scene)
+    if args.dt is not None:
+        import dataclasses
+
+        if not args.dt > 0:
+            raise SceneError(f"--dt must be > 0, got {args.dt}")
+        scene = dataclasses.replace(
+            scene, integrator=dataclasses.replace(scene.integrator, dt=args.dt)
+        )
     # Imported only now so that `--help`, `inspect` and scene errors need
     # neither the engine nor matplotlib.
     from .plotting import write_plots
@@ -133,6 +141,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "-o", "--output", type=Path, required=True, metavar="OUTDIR", help="output folder"
+    )
+    p.add_argument(
+        "--dt", type=float, help="override the scene's [integrator] dt (fixed-step methods)"
     )
     p.set_defaults(handler=_cmd_run)
 

@@ -73,6 +73,8 @@ _SCENE_KEYS = (
     "compare",
     "damping_ratio",
     "spec",
+    "fidelity",
+    "tolerance",
 )
 _MOTION_KEYS = {
     "spin-up": ("type", "axis", "final_rate", "rise_time"),
@@ -176,6 +178,12 @@ class Scene:
     spec_path : Path or None
         ``[scene] spec``: the preprocess spec the model is built from (absolute),
         used by ``scripts/pipeline.py`` and the full-order reference; optional.
+    fidelity : str
+        ``"manual"`` (default: the spec as written) or ``"auto"`` (the pipeline
+        chooses load sets, modes, static correction, mesh and step,
+        ``preprocess.fidelity``).
+    tolerance : float
+        Target relative accuracy for ``fidelity = "auto"`` (default 0.01).
     """
 
     path: Path
@@ -194,6 +202,8 @@ class Scene:
     points: tuple[OutputPoint, ...]
     source: str = ""
     spec_path: Path | None = None
+    fidelity: str = "manual"
+    tolerance: float = 0.01
 
     @property
     def n_modes(self) -> int:
@@ -766,6 +776,12 @@ def load_scene(path: str | Path) -> Scene:
     integrator = _integrator(data, file, duration)
     motion_type, motion, motion_file = _motion(data, file, scene_dir)
     spec_path = _spec_path(table, scene_dir)
+    fidelity = table.string("fidelity", example='"auto"') if table.has("fidelity") else "manual"
+    if fidelity not in ("manual", "auto"):
+        raise table.error(
+            "fidelity", f"{fidelity!r} is not a fidelity mode", 'use "manual" or "auto"'
+        )
+    tolerance = table.number("tolerance", example="0.01", default=0.01, strictly_positive=True)
     model_path, full_model = _load_model(table, scene_dir, spec_path)
     model = _truncate(table, full_model)
     points = _points(data, file, model)
@@ -786,4 +802,6 @@ def load_scene(path: str | Path) -> Scene:
         points=points,
         source=source,
         spec_path=spec_path,
+        fidelity=fidelity,
+        tolerance=tolerance,
     )

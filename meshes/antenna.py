@@ -1,43 +1,46 @@
-"""Spinning offset paraboloidal reflector on a strut support (the paper's Fig. 1), solids.
+"""Spinning offset paraboloidal reflector on a boom (the paper's Fig. 1), solid elements.
 
-``build(model, **parameters)`` adds, in inches, with B's spin axis b1 = x:
+``build(model, **parameters)`` adds, in inches, with B's spin axis b1 = x and O at
+the origin, a chain of parts from the clamp to the reflector:
 
 * **hub** — a solid cylinder along b1, x ∈ [0, ``hub_length``], radius
   ``hub_radius``; its face in the plane x = 0 through O is the physical surface
   **"clamp"** (where the antenna is attached to the spinning frame B).
+* **boom** — a cruciform (two crossed plates, ``boom_width`` × ``boom_thickness``)
+  on the spin axis from the hub to the tip fitting, x up to ``boom_tip_x``.  An
+  open cruciform section is stiff in bending but soft in torsion, so the first
+  mode is the reflector swinging *about the spin axis* (see docs/antenna.md for
+  why that matters: it is the motion that dynamic stiffening protects).
+* **fitting** (group "hub") — a cylinder along b1 at the boom tip, radius
+  ``hub_radius``, length ``fitting_length``.
+* **yoke** — a radial arm (solid rod, radius ``yoke_radius``) from the fitting's
+  centre along b3 to a knee sphere (radius ``knee_radius``) behind the aperture
+  centre, and a post along b1 from the knee to the pad on the reflector's back.
 * **reflector** — an offset section of the paraboloid of revolution about b1
-  ``x = vertex_x + (y² + z²) / (4 F)`` (vertex on b1, concave toward +b1, focus
-  at ``vertex_x + F`` on the spin axis).  The vertex is placed so that the
-  paraboloid passes exactly through ``node_point`` = (255.6, 0, −89) in, the
-  paper's output node 572.  The offset aperture is the cylinder parallel to b1
-  of radius ``aperture_radius`` about (y, z) = (0, ``aperture_center_z``); the
-  skin is ``skin_thickness`` thick (offset along the surface normal toward
-  the back, −b1 side), so the reflecting (front) surface is the paraboloid
-  itself.  ``node_point`` is embedded in that front surface, so the mesh has a
-  node exactly there.
-* **rim and ribs** (same volume group "reflector") — a ring ``rim_width`` wide
-  and ``rim_depth`` deep along the aperture edge behind the skin, and
-  ``n_ribs`` straight ribs across the aperture (through its centre, in planes
-  containing b1), ``rib_thickness`` thick and ``rib_depth`` deep, behind the skin.
-* **struts** — ``n_struts`` solid round rods of radius ``strut_radius`` from the
-  hub's outer face to the back of the rim, at aperture angles
-  ``strut_angle_offset_deg + 360° k / n_struts`` (measured in the y–z plane from
-  +b2 toward +b3, about the aperture centre), starting on the hub face at
-  ``strut_hub_fraction × hub_radius`` from b1 in the same direction.
+  ``x = vertex_x + (y² + z²) / (4 F)`` (vertex on b1, concave toward +b1, focus at
+  ``vertex_x + F`` on the spin axis), placed so that it passes exactly through
+  ``node_point`` = (255.6, 0, −89) in, the paper's output node 572.  The offset
+  aperture is the cylinder parallel to b1 of radius ``aperture_radius`` about
+  (y, z) = (0, ``aperture_center_z``).  The skin is ``skin_thickness`` thick
+  (offset along the normal toward the back, −b1 side), so the reflecting (front)
+  surface is the paraboloid itself; ``node_point`` is embedded in it, so the mesh
+  has a node exactly there.  Behind the skin: a rim ring (``rim_width`` ×
+  ``rim_depth``) along the aperture edge, ``n_ribs`` straight ribs across the
+  aperture through its centre (in planes containing b1) and a round pad
+  (``pad_radius`` × ``pad_depth``) at the centre where the post lands.
 
-Physical volume groups (one per material): "hub", "struts", "reflector".
+Physical volume groups (one per material): "hub", "boom", "yoke", "reflector".
 Physical surface group: "clamp".  All volumes are fragmented together, so the
-mesh is conforming across every interface.
+mesh is conforming across every interface; every junction is a rod ending on a
+sphere, on a flat face or on a face it meets at a moderate angle (no slivers).
 
 Mesh sizes are set per part on the geometry points (``size_reflector``,
-``size_struts``, ``size_hub``); coarser values give a quick mesh for tests.
+``size_boom``, ``size_hub``); coarser values give a quick mesh for tests.
 """
 
 from __future__ import annotations
 
 import math
-
-import gmsh
 
 __all__ = ["build", "paraboloid_vertex_x"]
 
@@ -108,22 +111,25 @@ def build(
     aperture_center_z: float = -89.0,
     aperture_radius: float = 70.0,
     skin_thickness: float = 0.75,
-    rim_width: float = 10.0,
+    rim_width: float = 6.0,
     rim_depth: float = 4.0,
     n_ribs: int = 2,
     rib_thickness: float = 1.0,
     rib_depth: float = 3.0,
     rib_angle_offset_deg: float = 45.0,
+    pad_radius: float = 12.0,
+    pad_depth: float = 4.0,
     hub_radius: float = 12.0,
     hub_length: float = 6.0,
-    n_struts: int = 4,
-    strut_radius: float = 2.25,
-    strut_angle_offset_deg: float = 45.0,
-    strut_hub_fraction: float = 0.6,
+    boom_tip_x: float = 195.0,
+    boom_width: float = 16.0,
+    boom_thickness: float = 2.0,
+    fitting_length: float = 10.0,
+    yoke_radius: float = 3.0,
+    knee_radius: float = 4.5,
     size_reflector: float = 9.0,
-    size_struts: float = 10.0,
-    size_hub: float = 8.0,
-    circle_points: int = 6,
+    size_boom: float = 8.0,
+    size_hub: float = 6.0,
 ) -> None:
     """Add the antenna's geometry, physical groups and mesh sizes to a gmsh model.
 
@@ -152,21 +158,20 @@ def build(
     rib_angle_offset_deg : float
         Direction of the first rib [deg]; the default 45° keeps ribs off the
         plane y = 0 of ``node_point``.
+    pad_radius, pad_depth : float
+        Round pad behind the aperture centre, where the yoke's post lands [in].
     hub_radius, hub_length : float
-        Hub cylinder along b1 from x = 0 [in].
-    n_struts : int
-        Number of support struts (≥ 3 for a stiff support).
-    strut_radius : float
-        Strut (solid rod) radius [in].
-    strut_angle_offset_deg : float
-        Aperture angle of the first strut's attachment [deg].
-    strut_hub_fraction : float
-        Strut start radius on the hub face, as a fraction of ``hub_radius``.
-    size_reflector, size_struts, size_hub : float
-        Target element sizes of the parts [in].
-    circle_points : int
-        Minimum number of mesh nodes on a circle (gmsh ``Mesh.MinimumCirclePoints``):
-        sets the strut cross-section's resolution.
+        Hub cylinder along b1 from x = 0 (also the fitting's radius) [in].
+    boom_tip_x : float
+        x where the boom meets the tip fitting [in].
+    boom_width, boom_thickness : float
+        Cruciform boom: width and thickness of each of its two plates [in].
+    fitting_length : float
+        Tip fitting length along b1 [in].
+    yoke_radius, knee_radius : float
+        Radius of the yoke's arm and post, and of the knee sphere [in].
+    size_reflector, size_boom, size_hub : float
+        Target element sizes [in]: reflector; boom and yoke; hub and fitting.
     """
     occ = model.occ
     vertex_x = paraboloid_vertex_x(node_point, focal_length)
@@ -179,57 +184,59 @@ def build(
         beta_range = (centre - half, centre + half)
     else:
         beta_range = (0.0, 2.0 * math.pi)
-    x_lo = vertex_x - 4.0 * (skin_thickness + rim_depth + rib_depth) - 10.0
+    x_lo = vertex_x - 4.0 * (skin_thickness + rim_depth + rib_depth + pad_depth) - 10.0
     x_hi = vertex_x + rho_range[1] ** 2 / (4.0 * focal_length) + 10.0
-    rim_back = skin_thickness + rim_depth
 
     def layer(inner, outer):
         return _revolved_layer(occ, vertex_x, focal_length, rho_range, beta_range, inner, outer)
 
-    def aperture_cylinder(radius):
-        return [(3, occ.addCylinder(x_lo, 0.0, zc, x_hi - x_lo, 0.0, 0.0, radius))]
+    def cylinder_b1(z, radius):
+        return [(3, occ.addCylinder(x_lo, 0.0, z, x_hi - x_lo, 0.0, 0.0, radius))]
 
     # skin: paraboloidal layer ∩ aperture cylinder
-    skin, _ = occ.intersect(layer(0.0, skin_thickness), aperture_cylinder(ra))
-    # rim: backing layer ∩ (aperture cylinder − inner cylinder); ribs: layer ∩ slab
-    ring, _ = occ.cut(aperture_cylinder(ra), aperture_cylinder(ra - rim_width))
-    backing, _ = occ.intersect(layer(skin_thickness, rim_back), ring)
-    ribs = []
-    for i in range(n_ribs):  # ribs end on the rim's inner face (shared after the fuse)
+    skin, _ = occ.intersect(layer(0.0, skin_thickness), cylinder_b1(zc, ra))
+    # backing: rim (layer ∩ ring), ribs (layer ∩ slab ∩ inner cylinder), pad; fused
+    ring, _ = occ.cut(cylinder_b1(zc, ra), cylinder_b1(zc, ra - rim_width))
+    backing, _ = occ.intersect(layer(skin_thickness, skin_thickness + rim_depth), ring)
+    extra = []
+    for i in range(n_ribs):
         slab = occ.addBox(x_lo, -ra, zc - 0.5 * rib_thickness, x_hi - x_lo, 2 * ra, rib_thickness)
         angle = math.radians(rib_angle_offset_deg + 180.0 * i / n_ribs)
         occ.rotate([(3, slab)], 0.0, 0.0, zc, 1.0, 0.0, 0.0, angle)
         rib, _ = occ.intersect(layer(skin_thickness, skin_thickness + rib_depth), [(3, slab)])
-        rib, _ = occ.intersect(rib, aperture_cylinder(ra - rim_width))
-        ribs += rib
-    if ribs:
-        backing, _ = occ.fuse(backing, ribs)
+        rib, _ = occ.intersect(rib, cylinder_b1(zc, ra - rim_width))
+        extra += rib
+    pad, _ = occ.intersect(
+        layer(skin_thickness, skin_thickness + pad_depth), cylinder_b1(zc, pad_radius)
+    )
+    extra += pad
+    backing, _ = occ.fuse(backing, extra)
+    reflector = skin + backing
 
+    # hub, cruciform boom (ends buried in the hub and the fitting, trimmed below), fitting
     hub = [(3, occ.addCylinder(0.0, 0.0, 0.0, hub_length, 0.0, 0.0, hub_radius))]
+    fitting = [(3, occ.addCylinder(boom_tip_x, 0.0, 0.0, fitting_length, 0.0, 0.0, hub_radius))]
+    x0, x1 = 0.5 * hub_length, boom_tip_x + 0.5 * fitting_length
+    w, t = boom_width, boom_thickness
+    plate_y = occ.addBox(x0, -0.5 * w, -0.5 * t, x1 - x0, w, t)
+    plate_z = occ.addBox(x0, -0.5 * t, -0.5 * w, x1 - x0, t, w)
+    boom, _ = occ.fuse([(3, plate_y)], [(3, plate_z)])
+    boom, _ = occ.cut(boom, hub + fitting, removeTool=False)
 
-    # struts: from inside the hub to the rim's back surface (and beyond: trimmed below)
-    struts = []
-    for k in range(n_struts):
-        phi = math.radians(strut_angle_offset_deg + 360.0 * k / n_struts)
-        r_att = ra - 0.5 * rim_width
-        y1, z1 = r_att * math.cos(phi), zc + r_att * math.sin(phi)
-        rho1 = math.hypot(y1, z1)
-        slope = rho1 / (2.0 * focal_length)
-        norm = math.hypot(1.0, slope)
-        # the point of the rim's back surface that projects (along b1) to (y1, z1),
-        # found by one Newton-free fixed-point pass on the offset surface
-        x1 = vertex_x + rho1**2 / (4.0 * focal_length) - rim_back / norm
-        r0 = strut_hub_fraction * hub_radius
-        x0, y0, z0 = 0.5 * hub_length, r0 * math.cos(phi), r0 * math.sin(phi)
-        d = (x1 - x0, y1 - y0, z1 - z0)
-        extend = 1.0 + 2.0 * rim_back / math.sqrt(sum(c * c for c in d))
-        struts.append(
-            (3, occ.addCylinder(x0, y0, z0, *(c * extend for c in d), strut_radius))
-        )
-    struts, _ = occ.cut(struts, hub, removeTool=False)
-    struts, _ = occ.cut(struts, layer(-4.0 * rim_back, rim_back))
+    # yoke: radial arm fitting → knee, post knee → pad (each buried, trimmed below)
+    x_knee = boom_tip_x + 0.5 * fitting_length
+    knee = [(3, occ.addSphere(x_knee, 0.0, zc, knee_radius))]
+    arm = [(3, occ.addCylinder(x_knee, 0.0, 0.0, 0.0, 0.0, zc, yoke_radius))]
+    rho_c = abs(zc)
+    slope = rho_c / (2.0 * focal_length)
+    x_pad = vertex_x + rho_c**2 / (4.0 * focal_length) - 0.5 * (skin_thickness + pad_depth) * (
+        math.hypot(1.0, slope)
+    )
+    post = [(3, occ.addCylinder(x_knee, 0.0, zc, x_pad - x_knee, 0.0, 0.0, yoke_radius))]
+    yoke, _ = occ.cut(arm + post, fitting + knee + reflector, removeTool=False)
+    yoke += knee
 
-    parts = {"hub": hub, "reflector": skin + backing, "struts": struts}
+    parts = {"hub": hub + fitting, "boom": boom, "yoke": yoke, "reflector": reflector}
     everything = [e for group in parts.values() for e in group]
     _, children = occ.fragment(everything, [])
     occ.synchronize()
@@ -259,7 +266,8 @@ def build(
     occ.synchronize()
     model.mesh.embed(0, [point], 2, best)
 
-    for name, size in (("reflector", size_reflector), ("struts", size_struts), ("hub", size_hub)):
+    sizes = {"hub": size_hub, "boom": size_boom, "yoke": size_boom, "reflector": size_reflector}
+    for name, size in sizes.items():
         pts = model.getBoundary([(3, t) for t in groups[name]], combined=False, recursive=True)
         model.mesh.setSize(pts, size)
     model.mesh.setSize([(0, point)], size_reflector)
@@ -272,4 +280,3 @@ def build(
     for name, tags in groups.items():
         model.setPhysicalName(3, model.addPhysicalGroup(3, tags), name)
     model.setPhysicalName(2, model.addPhysicalGroup(2, clamp), "clamp")
-    gmsh.option.setNumber("Mesh.MinimumCirclePoints", circle_points)

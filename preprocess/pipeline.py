@@ -29,7 +29,7 @@ from .export import assemble_model, export_model
 from .progress import StageTimer
 from .spec import PreprocessSpec
 
-__all__ = ["PipelineReport", "build_model"]
+__all__ = ["PipelineReport", "build_model", "modal_analysis"]
 
 
 @dataclass
@@ -210,6 +210,50 @@ def build_model(
     return PipelineReport(
         model, out_path, dict(timer.timings), 3 * n_nodes, n_cells, checks, truncation_errors
     )
+
+
+def modal_analysis(
+    spec: PreprocessSpec, n_modes: int, *, max_frequency: float | None = None
+) -> np.ndarray:
+    """Natural frequencies only (mesh, K, M, eigen-solve) [rad/time], ascending.
+
+    Parameters
+    ----------
+    n_modes : int
+        How many (at least; clusters are kept whole).
+    max_frequency : float, optional
+        Instead, all modes below this ω [rad/time] (at least one; ``n_modes``
+        is then the starting guess of the solver).
+    """
+    import dataclasses
+
+    from .spec import ModesSpec
+
+    if max_frequency is not None:
+        modes_spec = ModesSpec(count=None, max_frequency_hz=max(max_frequency, 0) / (2 * np.pi))
+    else:
+        modes_spec = ModesSpec(count=n_modes)
+    spec = dataclasses.replace(spec, modes=modes_spec)
+    from .structural.pipeline import build_structural_model, uses_structural_families
+
+    if uses_structural_families(spec):
+        return build_structural_model(spec, quiet=True).model.omega
+    body = mesh.mesh_body(spec.mesh, spec.clamp)
+    disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
+    k_form = fem.compile_form(
+        forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
+    )
+    m_form = fem.compile_form(forms.mass_form(disc.trial, disc.test, disc.density, disc.dx))
+    stiffness = fem.assemble(k_form, [disc.clamp_bc], diagonal=1.0)
+    mass = fem.assemble(m_form, [disc.clamp_bc], diagonal=0.0)
+    rows = np.zeros((3, 3 * disc.n_nodes))
+    try:
+        basis = modes.compute_modes(stiffness, mass, modes_spec, rows)
+    except Exception:
+        if max_frequency is None:
+            raise
+        basis = modes.compute_modes(stiffness, mass, ModesSpec(count=1), rows)
+    return basis.omega
 
 
 def _prune_statuses(model: FlexibleBodyModel, load_sets, reason: str) -> FlexibleBodyModel:

@@ -57,7 +57,13 @@ def augment_with_static_responses(
     residual = static_responses - modes @ (m_modes.T @ static_responses)
     # second pass for round-off (classical Gram–Schmidt twice is enough)
     residual -= modes @ (m_modes.T @ residual)
+    # normalize each direction first, so a small but independent response (a load
+    # set that barely loads this body) is not mistaken for a dependent one
     m_res = solver.matrix_times_columns(mass, residual)
+    norms = np.sqrt(np.clip(np.einsum("ij,ij->j", residual, m_res), 0.0, None))
+    scale = np.where(norms > 1e-14 * max(norms.max(), 1e-300), norms, np.inf)
+    residual = residual / scale
+    m_res = m_res / scale
     gram = residual.T @ m_res
     gram = 0.5 * (gram + gram.T)
     evals, evecs = np.linalg.eigh(gram)

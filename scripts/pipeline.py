@@ -53,12 +53,20 @@ def main(argv: list[str] | None = None) -> int:
             inputs = [spec_path, spec.mesh.source]
         except Exception:
             inputs = [spec_path]
+        auto = raw.get("fidelity", "manual") == "auto"
+        if auto:
+            inputs.append(scene_path)  # the automatic choice depends on the scene too
         stale = (
             args.rebuild
             or not model_path.exists()
             or any(p.exists() and p.stat().st_mtime > model_path.stat().st_mtime for p in inputs)
         )
-        if stale:
+        if stale and auto:
+            tolerance = float(raw.get("tolerance", 0.01))
+            status = _build_auto(spec_path, scene_path, model_path, tolerance)
+            if status:
+                return status
+        elif stale:
             status = preprocess_main([str(spec_path), "-o", str(model_path)])
             if status:
                 return status
@@ -67,7 +75,52 @@ def main(argv: list[str] | None = None) -> int:
     from dynamics.cli import main as dynamics_main
 
     out = args.output or str(REPO / "out" / scene_path.stem)
-    return dynamics_main(["run", str(scene_path), "-o", out])
+    extra = []
+    integrator = tomllib.loads(scene_path.read_text()).get("integrator", {})
+    if raw.get("fidelity") == "auto" and "dt" not in integrator:
+        from dynamics.model import read_model
+
+        dt = read_model(model_path).metadata.get("auto_time_step")
+        if dt:
+            extra = ["--dt", str(dt)]
+    return dynamics_main(["run", str(scene_path), "-o", out, *extra])
+
+
+def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: float) -> int:
+    """``fidelity = "auto"``: choose, report why, build the chosen model."""
+    from dynamics.errors import FlexbodyError
+    from dynamics.scene import load_scene_motion
+    from preprocess.fidelity import choose_fidelity
+    from preprocess.pipeline import build_model
+    from preprocess.report import summary_table
+    from preprocess.spec import load_spec
+
+    try:
+        spec = load_spec(spec_path)
+        motion, duration = load_scene_motion(scene_path)
+        print(f"fidelity = auto (tolerance {tolerance:g}) for {scene_path.name}:", file=sys.stderr)
+        choice = choose_fidelity(spec, motion, duration, tolerance)
+        for line in choice.reasons:
+            print(f"  {line}", file=sys.stderr)
+        report = build_model(
+            choice.spec,
+            None,
+            quiet=True,
+            load_sets=choice.load_sets,
+            load_set_reason=f"A_k = 0 throughout scene {scene_path.name}",
+        )
+    except FlexbodyError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    from dynamics.model import write_model
+
+    model = report.model
+    model.metadata["fidelity"] = "auto"
+    model.metadata["auto_time_step"] = float(choice.time_step)
+    model.metadata["auto_reasons"] = " | ".join(choice.reasons)
+    report.output = write_model(model_path, model)
+    print(summary_table(report))
+    return 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,214 @@
+"""``fidelity = "auto"``: choose load sets, modes, static correction and check the mesh
+from the scene, to a stated tolerance — model no more than the scene needs.
+
+The choices and the reasoning behind them:
+
+1. **Load sets** — only those whose A_k(t) is non-zero over the scene
+   (:func:`dynamics.pruning.active_load_sets`).
+2. **Mode cutoff** — the frame's motion drives the body through A_k(t).  Its
+   excitation bandwidth ω_exc is the frequency below which 99.9 % of the energy of
+   dA_k/dt lies (all active sets, each normalized), and spin of rate Ω couples
+   modes through gyroscopic and centrifugal terms of order Ω.  Modes well above
+   both respond quasi-statically: their share of the response is the static
+   response to the inertia loads, which static correction represents exactly.
+   So the dynamic basis keeps every mode with ω < ω_c = κ · max(ω_exc, Ω_max)
+   (κ = 3, never splitting a repeated-frequency cluster, at least one mode), and
+3. **Static correction** — is added for every active force set whose static
+   response the kept modes miss by more than the tolerance (the energy-norm
+   truncation error of :mod:`preprocess.truncation`).
+4. **Mesh adequacy** — when the spec gives ``[mesh] size`` h, the kept modes are
+   computed at h and 2h; with frequency errors O(h^{2p}) for Lagrange degree p the
+   Richardson estimate of the error at h is |ω_2h − ω_h| / ω_h / (2^{2p} − 1), and the
+   size that meets the tolerance is h (tol / err)^{1/(2p)}.  Without a size (structured
+   scripts), P1 and P2 on the same mesh are compared and their difference bounds
+   the P1 error (reported; the P2 error is smaller by orders).
+5. **Time step** — 1/20 of the period at ω_c for the implicit integrator (the
+   static-correction vectors are stiff but respond quasi-statically, and
+   generalized-α is unconditionally stable for them).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dynamics.kinematics import load_coefficients
+from dynamics.model import LOAD_SET_NAMES
+from dynamics.pruning import active_load_sets
+
+from .spec import ModesSpec, PreprocessSpec
+
+__all__ = [
+    "FidelityChoice",
+    "excitation_bandwidth",
+    "mode_cutoff",
+    "mesh_error_estimate",
+    "choose_fidelity",
+    "CUTOFF_FACTOR",
+]
+
+#: ω_c = CUTOFF_FACTOR · max(ω_exc, Ω_max)
+CUTOFF_FACTOR = 3.0
+_ENERGY_FRACTION = 0.999
+
+
+@dataclass
+class FidelityChoice:
+    """What ``fidelity = "auto"`` chose, and why.
+
+    Attributes
+    ----------
+    spec : PreprocessSpec
+        The spec with the chosen mode count, static correction and mesh size.
+    load_sets : (21,) bool
+    cutoff : float
+        ω_c [rad/time].
+    time_step : float
+        Suggested fixed step for generalized-α [time].
+    mesh_error : float or None
+        Estimated relative frequency error of the kept modes at the chosen mesh.
+    reasons : list of str
+        One line per decision, for the user.
+    """
+
+    spec: PreprocessSpec
+    load_sets: np.ndarray
+    cutoff: float
+    time_step: float
+    mesh_error: float | None
+    reasons: list[str] = field(default_factory=list)
+
+
+def excitation_bandwidth(motion, t_end: float, n_samples: int = 8192) -> tuple[float, float]:
+    """(ω_exc, Ω_max) of a prescribed motion [rad/time].
+
+    ω_exc: the frequency below which 99.9 % of the energy of dA_k/dt lies, over
+    the active sets (each normalized to unit energy); Ω_max: the largest |ω(t)|.
+    """
+    times = np.linspace(0.0, t_end, n_samples)
+    states = [motion.state(float(t)) for t in times]
+    coeff = load_coefficients(
+        np.array([s.angular_velocity for s in states]),
+        np.array([s.angular_acceleration for s in states]),
+        np.array([s.origin_acceleration for s in states]),
+    )
+    rates = np.linalg.norm(np.array([s.angular_velocity for s in states]), axis=1)
+    derivative = np.gradient(coeff, times, axis=0)
+    spectrum = np.abs(np.fft.rfft(derivative, axis=0)) ** 2
+    energy = spectrum.sum(axis=0)
+    active = energy > 1e-24 * max(energy.max(), 1e-300)
+    if not active.any():
+        return 0.0, float(rates.max())
+    normalized = (spectrum[:, active] / energy[active]).sum(axis=1)
+    cumulative = np.cumsum(normalized) / normalized.sum()
+    freqs = 2 * np.pi * np.fft.rfftfreq(times.size, d=times[1] - times[0])
+    omega_exc = float(freqs[np.searchsorted(cumulative, _ENERGY_FRACTION)])
+    return omega_exc, float(rates.max())
+
+
+def mode_cutoff(motion, t_end: float) -> tuple[float, str]:
+    """ω_c and the sentence explaining it."""
+    omega_exc, omega_max = excitation_bandwidth(motion, t_end)
+    cutoff = CUTOFF_FACTOR * max(omega_exc, omega_max)
+    why = (
+        f"mode cutoff ω_c = {CUTOFF_FACTOR:g} × max(excitation bandwidth {omega_exc:.4g}, "
+        f"peak spin {omega_max:.4g}) = {cutoff:.4g} rad/time"
+    )
+    return cutoff, why
+
+
+def mesh_error_estimate(spec: PreprocessSpec, n_modes: int, tolerance: float):
+    """Estimated relative frequency error of the first ``n_modes`` modes.
+
+    Returns
+    -------
+    (error, suggested_size or None, sentence)
+    """
+    from .pipeline import modal_analysis
+
+    p = spec.mesh.order
+    if spec.mesh.size is not None:
+        h = spec.mesh.size
+        fine = modal_analysis(spec, n_modes)
+        coarse_spec = dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, size=2 * h))
+        coarse = modal_analysis(coarse_spec, n_modes)
+        k = min(fine.size, coarse.size)
+        err = float(np.max(np.abs(coarse[:k] - fine[:k]) / fine[:k]) / (2 ** (2 * p) - 1))
+        suggested = h * (tolerance / err) ** (1.0 / (2 * p)) if err > tolerance else None
+        why = (
+            f"mesh: modes at h = {h:g} and 2h give an estimated frequency error {err:.2e} at h "
+            f"(Richardson, O(h^{2 * p}))"
+            + (f"; refine to h ≈ {suggested:.3g}" if suggested else " — within tolerance")
+        )
+        return err, suggested, why
+    other = dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, order=1 if p == 2 else 2))
+    a, b = modal_analysis(spec, n_modes), modal_analysis(other, n_modes)
+    k = min(a.size, b.size)
+    diff = float(np.max(np.abs(a[:k] - b[:k]) / np.maximum(a[:k], b[:k])))
+    why = (
+        f"mesh: P1 and P2 on the same mesh differ by {diff:.2e} in the kept frequencies "
+        f"(bounds the P1 error; {'P2 is used' if p == 2 else 'consider order = 2'})"
+    )
+    return (diff if p == 1 else None), None, why
+
+
+def choose_fidelity(
+    spec: PreprocessSpec, motion, duration: float, tolerance: float = 0.01
+) -> FidelityChoice:
+    """Decide load sets, modes, static correction, mesh and time step for a scene.
+
+    Parameters
+    ----------
+    spec : PreprocessSpec
+        The user's spec (its mode count is replaced by the automatic choice).
+    motion : PrescribedMotion
+    duration : float
+    tolerance : float
+        Target relative accuracy (frequencies, static truncation).
+    """
+    from .pipeline import build_model, modal_analysis
+
+    reasons: list[str] = []
+    load_sets = active_load_sets(motion, duration)
+    names = [LOAD_SET_NAMES[k] for k in range(12) if load_sets[k]]
+    reasons.append(f"load sets: the motion excites {', '.join(names) or 'none'} (others pruned)")
+    cutoff, why = mode_cutoff(motion, duration)
+    reasons.append(why)
+    omega = modal_analysis(spec, 60, max_frequency=cutoff)
+    n_modes = max(1, int(np.searchsorted(omega, cutoff, side="right")))
+    reasons.append(
+        f"modes: {n_modes} below ω_c (ω = {', '.join(f'{w:.4g}' for w in omega[:n_modes])})"
+    )
+    trial_spec = dataclasses.replace(spec, modes=ModesSpec(count=n_modes))
+    trial = build_model(trial_spec, quiet=True, load_sets=load_sets)
+    missed = [
+        LOAD_SET_NAMES.index(name)
+        for name, err in trial.truncation_errors.items()
+        if np.isfinite(err) and err > tolerance and load_sets[LOAD_SET_NAMES.index(name)]
+    ]
+    if missed:
+        reasons.append(
+            "static correction for "
+            + ", ".join(
+                f"{LOAD_SET_NAMES[k]} (modes miss {trial.truncation_errors[LOAD_SET_NAMES[k]]:.1%})"
+                for k in missed
+            )
+        )
+    else:
+        reasons.append("no static correction needed (every active set within tolerance)")
+    chosen_modes = trial.model.n_modes  # clusters may have extended the count
+    mesh_error, suggested, why = mesh_error_estimate(spec, chosen_modes, tolerance)
+    reasons.append(why)
+    mesh = spec.mesh
+    if suggested is not None:
+        mesh = dataclasses.replace(mesh, size=suggested)
+    chosen = dataclasses.replace(
+        spec,
+        mesh=mesh,
+        modes=ModesSpec(count=chosen_modes, static_correction=tuple(sorted(missed))),
+    )
+    time_step = 2 * np.pi / max(cutoff, omega[0]) / 20.0
+    reasons.append(f"time step: 1/20 of the period at ω_c → dt = {time_step:.3g}")
+    return FidelityChoice(chosen, load_sets, cutoff, time_step, mesh_error, reasons)
