@@ -182,6 +182,13 @@ def _keep_only_clamp_surface_group(clamp_group: str) -> None:
 
 
 def _generate(spec: MeshSpec) -> None:
+    """Generate the 3-D mesh unless the source already holds one.
+
+    ``element = "hex"``: a script that builds a structured (transfinite,
+    recombined) mesh gets exactly its hexahedra; only if plain meshing leaves
+    other cell types is the mesh regenerated with gmsh's all-hex subdivision
+    (which splits every cell, so the element count grows 8×... for tets 4×).
+    """
     if gmsh.model.mesh.getNodes()[0].size and gmsh.model.getDimension() == 3:
         _, etags, _ = gmsh.model.mesh.getElements(3)
         if any(len(t) for t in etags):
@@ -189,11 +196,16 @@ def _generate(spec: MeshSpec) -> None:
     if spec.size is not None:
         gmsh.option.setNumber("Mesh.MeshSizeMax", spec.size)
         gmsh.option.setNumber("Mesh.MeshSizeMin", min(spec.size, spec.size / 4))
-    if spec.element == "hex":
-        gmsh.option.setNumber("Mesh.RecombineAll", 1)
-        gmsh.option.setNumber("Mesh.Recombine3DAll", 1)
-        gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
     gmsh.model.mesh.generate(3)
+    if spec.element == "hex":
+        etypes, _, _ = gmsh.model.mesh.getElements(3)
+        names = {gmsh.model.mesh.getElementProperties(t)[0].split()[0] for t in etypes}
+        if names != {"Hexahedron"}:
+            gmsh.model.mesh.clear()
+            gmsh.option.setNumber("Mesh.RecombineAll", 1)
+            gmsh.option.setNumber("Mesh.Recombine3DAll", 1)
+            gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+            gmsh.model.mesh.generate(3)
 
 
 def mesh_body(spec: MeshSpec, clamp: ClampSelector, *, comm=None) -> MeshedBody:

@@ -37,7 +37,7 @@ def _spec():
         {
             "geometry": {
                 "source": str(REPO / "meshes" / "cantilever.py"),
-                "parameters": {"n_length": 12, "n_width": 1, "n_height": 2, "hex": True},
+                "parameters": {"n_length": 24, "n_width": 2, "n_height": 4, "hex": True},
             },
             "mesh": {"order": 2, "element": "hex"},
             "materials": {"body": {"E": 2.1e11, "nu": 0.3, "rho": 7850.0}},

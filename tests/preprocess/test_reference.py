@@ -27,8 +27,8 @@ GREENHILL = 7.837  # ρ A a L³ / EI at buckling under axial base acceleration
 TIP = {"tip": (L, 0.0, 0.0)}
 
 
-def _spec_dict(n_length: int = 5) -> dict:
-    """Spec of the test cantilever; 'hex' meshing subdivides once: 2 n_length × 2 × 2 cells."""
+def _spec_dict(n_length: int = 10) -> dict:
+    """Spec of the test cantilever: a structured n_length × 2 × 2 hexahedral mesh."""
     return {
         "model": {"name": "reference-test"},
         "geometry": {
@@ -38,8 +38,8 @@ def _spec_dict(n_length: int = 5) -> dict:
                 "width": W,
                 "height": H,
                 "n_length": n_length,
-                "n_width": 1,
-                "n_height": 1,
+                "n_width": 2,
+                "n_height": 2,
                 "hex": True,
             },
         },

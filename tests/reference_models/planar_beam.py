@@ -97,6 +97,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import solve_banded
 from scipy.optimize import brentq
 
 __all__ = [
@@ -319,14 +320,37 @@ class PlanarBeamResult:
 
 
 # --------------------------------------------------------- integration
-def _spin_terms(beam: PlanarBeam, rate: float, rate_dot: float, mj: np.ndarray, mdiag: np.ndarray):
+def _spin_terms(
+    rate: float, rate_dot: float, mj: np.ndarray, mdiag: np.ndarray, x_ref: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``G``, ``H`` and ``F`` of the rotating-frame equation at one instant."""
     g = 2.0 * rate * mj
     h = rate_dot * mj - rate**2 * np.diag(mdiag)
+    return g, h, h @ x_ref
+
+
+def _reference_vector(beam: PlanarBeam) -> np.ndarray:
+    """``X`` on the free DOFs: ``x_i`` on ``u_i``, 0 on ``w_i`` and ``θ_i``."""
     x_ref = np.zeros((beam.n_elements, _DOFS))
     x_ref[:, 0] = beam.reference_positions[1:, 0]
-    f = h @ x_ref.reshape(-1)
-    return g, h, f
+    return x_ref.reshape(-1)
+
+
+#: Half-bandwidth of every matrix of the free system (node-major DOFs, 2-node elements).
+_HALF_BAND = 2 * _DOFS - 1
+
+
+def _banded_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve with the band ``|i − j| ≤ 5`` only (exact: nothing lies outside it)."""
+    n = matrix.shape[0]
+    bands = np.zeros((2 * _HALF_BAND + 1, n))
+    for offset in range(-_HALF_BAND, _HALF_BAND + 1):
+        diagonal = np.diagonal(matrix, offset)
+        if offset >= 0:
+            bands[_HALF_BAND - offset, offset:] = diagonal
+        else:
+            bands[_HALF_BAND - offset, : n + offset] = diagonal
+    return solve_banded((_HALF_BAND, _HALF_BAND), bands, rhs)
 
 
 def simulate_spin(
@@ -388,10 +412,11 @@ def simulate_spin(
     mdiag = beam.mass_diagonal()
     mass = np.diag(mdiag)
     mj = beam.spin_coupling()
+    x_ref = _reference_vector(beam)
     n = beam.n_free
     d, v, a = np.zeros(n), np.zeros(n), np.zeros(n)
     f_int, _ = beam.internal_force(d)
-    g, hh, f = _spin_terms(beam, *rate(0.0), mj, mdiag)
+    g, hh, f = _spin_terms(*rate(0.0), mj, mdiag, x_ref)
     q_old = g @ v + hh @ d + f_int + f
 
     times, samples = [0.0], [d.copy()]
@@ -400,7 +425,7 @@ def simulate_spin(
     start = time.perf_counter()
     for step in range(1, n_steps + 1):
         t_new = step * h
-        g, hh, f = _spin_terms(beam, *rate(t_new), mj, mdiag)
+        g, hh, f = _spin_terms(*rate(t_new), mj, mdiag, x_ref)
         d_pred = d + h * v + h**2 * (0.5 - beta) * a
         v_pred = v + h * (1.0 - gamma) * a
         d_new = d_pred + beta * h**2 * a  # start from constant acceleration
@@ -413,7 +438,7 @@ def simulate_spin(
             jacobian = mass / (beta * h**2) + (1.0 + alpha) * (
                 g * (gamma / (beta * h)) + hh + k_t
             )
-            increment = np.linalg.solve(jacobian, -residual)
+            increment = _banded_solve(jacobian, -residual)
             d_new = d_new + increment
             if np.max(np.abs(increment)) < limit:
                 break
@@ -450,7 +475,7 @@ def steady_spin_state(beam: PlanarBeam, spin_rate: float, tolerance: float = 1e-
         The centrifugally stretched straight configuration (zero at ``Ω = 0``).
     """
     mdiag = beam.mass_diagonal()
-    _, hh, f = _spin_terms(beam, spin_rate, 0.0, beam.spin_coupling(), mdiag)
+    _, hh, f = _spin_terms(spin_rate, 0.0, beam.spin_coupling(), mdiag, _reference_vector(beam))
     d = np.zeros(beam.n_free)
     for _ in range(50):
         f_int, k_t = beam.internal_force(d)
