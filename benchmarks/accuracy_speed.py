@@ -1,0 +1,584 @@
+"""Accuracy against wall time: reduced models (both theories) vs the full-order truth.
+
+DESIGN.md §6.5 / issue 5.  For each scene the truth is the geometrically
+nonlinear full-order FE solution (``preprocess.reference``: total Lagrangian,
+St. Venant–Kirchhoff, in the moving frame, no modes) on the finer mesh with the
+finer time step.  Against it are charted, all timed in this one run:
+
+* the present theory (with motion stiffness) and the conventional theory
+  (without) for ν = 1 … N modes, two time steps and two meshes;
+* the present theory with a static correction (static responses of the
+  dominant unit load sets added to the basis);
+* the full-order solution itself on the coarser mesh and with a coarser step.
+
+Error metric: max over time of |u_model − u_truth| of the dominant component
+at the output point, divided by max |u_truth|.  Wall time: preprocessing
+(model build: mesh, modes, loads, S⁽ᵏ⁾, invariants; for the full-order runs the
+meshing) and simulation, shown separately.  Writes ``accuracy-speed.png``,
+``accuracy-speed.md`` and ``accuracy-speed.json`` to ``--out-dir`` (default
+``docs/``).
+
+    .venv/bin/python benchmarks/accuracy_speed.py            # default, ~10 min on 2 cores
+    .venv/bin/python benchmarks/accuracy_speed.py --quick    # CI size, < 1 min
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import common  # noqa: E402
+from common import REPO  # noqa: E402
+
+COMMAND = ".venv/bin/python benchmarks/accuracy_speed.py"
+ERROR_CLIP = 10.0  # errors above this are drawn at the clip line (diverged)
+SAME_MESH_TOLERANCE = 0.03  # issue 5: present theory within 3 % of peak, same mesh
+
+
+@dataclass
+class Scene:
+    """One benchmark scene: body, motion, output and the study's grid."""
+
+    key: str
+    title: str
+    spec: Callable[..., object]  # (mesh level kwargs, modes, static_correction) -> spec
+    meshes: dict[str, dict]  # level name -> kwargs of ``spec``; first = finest
+    axis: tuple[float, float, float]
+    omega1: float  # nominal first frequency [rad/s]; periods are of it
+    rate_ratio: float  # Ω / ω₁
+    rise_periods: float  # T / P₁
+    after_periods: float  # (t_end − T) / P₁
+    point: tuple[float, float, float]
+    component: int  # 0, 1, 2 = b1, b2, b3
+    length: float  # body length, for deflection / length
+    n_modes: int  # N
+    mode_counts: list[int]
+    static_correction: tuple[str, ...]
+    static_mode_counts: list[int]
+    reference_steps: list[tuple[str, int]]  # (mesh level, steps per period); first = truth
+    modal_steps: list[int] = field(default_factory=lambda: [100, 20])
+
+    @property
+    def period(self) -> float:
+        return 2.0 * np.pi / self.omega1
+
+    @property
+    def final_rate(self) -> float:
+        return self.rate_ratio * self.omega1
+
+    @property
+    def rise_time(self) -> float:
+        return self.rise_periods * self.period
+
+    @property
+    def t_end(self) -> float:
+        return (self.rise_periods + self.after_periods) * self.period
+
+    def motion(self):
+        from dynamics.motion import SpinUp
+
+        return SpinUp(np.array(self.axis), self.final_rate, self.rise_time)
+
+
+def scenes(quick: bool) -> dict[str, Scene]:
+    """The two scenes, default or ``--quick`` size."""
+    cantilever = Scene(
+        key="cantilever",
+        title="solid cantilever spin-up (demo geometry), Ω = 1.5 ω₁ about b3",
+        spec=lambda level, modes, sc=(): common.cantilever_spec(
+            **level, modes=modes, static_correction=sc
+        ),
+        meshes={
+            "fine": {"n_length": 20, "n_width": 2, "n_height": 2},
+            "coarse": {"n_length": 10, "n_width": 2, "n_height": 2},
+        },
+        axis=(0.0, 0.0, 1.0),
+        omega1=common.CANTILEVER_OMEGA1,
+        rate_ratio=1.5,
+        rise_periods=5.0,
+        after_periods=3.0,
+        point=(common.CANTILEVER_LENGTH, 0.0, 0.0),
+        component=1,
+        length=common.CANTILEVER_LENGTH,
+        n_modes=8,
+        mode_counts=[1, 2, 3, 4, 6, 8],
+        static_correction=("D_11", "D_21"),
+        static_mode_counts=[1, 2, 4],
+        reference_steps=[("fine", 100), ("fine", 50), ("coarse", 100)],
+    )
+    plate = Scene(
+        key="plate",
+        title="plate with hole and rib (STEP), Ω = 1.5 ω₁ about b2",
+        spec=lambda level, modes, sc=(): common.plate_spec(
+            **level, modes=modes, static_correction=sc
+        ),
+        meshes={"fine": {"size": 0.02}, "coarse": {"size": 0.05}},
+        axis=(0.0, 1.0, 0.0),
+        omega1=common.PLATE_OMEGA1,
+        rate_ratio=1.5,
+        rise_periods=5.0,
+        after_periods=3.0,
+        point=(common.PLATE_LENGTH, 0.0, 0.0),
+        component=2,
+        length=common.PLATE_LENGTH,
+        n_modes=8,
+        mode_counts=[1, 2, 3, 4, 6, 8],
+        static_correction=("D_11", "D_31"),
+        static_mode_counts=[1, 2, 4],
+        reference_steps=[("fine", 100), ("fine", 50), ("coarse", 100)],
+    )
+    if quick:
+        for scene in (cantilever, plate):
+            scene.meshes = {"coarse": scene.meshes["coarse"]}
+            scene.after_periods = 1.0
+            scene.n_modes = 4
+            scene.mode_counts = [1, 2, 4]
+            scene.static_mode_counts = [1]
+            scene.reference_steps = [("coarse", 40)]
+    return {"cantilever": cantilever, "plate": plate}
+
+
+# ----------------------------------------------------------------------------- runs
+def _reference(scene: Scene, level: str, steps_per_period: int) -> dict:
+    from preprocess.reference import run_reference
+
+    spec = scene.spec(scene.meshes[level], 1)
+    result = run_reference(
+        spec,
+        scene.motion(),
+        scene.t_end,
+        scene.period / steps_per_period,
+        {"out": scene.point},
+        newton_tol=1e-8,
+    )
+    info = result.info
+    return {
+        "kind": "full-order",
+        "mesh": level,
+        "steps_per_period": steps_per_period,
+        "n_dofs": int(info["n_dofs"]),
+        "n_cells": int(info["n_cells"]),
+        "n_steps": int(info["n_steps"]),
+        "jacobian_factorizations": int(info["jacobian_factorizations"]),
+        "preprocess_s": float(info["mesh_wall_time_s"]),
+        "simulate_s": float(info["wall_time_s"]),
+        "node": result.node_coordinates["out"].tolist(),
+        "t": result.t,
+        "u": result.displacements["out"][:, scene.component],
+    }
+
+
+def _modal(scene, model, node, theory, steps_per_period) -> tuple[np.ndarray, np.ndarray, float]:
+    from dynamics.simulate import simulate_prescribed
+
+    res = simulate_prescribed(
+        model,
+        scene.motion(),
+        scene.t_end,
+        motion_stiffness=(theory == "present"),
+        dt=scene.period / steps_per_period,
+        rho_inf=0.9,
+    )
+    u = res.q @ model.phi[node, scene.component]
+    return res.t, u, float(res.info["wall_time_s"])
+
+
+def _warm_up(scene: Scene) -> None:
+    """Compile (FFCx JIT) every form once so no timed run pays for it."""
+    from preprocess.reference import run_reference
+
+    level = next(reversed(scene.meshes))
+    common.build_timed(scene.spec(scene.meshes[level], 2, scene.static_correction))
+    run_reference(
+        scene.spec(scene.meshes[level], 1),
+        scene.motion(),
+        2 * scene.period / 20,
+        scene.period / 20,
+        {"out": scene.point},
+    )
+
+
+def run_scene(scene: Scene, log=print) -> dict:
+    """All runs of one scene; returns the JSON-able record (errors vs the truth)."""
+    _warm_up(scene)
+    references = []
+    for level, steps in scene.reference_steps:
+        log(f"  full-order {level} mesh, {steps} steps/period ...")
+        references.append(_reference(scene, level, steps))
+        r = references[-1]
+        log(f"    {r['n_dofs']} DOFs, {r['simulate_s']:.1f} s")
+    truth = references[0]
+    t_ref, u_ref = truth["t"], truth["u"]
+    same_mesh = {r["mesh"]: r for r in references if r["steps_per_period"] == max(
+        s for lv, s in scene.reference_steps if lv == r["mesh"]
+    )}
+    runs: list[dict] = []
+    for r in references:
+        r["error"] = common.peak_relative_error(r["t"], r["u"], t_ref, u_ref)
+        r["is_truth"] = r is truth
+        runs.append(r)
+
+    def record(model, build_s, n_dofs, level, nu_vib, correction, theory, steps) -> dict:
+        node = common.nearest_node(model.nodes, scene.point)
+        t, u, sim_s = _modal(scene, model, node, theory, steps)
+        entry = {
+            "kind": theory,
+            "mesh": level,
+            "n_dofs": n_dofs,
+            "n_modes": int(model.n_modes),
+            "n_vibration_modes": nu_vib,
+            "static_correction": list(correction),
+            "steps_per_period": steps,
+            "omega_max": float(model.omega.max()),
+            "preprocess_s": build_s,
+            "simulate_s": sim_s,
+            "node": model.nodes[node].tolist(),
+            "error": common.peak_relative_error(t, u, t_ref, u_ref),
+        }
+        if level in same_mesh:
+            ref = same_mesh[level]
+            entry["error_same_mesh"] = common.peak_relative_error(t, u, ref["t"], ref["u"])
+            entry["same_mesh_reference_steps"] = ref["steps_per_period"]
+            entry["node_offset_from_reference"] = float(
+                np.linalg.norm(np.subtract(entry["node"], ref["node"]))
+            )
+        return entry
+
+    for level, kwargs in scene.meshes.items():
+        log(f"  modal models, {level} mesh ...")
+        model, build_s, n_dofs = common.build_timed(scene.spec(kwargs, scene.n_modes))
+        for nu in scene.mode_counts:
+            sub = model.truncated(nu) if nu < model.n_modes else model
+            for theory in ("present", "conventional"):
+                for steps in scene.modal_steps:
+                    runs.append(record(sub, build_s, n_dofs, level, nu, (), theory, steps))
+        for nu in scene.static_mode_counts:
+            spec = scene.spec(kwargs, nu, scene.static_correction)
+            model_sc, build_sc, n_dofs = common.build_timed(spec)
+            for theory in ("present", "conventional"):
+                runs.append(
+                    record(
+                        model_sc,
+                        build_sc,
+                        n_dofs,
+                        level,
+                        nu,
+                        scene.static_correction,
+                        theory,
+                        scene.modal_steps[0],
+                    )
+                )
+    for r in runs:
+        r["total_s"] = r["preprocess_s"] + r["simulate_s"]
+    _mark_pareto(runs)
+    for r in references:
+        r.pop("t")
+        r.pop("u")
+    return {
+        "key": scene.key,
+        "title": scene.title,
+        "omega1_nominal": scene.omega1,
+        "final_rate": scene.final_rate,
+        "rise_time": scene.rise_time,
+        "t_end": scene.t_end,
+        "axis": list(scene.axis),
+        "point": list(scene.point),
+        "component": scene.component,
+        "peak_truth": float(np.abs(u_ref).max()),
+        "deflection_ratio": float(np.abs(u_ref).max() / scene.length),
+        "meshes": scene.meshes,
+        "static_correction": list(scene.static_correction),
+        "runs": runs,
+    }
+
+
+def _mark_pareto(runs: list[dict]) -> None:
+    """Flag the runs on the error/total-time Pareto front (truth excluded)."""
+    best = np.inf
+    for r in sorted(runs, key=lambda r: (r["total_s"], r["error"])):
+        r["pareto"] = False
+        if r.get("is_truth"):
+            continue
+        if r["error"] < best:
+            best = r["error"]
+            r["pareto"] = True
+
+
+# ----------------------------------------------------------------------------- outputs
+def _label(r: dict) -> str:
+    if r["kind"] == "full-order":
+        return f"full-order, {r['mesh']} mesh, {r['steps_per_period']} steps/P₁"
+    sc = " + static corr." if r.get("static_correction") else ""
+    return f"{r['kind']}, ν = {r['n_vibration_modes']}{sc}"
+
+
+def plot(results: list[dict], path: Path) -> Path:
+    """Error vs wall time, one row per scene: total time | simulation time only."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    colors = {
+        "present": "tab:blue",
+        "present+sc": "tab:green",
+        "conventional": "tab:red",
+        "full-order": "black",
+    }
+    markers = {"coarse": "o", "fine": "s"}
+    fig, axes = plt.subplots(len(results), 2, figsize=(12, 4.6 * len(results)), squeeze=False)
+    for row, res in zip(axes, results, strict=True):
+        runs = res["runs"]
+        finite = [r["error"] for r in runs if not r.get("is_truth") and r["error"] < ERROR_CLIP]
+        y_min = max(min(finite) / 3, 1e-5) if finite else 1e-4
+        for ax, key in zip(row, ("total_s", "simulate_s"), strict=True):
+            for r in runs:
+                kind = r["kind"]
+                if kind == "present" and r.get("static_correction"):
+                    kind = "present+sc"
+                color = colors[kind]
+                fine_dt = r["steps_per_period"] >= 100 or kind == "full-order"
+                face = color if fine_dt else "white"
+                x = r[key]
+                if r.get("is_truth"):
+                    ax.plot(x, y_min, marker="*", ms=16, color="gold", mec="black", zorder=5)
+                    ax.annotate(
+                        "truth (full-order,\nfine mesh & step)",
+                        (x, y_min),
+                        textcoords="offset points",
+                        xytext=(-10, 12),
+                        ha="right",
+                        fontsize=8,
+                    )
+                    continue
+                y = min(r["error"], ERROR_CLIP)
+                marker = "^" if r["error"] >= ERROR_CLIP else markers[r["mesh"]]
+                ax.plot(x, y, marker=marker, ms=7, mfc=face, mec=color, mew=1.4, ls="none")
+                if kind == "present" and fine_dt and key == "total_s":
+                    ax.annotate(
+                        str(r["n_vibration_modes"]),
+                        (x, y),
+                        textcoords="offset points",
+                        xytext=(5, 2),
+                        fontsize=7,
+                        color=color,
+                    )
+            front = sorted((r for r in runs if r["pareto"]), key=lambda r: r["total_s"])
+            if key == "total_s" and front:
+                xs = [r["total_s"] for r in front]
+                ys = [min(r["error"], ERROR_CLIP) for r in front]
+                ax.step(xs, ys, where="post", color="0.4", lw=1.0, ls="--", zorder=0)
+            conv = [r["error"] for r in runs if r["kind"] == "conventional"]
+            if conv:
+                ax.axhline(ERROR_CLIP, color="tab:red", lw=0.6, ls=":")
+                ax.text(
+                    0.02,
+                    0.97,
+                    f"▲ conventional theory diverges: error {min(conv):.1e} … {max(conv):.1e}"
+                    f" (drawn at {ERROR_CLIP:g})",
+                    transform=ax.transAxes,
+                    va="top",
+                    fontsize=8,
+                    color="tab:red",
+                )
+            ax.axhline(SAME_MESH_TOLERANCE, color="0.6", lw=0.6)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_ylim(y_min / 2, ERROR_CLIP * 4)
+            ax.grid(True, which="both", alpha=0.25)
+            ax.set_xlabel(
+                "wall time, preprocess + simulation [s]"
+                if key == "total_s"
+                else "wall time, simulation only [s]"
+            )
+            ax.set_ylabel("max |u − u_truth| / max |u_truth|")
+        row[0].set_title(f"{res['title']}\ntotal wall time; dashed: Pareto front", fontsize=9)
+        row[1].set_title(
+            f"tip {'b' + str(res['component'] + 1)} displacement, peak "
+            f"{res['peak_truth'] * 1e3:.1f} mm ({100 * res['deflection_ratio']:.1f} % of length)"
+            "\nsimulation time only",
+            fontsize=9,
+        )
+    handles = [
+        Line2D([], [], color=colors["present"], marker="o", ls="none", label="present theory"),
+        Line2D([], [], color=colors["present+sc"], marker="o", ls="none", label="present + static corr."),
+        Line2D([], [], color=colors["conventional"], marker="o", ls="none", label="conventional"),
+        Line2D([], [], color="black", marker="o", ls="none", label="full-order FE"),
+        Line2D([], [], color="0.3", marker="o", ls="none", label="coarse mesh"),
+        Line2D([], [], color="0.3", marker="s", ls="none", label="fine mesh"),
+        Line2D([], [], color="0.3", marker="o", mfc="white", ls="none", label="coarse time step"),
+        Line2D([], [], color="0.3", marker="^", ls="none", label="error > 10 (clipped)"),
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=8, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _fmt_err(e: float) -> str:
+    if not np.isfinite(e):
+        return "diverged (non-finite)"
+    if e >= 100:
+        return f"{e:.1e} (diverges)"
+    return f"{100 * e:.2f} %"
+
+
+def _headline(res: dict) -> list[dict]:
+    """Same-mesh comparisons: the largest-ν, fine-step model of each theory per mesh."""
+    out = []
+    for r in res["runs"]:
+        if (
+            r["kind"] in ("present", "conventional")
+            and "error_same_mesh" in r
+            and not r["static_correction"]
+            and r["n_vibration_modes"] == max(x["n_vibration_modes"] for x in res["runs"]
+                                              if x["kind"] == r["kind"])
+            and r["steps_per_period"] == max(x["steps_per_period"] for x in res["runs"]
+                                             if x["kind"] == r["kind"])
+        ):
+            out.append(r)
+    return out
+
+
+def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], wall: float):
+    """The results page: the claim, the chart and every run in a table."""
+    lines = [
+        "# Accuracy against wall time (DESIGN.md §6.5, issue 5)",
+        "",
+        "Generated by `benchmarks/accuracy_speed.py`; every number below comes from the run",
+        "recorded here. Command:",
+        "",
+        "```bash",
+        " ".join([COMMAND, *argv]).strip(),
+        "```",
+        "",
+        f"Machine: {common.machine_line()} (2 cores shared with other work, so wall times",
+        f"carry ±30 % noise). Whole run: {wall / 60:.1f} min.",
+        "",
+        "**Truth**: the geometrically nonlinear full-order FE solution",
+        "(`preprocess.reference.run_reference`: total Lagrangian, St. Venant–Kirchhoff, moving",
+        "frame, trapezoidal generalized-α ρ∞ = 1, Newton to 1e-8; no modes) on the finer mesh with",
+        "the finer step. **Error**: max over time of |u_model − u_truth| of the dominant",
+        "component at the output point, divided by max |u_truth|. **Wall time**: preprocess (model",
+        "build: mesh, modes, static solves, S⁽ᵏ⁾, invariants — FFCx forms compiled beforehand; the",
+        "ν-mode models are truncations of one N-mode build, which is charged to each; for the",
+        "full-order runs the meshing) and simulation (generalized-α ρ∞ = 0.9 of",
+        "`dynamics.simulate.simulate_prescribed`; the full-order time stepping), measured in",
+        "this run, one at a time.",
+        "",
+        f"![accuracy vs wall time]({png.name})",
+        "",
+    ]
+    lines += ["## Same-mesh agreement (the issue-5 number)", ""]
+    lines += [
+        "The reduced model and the full-order reference on the **same** mesh and the same",
+        "motion; the reference uses its finest step on that mesh.",
+        "",
+        "| scene | mesh | DOFs | theory | ν | steps/P₁ | error vs same-mesh full-order |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    verdicts = []
+    for res in results:
+        for r in _headline(res):
+            lines.append(
+                f"| {res['key']} | {r['mesh']} | {r['n_dofs']} | {r['kind']} | "
+                f"{r['n_vibration_modes']} | {r['steps_per_period']} | "
+                f"{_fmt_err(r['error_same_mesh'])} |"
+            )
+            if r["kind"] == "present":
+                verdicts.append((res["key"], r["mesh"], r["error_same_mesh"]))
+    ok = all(e < SAME_MESH_TOLERANCE for _, _, e in verdicts)
+    lines += [
+        "",
+        (
+            f"Present theory within {100 * SAME_MESH_TOLERANCE:.0f} % of peak on the same mesh: "
+            + ("**holds**" if ok else "**does not hold**")
+            + " ("
+            + ", ".join(f"{k} {m}: {100 * e:.2f} %" for k, m, e in verdicts)
+            + "); the conventional theory diverges (error ≫ 100 %). "
+            "`tests/benchmarks/test_benchmarks_run.py` asserts both for the `--quick` "
+            "cantilever run (coarse mesh, shorter run)."
+        ),
+        "",
+    ]
+    for res in results:
+        lines += [
+            f"## {res['title']}",
+            "",
+            f"Spin-up by the paper's Eq. 1 about b = {res['axis']} to Ω = "
+            f"{res['final_rate']:.1f} rad/s (1.5 × nominal ω₁ = {res['omega1_nominal']} rad/s) "
+            f"in T = {res['rise_time']:.4f} s, run to {res['t_end']:.4f} s. Output point "
+            f"{res['point']}, component b{res['component'] + 1}; peak of the truth "
+            f"{res['peak_truth'] * 1e3:.2f} mm = {100 * res['deflection_ratio']:.1f} % of the "
+            "length. Meshes: "
+            + "; ".join(f"{k} {v}" for k, v in res["meshes"].items())
+            + f". Static correction sets: {', '.join(res['static_correction'])}.",
+            "",
+            "| run | mesh | DOFs | ν (total) | steps/P₁ | error | error vs same-mesh ref. | "
+            "preprocess [s] | simulation [s] | total [s] | Pareto |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        order = {"full-order": 0, "present": 1, "conventional": 2}
+        for r in sorted(
+            res["runs"],
+            key=lambda r: (order[r["kind"]], r["mesh"], bool(r.get("static_correction")),
+                           r.get("n_vibration_modes", 0), -r["steps_per_period"]),
+        ):
+            err = "truth" if r.get("is_truth") else _fmt_err(r["error"])
+            same = _fmt_err(r["error_same_mesh"]) if "error_same_mesh" in r else "—"
+            lines.append(
+                f"| {_label(r)} | {r['mesh']} | {r['n_dofs']} | {r.get('n_modes', '—')} | "
+                f"{r['steps_per_period']} | {err} | {same} | {r['preprocess_s']:.2f} | "
+                f"{r['simulate_s']:.2f} | {r['total_s']:.2f} | {'●' if r['pareto'] else ''} |"
+            )
+        lines.append("")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="CI size (coarse mesh only)")
+    parser.add_argument(
+        "--scenes", nargs="+", choices=("cantilever", "plate"), default=["cantilever", "plate"]
+    )
+    parser.add_argument("--out-dir", type=Path, default=REPO / "docs")
+    args = parser.parse_args(argv)
+    start = time.perf_counter()
+    all_scenes = scenes(args.quick)
+    results = []
+    for key in args.scenes:
+        print(f"scene {key}: {all_scenes[key].title}", flush=True)
+        results.append(run_scene(all_scenes[key], log=lambda s: print(s, flush=True)))
+    wall = time.perf_counter() - start
+    out = args.out_dir
+    out.mkdir(parents=True, exist_ok=True)
+    png = plot(results, out / "accuracy-speed.png")
+    doc_argv = [a for a in argv if not a.startswith("--out-dir")]
+    write_markdown(results, out / "accuracy-speed.md", png, doc_argv, wall)
+    common.write_json(
+        out / "accuracy-speed.json",
+        {"quick": args.quick, "wall_time_s": wall, "machine": common.machine_line(),
+         "scenes": results},
+    )
+    for res in results:
+        for r in _headline(res):
+            print(f"{res['key']} {r['mesh']} {r['kind']} ν={r['n_vibration_modes']}: "
+                  f"same-mesh error {_fmt_err(r['error_same_mesh'])}")
+    print(f"wrote {png}, {out / 'accuracy-speed.md'} in {wall:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,127 @@
+"""Paper Fig. 6 against an independent geometrically nonlinear beam (issue 4 must-show).
+
+The Fig. 6 body is built through its spec (meshes/fig6_beam.toml → gmsh → beam
+pipeline → 4 modes and motion stiffness) and spun up by the scene
+(scenes/fig6_beam_spinup.toml: Eq. 1 about b3, T = 1200 s, Ω = 0.06 rad/s >
+ω₁ = 0.0546 rad/s, 2000 s).  The reference is the co-rotational planar beam of
+tests/reference_models/planar_beam.py (full nodal system, large element
+rotations and stretch, HHT time integration; no modes, no motion stiffness),
+built from the same TOML numbers read directly (not through ``preprocess``),
+driven by its own implementation of Eq. 1.
+
+Compared: the tip deflection relative to the rotating base line, i.e. the b2
+(in-plane) displacement of the tip in B — the quantity of the paper's figure.
+
+Tolerance.  The issue asks for agreement within 5 % of the reference peak over
+the whole history; that is asserted.  The measured difference is ≈ 0.3 %
+(peak ≈ 5.45 m): the reference with 40 elements and h = 2 s is within 0.08 % of
+an 80-element, h = 0.5 s run, and the rest is physics the first-order theory
+leaves out — the tip swings to 3.6 % of L, so the geometric nonlinearity is of
+order (slope)² ≈ 0.3 %.  A second bound of 1 % guards against regressions the
+5 % bound would let through (a 10 % error in the Southwell stiffening changes
+the response by ≈ 2 %).  The conventional theory (no motion stiffness) has the
+in-plane stiffness ω₁² − Ω² < 0 after Ω passes ω₁ and departs by orders of
+magnitude more than the peak.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[3]
+SPEC = REPO / "meshes" / "fig6_beam.toml"
+SCENE = REPO / "scenes" / "fig6_beam_spinup.toml"
+
+#: Reference discretization: elements and HHT step [s] (justified in the docstring).
+REFERENCE_ELEMENTS = 40
+REFERENCE_STEP = 2.0
+
+
+def _planar_beam():
+    name = "planar_beam"
+    if name not in sys.modules:
+        path = REPO / "tests" / "reference_models" / f"{name}.py"
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+@pytest.fixture(scope="module")
+def histories():
+    """Tip b2 deflection: (t, present, conventional, reference) on the reference's times."""
+    from dynamics.scene import load_scene_motion
+    from dynamics.simulate import simulate_prescribed
+    from preprocess.pipeline import build_model
+    from preprocess.spec import load_spec
+
+    pb = _planar_beam()
+    spec_data = tomllib.loads(SPEC.read_text())
+    scene_data = tomllib.loads(SCENE.read_text())
+
+    # Present and conventional theories, through the spec and the scene.
+    model = build_model(load_spec(SPEC), quiet=True).model
+    motion, duration = load_scene_motion(SCENE)
+    tip_position = np.asarray(scene_data["output"]["points"][0]["position"])
+    tip = int(np.argmin(np.linalg.norm(model.nodes - tip_position, axis=1)))
+    integrator = scene_data["integrator"]
+    theory = {}
+    for present in (True, False):
+        result = simulate_prescribed(
+            model,
+            motion,
+            duration,
+            motion_stiffness=present,
+            dt=integrator["dt"],
+            rho_inf=integrator["rho_inf"],
+            output_interval=integrator["output_interval"],
+        )
+        theory[present] = (result.t, result.q @ model.phi[tip, 1])
+
+    # Independent nonlinear reference from the same numbers.
+    material = spec_data["materials"]["tube"]
+    section = spec_data["groups"]["boom"]["section"]
+    beam = pb.PlanarBeam.tube(
+        spec_data["geometry"]["parameters"]["length"],
+        REFERENCE_ELEMENTS,
+        outer_diameter=section["outer_diameter"],
+        wall=section["wall"],
+        youngs_modulus=material["E"],
+        density=material["rho"],
+    )
+    spin = scene_data["motion"]
+    assert spin["axis"] == [0.0, 0.0, 1.0]  # in the beam's b1–b2 plane
+
+    def rate(t: float) -> tuple[float, float]:
+        return pb.spin_up(t, spin["final_rate"], spin["rise_time"])
+
+    reference = pb.simulate_spin(beam, rate, duration, REFERENCE_STEP, output_interval=10.0)
+    t = reference.t
+    present = np.interp(t, *theory[True])
+    conventional = np.interp(t, *theory[False])
+    return t, present, conventional, reference.tip_transverse
+
+
+def test_present_theory_matches_nonlinear_reference(histories):
+    t, present, _, reference = histories
+    peak = np.abs(reference).max()
+    assert 4.0 < peak < 7.0  # bounded, a few metres on the 150 m tube
+    error = np.abs(present - reference).max() / peak
+    assert error < 0.05  # issue 4: within 5 % of the peak over the whole history
+    assert error < 0.01  # regression guard (measured ≈ 0.3 %, see the module docstring)
+    # The timing of the swing is right too, not only its size.
+    assert t[np.argmax(np.abs(present))] == pytest.approx(t[np.argmax(np.abs(reference))], abs=20)
+
+
+def test_conventional_theory_departs_by_far_more(histories):
+    _, present, conventional, reference = histories
+    peak = np.abs(reference).max()
+    assert np.abs(conventional - reference).max() > 100.0 * peak
+    assert np.abs(conventional - reference).max() > 1e4 * np.abs(present - reference).max()
