@@ -301,8 +301,8 @@ def run_scene(scene: Scene, log=print) -> dict:
 
 
 def _mark_pareto(runs: list[dict]) -> None:
-    """Flag the runs on the error/total-time Pareto front (truth excluded)."""
-    best = np.inf
+    """Flag the runs on the error/total-time Pareto front (truth and error ≥ 1 excluded)."""
+    best = 1.0
     for r in sorted(runs, key=lambda r: (r["total_s"], r["error"])):
         r["pareto"] = False
         if r.get("is_truth"):
@@ -352,7 +352,7 @@ def plot(results: list[dict], path: Path) -> Path:
                 if r.get("is_truth"):
                     ax.plot(x, y_min, marker="*", ms=16, color="gold", mec="black", zorder=5)
                     ax.annotate(
-                        "truth (full-order,\nfine mesh & step)",
+                        "truth (full-order,\nfinest mesh & step)",
                         (x, y_min),
                         textcoords="offset points",
                         xytext=(-10, 12),
@@ -363,7 +363,7 @@ def plot(results: list[dict], path: Path) -> Path:
                 y = min(r["error"], ERROR_CLIP)
                 marker = "^" if r["error"] >= ERROR_CLIP else markers[r["mesh"]]
                 ax.plot(x, y, marker=marker, ms=7, mfc=face, mec=color, mew=1.4, ls="none")
-                if kind == "present" and fine_dt and key == "total_s":
+                if kind in ("present", "present+sc") and fine_dt and key == "total_s":
                     ax.annotate(
                         str(r["n_vibration_modes"]),
                         (x, y),
@@ -435,19 +435,17 @@ def _fmt_err(e: float) -> str:
 
 def _headline(res: dict) -> list[dict]:
     """Same-mesh comparisons: the largest-ν, fine-step model of each theory per mesh."""
-    out = []
-    for r in res["runs"]:
-        if (
-            r["kind"] in ("present", "conventional")
-            and "error_same_mesh" in r
-            and not r["static_correction"]
-            and r["n_vibration_modes"] == max(x["n_vibration_modes"] for x in res["runs"]
-                                              if x["kind"] == r["kind"])
-            and r["steps_per_period"] == max(x["steps_per_period"] for x in res["runs"]
-                                             if x["kind"] == r["kind"])
-        ):
-            out.append(r)
-    return out
+    modal = [r for r in res["runs"] if r["kind"] in ("present", "conventional")]
+    nu_max = max(r["n_vibration_modes"] for r in modal)
+    steps_max = max(r["steps_per_period"] for r in modal)
+    return [
+        r
+        for r in modal
+        if "error_same_mesh" in r
+        and not r["static_correction"]
+        and r["n_vibration_modes"] == nu_max
+        and r["steps_per_period"] == steps_max
+    ]
 
 
 def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], wall: float):
@@ -565,7 +563,9 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
     png = plot(results, out / "accuracy-speed.png")
-    doc_argv = [a for a in argv if not a.startswith("--out-dir")]
+    doc_argv = (["--quick"] if args.quick else []) + (
+        ["--scenes", *args.scenes] if args.scenes != ["cantilever", "plate"] else []
+    )
     write_markdown(results, out / "accuracy-speed.md", png, doc_argv, wall)
     common.write_json(
         out / "accuracy-speed.json",

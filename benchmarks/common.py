@@ -256,7 +256,7 @@ def batched_generalized_alpha(
     times: np.ndarray,
     batch: int,
     rho_inf: float = 0.9,
-    observe: Callable[[int, float, np.ndarray], bool | None] | None = None,
+    observe: Callable[[int, float, np.ndarray], np.ndarray | None] | None = None,
 ) -> np.ndarray:
     """Chung–Hulbert generalized-α for ``batch`` spin histories at once, q(0) = q̇(0) = 0.
 
@@ -272,9 +272,10 @@ def batched_generalized_alpha(
     batch : int
         B, the number of histories.
     rho_inf : float
-    observe : callable ``(step, t, q (B, ν)) -> None``, optional
-        Called after every step (and at t = 0) — e.g. to track a running maximum;
-        may modify ``q`` in place (ignored) — returns nothing.
+    observe : callable ``(step, t, q (B, ν)) -> mask or None``, optional
+        Called after every step (and at t = 0), e.g. to track a running maximum.
+        It may return a (B,) boolean mask of histories to reset to rest
+        (q = q̇ = q̈ = 0), e.g. diverged ones whose motion it also switches off.
 
     Returns
     -------
@@ -289,8 +290,15 @@ def batched_generalized_alpha(
     v = np.zeros((batch, nu))
     g, k, r = system.matrices(*rates(float(times[0])))
     a = r.copy()  # M = I, q = v = 0
+
+    def reset(mask) -> None:
+        if mask is not None and np.any(mask):
+            q[mask] = 0.0
+            v[mask] = 0.0
+            a[mask] = 0.0
+
     if observe is not None:
-        observe(0, float(times[0]), q)
+        reset(observe(0, float(times[0]), q))
     for n in range(times.shape[0] - 1):
         h = float(times[n + 1] - times[n])
         tf = float(times[n + 1] - af * h)
@@ -310,7 +318,7 @@ def batched_generalized_alpha(
         q = qp + beta * h * h * a
         v = vp + gamma * h * a
         if observe is not None:
-            observe(n + 1, float(times[n + 1]), q)
+            reset(observe(n + 1, float(times[n + 1]), q))
     return q
 
 

@@ -41,6 +41,7 @@ TEST_SIZED = (40, 2.0)
 #: Extra reference discretizations of the convergence table.
 CONVERGENCE = ((10, 2.0), (20, 2.0), (20, 1.0), (40, 1.0), (80, 1.0))
 OUTPUT_INTERVAL = 10.0  # [s], a multiple of every step above
+LABELS = {"present": "present theory (4 modes)", "conventional": "conventional theory (4 modes)"}
 
 
 def _planar_beam():
@@ -54,8 +55,15 @@ def _planar_beam():
     return sys.modules[name]
 
 
-def modal_tip_histories(duration: float) -> dict[str, tuple[np.ndarray, np.ndarray, float]]:
-    """Present and conventional theory: ``{theory: (t, tip b2 deflection, wall s)}``."""
+def modal_tip_histories(
+    duration: float, n_modes: int | None = None
+) -> dict[str, tuple[np.ndarray, np.ndarray, float]]:
+    """Present and conventional theory: ``{theory: (t, tip b2 deflection, wall s)}``.
+
+    ``n_modes`` overrides the spec's mode count (default: the paper's 4).
+    """
+    import dataclasses
+
     from dynamics.scene import load_scene_motion
     from dynamics.simulate import simulate_prescribed
     from preprocess.pipeline import build_model
@@ -63,9 +71,12 @@ def modal_tip_histories(duration: float) -> dict[str, tuple[np.ndarray, np.ndarr
 
     scene = tomllib.loads(SCENE.read_text())
     start = time.perf_counter()
-    model = build_model(load_spec(SPEC), quiet=True).model
+    spec = load_spec(SPEC)
+    if n_modes is not None:
+        spec = dataclasses.replace(spec, modes=dataclasses.replace(spec.modes, count=n_modes))
+    model = build_model(spec, quiet=True).model
     build_s = time.perf_counter() - start
-    print(f"model built in {build_s:.1f} s; ω = {np.round(model.omega, 5)} rad/s")
+    print(f"model built in {build_s:.1f} s; ω = {np.round(model.omega, 4)} rad/s")
     motion, _ = load_scene_motion(SCENE)
     tip_position = np.asarray(scene["output"]["points"][0]["position"])
     tip = int(np.argmin(np.linalg.norm(model.nodes - tip_position, axis=1)))
@@ -156,6 +167,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     modal = modal_tip_histories(args.duration)
+    if not args.quick:
+        modal["present theory (8 modes)"] = modal_tip_histories(args.duration, 8)["present"]
     runs = {TEST_SIZED: reference_tip_history(*TEST_SIZED, args.duration)}
     if not args.quick:
         runs[FINE] = reference_tip_history(*FINE, args.duration)
@@ -171,10 +184,11 @@ def main(argv: list[str] | None = None) -> int:
     print(f"reference peak |tip b2| = {peak:.4f} m at t = {t[np.argmax(np.abs(reference))]:g} s")
     print("\n| run | peak [m] | max diff vs reference [% of peak] | wall [s] |")
     print("|---|---|---|---|")
-    for name in ("present", "conventional"):
-        history = present if name == "present" else conventional
+    for name in modal:
+        history = np.interp(t, *modal[name][:2])
         diff = 100.0 * np.abs(history - reference).max() / peak
-        print(f"| {name} theory | {np.abs(history).max():.4g} | {diff:.3g} | {modal[name][2]:.1f} |")
+        label = LABELS.get(name, name)
+        print(f"| {label} | {np.abs(history).max():.4g} | {diff:.3g} | {modal[name][2]:.1f} |")
     for (n_el, step), (_, history, wall) in sorted(runs.items()):
         diff = 100.0 * np.abs(history - reference).max() / peak
         print(

@@ -229,8 +229,10 @@ def build(
     arm = [(3, occ.addCylinder(x_knee, 0.0, 0.0, 0.0, 0.0, zc, yoke_radius))]
     rho_c = abs(zc)
     slope = rho_c / (2.0 * focal_length)
-    x_pad = vertex_x + rho_c**2 / (4.0 * focal_length) - 0.5 * (skin_thickness + pad_depth) * (
-        math.hypot(1.0, slope)
+    x_pad = (
+        vertex_x
+        + rho_c**2 / (4.0 * focal_length)
+        - 0.5 * (skin_thickness + pad_depth) * (math.hypot(1.0, slope))
     )
     post = [(3, occ.addCylinder(x_knee, 0.0, zc, x_pad - x_knee, 0.0, 0.0, yoke_radius))]
     yoke, _ = occ.cut(arm + post, fitting + knee + reflector, removeTool=False)
@@ -261,7 +263,9 @@ def build(
             if d < best_d:
                 best, best_d = s, d
     if best is None or best_d > 1e-3 * aperture_radius:
-        raise ValueError(f"node_point {node_point} is not on the reflector (closest: {best_d:.3g} in)")
+        raise ValueError(
+            f"node_point {node_point} is not on the reflector (closest: {best_d:.3g} in)"
+        )
     point = occ.addPoint(*node_point)
     occ.synchronize()
     model.mesh.embed(0, [point], 2, best)

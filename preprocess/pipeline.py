@@ -87,6 +87,16 @@ def build_model(
         scene, :func:`dynamics.pruning.active_load_sets`); the others are flagged
         ``"pruned (<load_set_reason>)"``.  Default: all 12 force sets.
     """
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.size > 1:
+        from dynamics.errors import InputError
+
+        raise InputError(
+            f"preprocess runs on one MPI rank for now (this run has {MPI.COMM_WORLD.size}); "
+            "the invariants and static-correction stages gather dense arrays serially. "
+            "Run it without mpirun"
+        )
     from .structural.pipeline import build_structural_model, uses_structural_families
 
     if uses_structural_families(spec):

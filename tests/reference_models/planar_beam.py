@@ -170,7 +170,9 @@ class PlanarBeam:
         inner = outer_diameter - 2.0 * wall
         area = math.pi / 4.0 * (outer_diameter**2 - inner**2)
         inertia = math.pi / 64.0 * (outer_diameter**4 - inner**4)
-        return cls(length, n_elements, youngs_modulus * area, youngs_modulus * inertia, density * area)
+        return cls(
+            length, n_elements, youngs_modulus * area, youngs_modulus * inertia, density * area
+        )
 
     # -------------------------------------------------------- bookkeeping
     @property
@@ -203,7 +205,10 @@ class PlanarBeam:
         return m[1:].reshape(-1)
 
     def spin_coupling(self) -> np.ndarray:
-        """``M_J`` on the free DOFs: ``m_i J`` on each ``(u_i, w_i)`` block, ``J = [[0,−1],[1,0]]``."""
+        """``M_J`` on the free DOFs: ``m_i J`` on each ``(u_i, w_i)`` block.
+
+        ``J = [[0, −1], [1, 0]]``, so that ``M_J p`` is ``m_i b3 × p_i``.
+        """
         mj = np.zeros((self.n_free, self.n_free))
         masses = self.nodal_mass[1:]
         iu = _DOFS * np.arange(self.n_elements)
@@ -257,7 +262,8 @@ class PlanarBeam:
 
         ke = (
             (ea / l0) * outer(r, r)
-            + (ei / l0) * (4 * outer(b1, b1) + 2 * outer(b1, b2) + 2 * outer(b2, b1) + 4 * outer(b2, b2))
+            + (ei / l0)
+            * (4 * outer(b1, b1) + 2 * outer(b1, b2) + 2 * outer(b2, b1) + 4 * outer(b2, b2))
             + (axial / chord)[:, None, None] * outer(z, z)
             + ((m1 + m2) / chord**2)[:, None, None] * (outer(r, z) + outer(z, r))
         )
@@ -429,21 +435,21 @@ def simulate_spin(
         d_pred = d + h * v + h**2 * (0.5 - beta) * a
         v_pred = v + h * (1.0 - gamma) * a
         d_new = d_pred + beta * h**2 * a  # start from constant acceleration
-        for iteration in range(1, max_iterations + 1):
+        iteration = 0
+        while True:
+            iteration += 1
+            if iteration > max_iterations:
+                raise RuntimeError(f"Newton did not converge at t = {t_new:g} s")
             a_new = (d_new - d_pred) / (beta * h**2)
             v_new = v_pred + gamma * h * a_new
             f_int, k_t = beam.internal_force(d_new)
             q_new = g @ v_new + hh @ d_new + f_int + f
             residual = mdiag * a_new + (1.0 + alpha) * q_new - alpha * q_old
-            jacobian = mass / (beta * h**2) + (1.0 + alpha) * (
-                g * (gamma / (beta * h)) + hh + k_t
-            )
+            jacobian = mass / (beta * h**2) + (1.0 + alpha) * (g * (gamma / (beta * h)) + hh + k_t)
             increment = _banded_solve(jacobian, -residual)
             d_new = d_new + increment
             if np.max(np.abs(increment)) < limit:
                 break
-        else:
-            raise RuntimeError(f"Newton did not converge at t = {t_new:g} s")
         a_new = (d_new - d_pred) / (beta * h**2)
         v_new = v_pred + gamma * h * a_new
         f_int, _ = beam.internal_force(d_new)

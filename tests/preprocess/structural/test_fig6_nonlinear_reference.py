@@ -15,13 +15,16 @@ Compared: the tip deflection relative to the rotating base line, i.e. the b2
 Tolerance.  The issue asks for agreement within 5 % of the reference peak over
 the whole history; that is asserted.  The measured difference is ≈ 0.3 %
 (peak ≈ 5.45 m): the reference with 40 elements and h = 2 s is within 0.08 % of
-an 80-element, h = 0.5 s run, and the rest is physics the first-order theory
-leaves out — the tip swings to 3.6 % of L, so the geometric nonlinearity is of
-order (slope)² ≈ 0.3 %.  A second bound of 1 % guards against regressions the
-5 % bound would let through (a 10 % error in the Southwell stiffening changes
-the response by ≈ 2 %).  The conventional theory (no motion stiffness) has the
-in-plane stiffness ω₁² − Ω² < 0 after Ω passes ω₁ and departs by orders of
-magnitude more than the peak.
+an 80-element, h = 0.5 s run, and nearly all the rest is the paper's truncation
+to 4 modes (2 in-plane): with 8 modes the present theory is within 0.03 % of
+the converged reference (benchmarks/fig6_reference.py, docs/fig6.md), which
+also bounds the geometric nonlinearity the first-order theory leaves out (tip
+rotation ≤ 0.05 rad, foreshortening 0.11 m).  A second bound of 1 % guards
+against smaller regressions: scaling the motion stiffness by 0.9 moves the
+curve by 6 % of the peak, so 1 % catches an error of about 2 % in S⁽ᵏ⁾.  The
+conventional theory (no motion stiffness) has the in-plane stiffness
+ω₁² − Ω² < 0 after Ω passes ω₁ and departs by orders of magnitude more than
+the peak.
 """
 
 from __future__ import annotations

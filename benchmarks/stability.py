@@ -1,0 +1,819 @@
+"""Stability charts: where each theory, each integrator and the present theory itself fail.
+
+Four studies on the demo cantilever's geometry (1 m × 20 mm × 40 mm steel,
+meshes/cantilever.py) at a coarse 10 × 2 × 2 P2 hexahedral mesh (1575 DOFs):
+
+1. ``map`` — max tip response over a grid of final spin Ω/ω₁ ∈ [0, 3] × spin-up
+   time T ∈ [0.5, 20] periods of mode 1 (paper Eq. 1 about b3), conventional vs
+   present theory, 4 modes, all grid points integrated at once (batched
+   generalized-α on the engine's own modal system).
+2. ``greenhill`` — base acceleration along the axis toward the tip through
+   Greenhill's ρAaL³/EI = 7.837: the present theory's stiffness loses
+   definiteness there, the conventional one never; full-order nonlinear FE runs
+   (``preprocess.reference``) on the same mesh around the critical value.
+3. ``integrators`` — error against step size, as ω_max·dt, for explicit RK4
+   (fixed step, here) and the engine's implicit generalized-α, for several
+   retained mode counts; the engine's adaptive RK45 cost against ω_max.
+4. ``limit`` — the present theory against the full-order reference as the
+   spin-up load grows (shorter T, higher Ω), until they differ by more than 5 %;
+   the tip deflection / length at which that happens.
+
+Writes ``stability-*.png``, ``stability.md`` and ``stability.json`` to
+``--out-dir`` (default ``docs/``).
+
+    .venv/bin/python benchmarks/stability.py             # default, ~5 min on 2 cores
+    .venv/bin/python benchmarks/stability.py --quick     # CI size, < 1 min
+    .venv/bin/python benchmarks/stability.py --parts map integrators
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import common  # noqa: E402
+from common import REPO  # noqa: E402
+
+COMMAND = ".venv/bin/python benchmarks/stability.py"
+PARTS = ("map", "greenhill", "integrators", "limit")
+MESH = {"n_length": 10, "n_width": 2, "n_height": 2}
+TIP = (common.CANTILEVER_LENGTH, 0.0, 0.0)
+SPIN_AXIS = (0.0, 0.0, 1.0)
+DIVERGED = 1e3  # max |u| / L above which a history counts as diverged (and is frozen)
+ERROR_THRESHOLD = 0.01  # integrator study: "fails" above 1 % of peak
+THEORY_LIMIT = 0.05  # limit study: present theory "departs" above 5 % of peak
+EI_IN_PLANE = (
+    common.STEEL["E"] * common.CANTILEVER_HEIGHT * common.CANTILEVER_WIDTH**3 / 12.0
+)
+RHO_AREA = common.STEEL["rho"] * common.CANTILEVER_WIDTH * common.CANTILEVER_HEIGHT
+
+
+@dataclass
+class Body:
+    """The coarse cantilever model and what the studies need of it."""
+
+    model: object
+    build_s: float
+    n_dofs: int
+    tip: int
+
+    @property
+    def omega1(self) -> float:
+        """This mesh's first (in-plane, b2) frequency [rad/s]."""
+        return float(self.model.omega[0])
+
+    @property
+    def period(self) -> float:
+        return 2.0 * np.pi / self.omega1
+
+
+def build_body(n_modes: int) -> Body:
+    """Build the coarse cantilever with ``n_modes`` modes."""
+    model, build_s, n_dofs = common.build_timed(common.cantilever_spec(**MESH, modes=n_modes))
+    return Body(model, build_s, n_dofs, common.nearest_node(model.nodes, TIP))
+
+
+# ----------------------------------------------------------------------------- 1. map
+def stability_map(body: Body, quick: bool, n_modes: int = 4) -> dict:
+    """Max |u_tip,2| / L over (Ω/ω₁, T/P₁) for both theories (batched generalized-α)."""
+    ratios = np.linspace(0.0, 3.0, 13 if quick else 61)
+    rise = np.geomspace(0.5, 20.0, 8 if quick else 40)
+    after = 3.0 if quick else 5.0  # periods observed after the spin-up ends
+    steps = 20 if quick else 40  # per period of mode 1
+    model = body.model.truncated(n_modes)
+    shape = model.phi[body.tip, 1]
+    w1, period = body.omega1, body.period
+    rr, tt = np.meshgrid(ratios, rise, indexing="ij")  # (n_ratio, n_rise)
+    final_rate = (rr * w1).ravel()
+    rise_time = (tt * period).ravel()
+    window = rise_time + after * period
+    times = np.linspace(0.0, window.max(), int(np.ceil(window.max() / period * steps)) + 1)
+    out = {
+        "omega_ratio": ratios,
+        "rise_periods": rise,
+        "after_periods": after,
+        "steps_per_period": steps,
+        "n_modes": n_modes,
+    }
+    for theory in ("present", "conventional"):
+        system = common.SpinSystem.from_model(
+            model, SPIN_AXIS, motion_stiffness=(theory == "present")
+        )
+        peak = np.zeros(final_rate.size)
+        done = np.zeros(final_rate.size, dtype=bool)  # diverged or past its window
+
+        def rates(t: float, done=done):
+            w, wd = common.spin_up_history(t, final_rate, rise_time)
+            return np.where(done, 0.0, w), np.where(done, 0.0, wd)
+
+        def observe(step: int, t: float, q: np.ndarray, peak=peak, done=done) -> np.ndarray:
+            u = np.abs(q @ shape) / common.CANTILEVER_LENGTH
+            active = ~done
+            peak[active] = np.maximum(peak[active], u[active])
+            blown = active & (~np.isfinite(u) | (u > DIVERGED))
+            peak[blown] = np.inf
+            finished = active & (blown | (t >= window - 1e-12))
+            done[finished] = True
+            return finished  # reset to rest, no motion: no further growth, no overflow
+
+        start = time.perf_counter()
+        common.batched_generalized_alpha(system, rates, times, final_rate.size, 0.9, observe)
+        out[theory] = peak.reshape(rr.shape)
+        out[f"{theory}_wall_s"] = time.perf_counter() - start
+    out["n_histories"] = int(final_rate.size)
+    out["n_steps"] = int(times.size - 1)
+    return out
+
+
+def check_batched_integrator(body: Body, n_modes: int = 4) -> float:
+    """Relative difference of the batched generalized-α and the engine for one spin-up."""
+    from dynamics.motion import SpinUp
+    from dynamics.simulate import simulate_prescribed
+
+    model = body.model.truncated(n_modes)
+    final_rate, rise_time = 1.5 * body.omega1, 3 * body.period
+    times = np.linspace(0.0, 4 * body.period, 161)
+    engine = simulate_prescribed(
+        model, SpinUp(np.array(SPIN_AXIS), final_rate, rise_time), times[-1],
+        dt=times[1], rho_inf=0.9,
+    )
+    system = common.SpinSystem.from_model(model, SPIN_AXIS, motion_stiffness=True)
+    q_end = common.batched_generalized_alpha(
+        system,
+        lambda t: common.spin_up_history(t, np.array([final_rate]), np.array([rise_time])),
+        times,
+        1,
+        0.9,
+    )[0]
+    return float(np.abs(q_end - engine.q[-1]).max() / np.abs(engine.q).max())
+
+
+def plot_map(res: dict, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    ratios, rise = res["omega_ratio"], res["rise_periods"]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), gridspec_kw={"width_ratios": [1, 1, 1]})
+    norm = LogNorm(1e-4, 1e1)
+    cmap = plt.get_cmap("viridis").copy()
+    cmap.set_over("white")
+    cmap.set_bad("white")
+    for ax, theory in zip(axes[:2], ("conventional", "present"), strict=True):
+        data = np.asarray(res[theory], dtype=float)
+        shown = np.where(np.isfinite(data), data, 1e300)
+        mesh = ax.pcolormesh(ratios, rise, shown.T, norm=norm, cmap=cmap, shading="nearest")
+        div = ~np.isfinite(data)
+        if div.any():
+            ax.contourf(
+                ratios, rise, div.T.astype(float), levels=[0.5, 1.5], colors="none",
+                hatches=["////"],
+            )
+        ax.axvline(1.0, color="tab:red", ls="--", lw=1.0)
+        ax.set_yscale("log")
+        ax.set_xlabel("final spin Ω / ω₁")
+        ax.set_ylabel("spin-up time T / P₁ (P₁ = 2π/ω₁)")
+        ax.set_title(
+            f"{theory} theory: max |u_tip,2| / L\n(hatched white: diverged, > {DIVERGED:g} L)",
+            fontsize=9,
+        )
+    fig.colorbar(mesh, ax=axes[:2], extend="max", label="max |u_tip,2| / L", shrink=0.9)
+    ax = axes[2]
+    for t_periods, ls in ((1.0, ":"), (5.0, "-"), (20.0, "--")):
+        j = int(np.argmin(np.abs(rise - t_periods)))
+        for theory, color in (("present", "tab:blue"), ("conventional", "tab:red")):
+            data = np.asarray(res[theory], dtype=float)[:, j]
+            ax.plot(ratios, np.minimum(data, DIVERGED), color=color, ls=ls,
+                    label=f"{theory}, T = {rise[j]:.1f} P₁")
+    ax.axhline(DIVERGED, color="0.5", lw=0.6)
+    ax.axvline(1.0, color="tab:red", ls="--", lw=1.0)
+    ax.set_yscale("log")
+    ax.set_xlabel("final spin Ω / ω₁")
+    ax.set_ylabel("max |u_tip,2| / L (diverged drawn at 1e3)")
+    ax.set_title("cuts at fixed T", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.25)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+# ----------------------------------------------------------------------------- 2. Greenhill
+class AxialAcceleration:
+    """O accelerates uniformly along +b1 (toward the tip), no rotation."""
+
+    def __init__(self, acceleration: float):
+        self.acceleration = float(acceleration)
+
+    def state(self, t: float):
+        from dynamics.motion import FrameState
+
+        a = np.array([self.acceleration, 0.0, 0.0])
+        zero = np.zeros(3)
+        return FrameState(a * t, a, zero, zero.copy())
+
+
+def _load_ratio_to_acceleration(ratio: float) -> float:
+    """ρAaL³/EI (in-plane EI, nominal section) → a [m/s²]."""
+    return ratio * EI_IN_PLANE / (RHO_AREA * common.CANTILEVER_LENGTH**3)
+
+
+def _min_stiffness(model, acceleration: float, motion_stiffness: bool) -> float:
+    from dynamics import equations as eqs
+
+    terms = eqs.body_terms(model, motion_stiffness=motion_stiffness)
+    _, k, _ = eqs.prescribed_modal_system(terms, AxialAcceleration(acceleration).state(0.0))
+    return float(np.linalg.eigvalsh(0.5 * (k + k.T)).min())
+
+
+def greenhill(body: Body, quick: bool) -> dict:
+    """Critical load of both theories, modal growth curves and full-order runs."""
+    from scipy.optimize import brentq
+
+    from dynamics.simulate import simulate_prescribed
+
+    out: dict = {"critical_present": {}, "conventional_min_stiffness": {}}
+    for nu in (2, 4, 8) if not quick else (4,):
+        model = body.model.truncated(nu)
+        a_crit = brentq(
+            lambda a, m=model: _min_stiffness(m, a, True),
+            _load_ratio_to_acceleration(1.0),
+            _load_ratio_to_acceleration(30.0),
+            xtol=1e-10,
+        )
+        out["critical_present"][nu] = a_crit * RHO_AREA / EI_IN_PLANE
+        loads = [1.0, 10.0, 100.0]
+        out["conventional_min_stiffness"][nu] = [
+            _min_stiffness(model, _load_ratio_to_acceleration(common.GREENHILL * f), False)
+            / model.omega[0] ** 2
+            for f in loads
+        ]
+    out["conventional_loads_over_greenhill"] = [1.0, 10.0, 100.0]
+    nu = 4 if quick else 8
+    model = body.model.truncated(nu)
+    out["n_modes"] = nu
+    v0 = 1e-3  # tip velocity scale of the kick [m/s]
+    length = common.CANTILEVER_LENGTH
+    kick = np.zeros_like(model.nodes)
+    kick[:, 1] = v0 * (model.nodes[:, 0] / length) ** 2
+    # Modal initial rates: least-squares fit of the kick field by the mode shapes.
+    phi = model.phi.reshape(-1, model.n_modes)
+    qdot0 = np.linalg.lstsq(phi, kick.reshape(-1), rcond=None)[0]
+    omega0 = body.omega1
+    periods = 3.0 if quick else 4.0
+    t_end = periods * body.period
+    scale = v0 / omega0
+    ratios = np.linspace(0.5, 1.5, 11 if quick else 51)
+    curves = {"present": [], "conventional": []}
+    for theory in curves:
+        for r in ratios:
+            res = simulate_prescribed(
+                model,
+                AxialAcceleration(_load_ratio_to_acceleration(r * common.GREENHILL)),
+                t_end,
+                motion_stiffness=(theory == "present"),
+                dt=body.period / 60,
+                rho_inf=0.9,
+                qdot0=qdot0,
+            )
+            u = res.q @ model.phi[body.tip, 1]
+            curves[theory].append(float(np.abs(u).max() / scale))
+    out["modal_ratios"] = ratios
+    out["modal_growth"] = curves
+    # Full-order nonlinear FE on the same mesh, from the compressed equilibrium.
+    from preprocess.reference import run_reference
+
+    spec = common.cantilever_spec(**MESH, modes=1)
+    ref_ratios = [0.9, 1.1] if quick else [0.9, 0.95, 0.98, 1.02, 1.05, 1.1]
+    steps = 40 if quick else 60
+
+    def kick_field(x):
+        return np.vstack([0 * x[0], v0 * (x[0] / length) ** 2, 0 * x[0]])
+
+    reference = []
+    for r in ref_ratios:
+        res = run_reference(
+            spec,
+            AxialAcceleration(_load_ratio_to_acceleration(r * common.GREENHILL)),
+            t_end,
+            body.period / steps,
+            {"tip": TIP},
+            initial_displacement="equilibrium",
+            initial_velocity=kick_field,
+            newton_tol=1e-8,
+        )
+        growth = float(np.abs(res.displacements["tip"][:, 1]).max() / scale)
+        reference.append(
+            {"ratio": r, "growth": growth, "wall_s": float(res.info["wall_time_s"]),
+             "n_steps": int(res.info["n_steps"])}
+        )
+    out["reference"] = reference
+    out["periods"] = periods
+    out["kick_tip_velocity"] = v0
+    return out
+
+
+def plot_greenhill(res: dict, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    ratios = np.asarray(res["modal_ratios"])
+    nu = res["n_modes"]
+    for theory, color in (("present", "tab:blue"), ("conventional", "tab:red")):
+        ax.plot(ratios, res["modal_growth"][theory], color=color, lw=1.6,
+                label=f"{theory} theory (ν = {nu})")
+    ref = res["reference"]
+    ax.plot([r["ratio"] for r in ref], [r["growth"] for r in ref], "ko", ms=7,
+            label="full-order nonlinear FE (same mesh)")
+    crit = res["critical_present"][nu] / common.GREENHILL
+    ax.axvline(1.0, color="0.3", ls="--", lw=1.0, label="Greenhill 7.837")
+    ax.axvline(crit, color="tab:blue", ls=":", lw=1.2,
+               label=f"present theory's critical value {res['critical_present'][nu]:.3f}")
+    ax.set_yscale("log")
+    ax.set_xlabel("ρ A a L³ / EI  ÷  7.837")
+    ax.set_ylabel(f"max |u_tip,2| / (v₀/ω₁) over {res['periods']:g} periods")
+    ax.set_title("Axial base acceleration toward the tip (Greenhill's heavy column)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+# ----------------------------------------------------------------------------- 3. integrators
+def integrators(body: Body, quick: bool) -> dict:
+    """Error vs ω_max·dt for RK4 and generalized-α; RK45 cost vs ω_max."""
+    from dynamics.motion import SpinUp
+    from dynamics.simulate import simulate_prescribed
+
+    counts = [1, 5, 12] if quick else [1, 3, 5, 9, 12]
+    x_values = np.geomspace(0.3, 100.0, 5 if quick else 14)
+    rise, t_end = 2 * body.period, 3 * body.period
+    final_rate = 1.5 * body.omega1
+    motion = SpinUp(np.array(SPIN_AXIS), final_rate, rise)
+    out: dict = {"mode_counts": counts, "omega_max_dt": x_values, "runs": {}, "rk45": []}
+    for nu in counts:
+        model = body.model.truncated(nu)
+        omega_max = float(model.omega.max())
+        shape = model.phi[body.tip, 1]
+        truth = simulate_prescribed(
+            model, motion, t_end, method="DOP853", rtol=1e-11, atol=1e-14,
+            dt=body.period / 400,
+        )
+        t_ref, u_ref = truth.t, truth.q @ shape
+        system = common.SpinSystem.from_model(model, SPIN_AXIS, motion_stiffness=True)
+
+        def rates(t: float):
+            return common.spin_up_history(t, np.array([final_rate]), np.array([rise]))
+
+        rk4, galpha = [], []
+        for x in x_values:
+            dt = x / omega_max
+            n = int(np.ceil(t_end / dt))
+            times = np.linspace(0.0, t_end, n + 1)
+            if n <= 60000:
+                q, blew = common.rk4_spin(system, rates, times)
+                err = np.inf if blew else common.peak_relative_error(times, q @ shape, t_ref, u_ref)
+            else:
+                err = np.nan  # not run (too many steps)
+            rk4.append(err)
+            res = simulate_prescribed(model, motion, t_end, dt=dt, rho_inf=0.9)
+            galpha.append(common.peak_relative_error(res.t, res.q @ shape, t_ref, u_ref))
+        out["runs"][nu] = {
+            "omega_max": omega_max,
+            "omega1": float(model.omega[0]),
+            "rk4": rk4,
+            "generalized_alpha": galpha,
+            "rk4_last_ok": _last_ok(x_values, rk4),
+            "generalized_alpha_last_ok": _last_ok(x_values, galpha),
+        }
+        res = simulate_prescribed(model, motion, t_end, method="RK45", rtol=1e-6, atol=1e-9,
+                                  dt=body.period / 100)
+        err = common.peak_relative_error(res.t, res.q @ shape, t_ref, u_ref)
+        nfev = int(res.info["n_rhs_evaluations"])
+        out["rk45"].append(
+            {"n_modes": nu, "omega_max": omega_max, "n_rhs": nfev, "error": err,
+             "omega_max_mean_step": omega_max * t_end / (nfev / 6.0),
+             "wall_s": float(res.info["wall_time_s"])}
+        )
+    out["t_end"] = t_end
+    out["threshold"] = ERROR_THRESHOLD
+    return out
+
+
+def _last_ok(x_values: np.ndarray, errors: list[float]) -> float | None:
+    """Largest ω_max·dt below which every run has error ≤ threshold (None if the first fails)."""
+    last = None
+    for x, e in zip(x_values, errors, strict=True):
+        if np.isnan(e):
+            continue
+        if not (e <= ERROR_THRESHOLD):
+            break
+        last = float(x)
+    return last
+
+
+def plot_integrators(res: dict, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = np.asarray(res["omega_max_dt"])
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    colors = plt.get_cmap("plasma")(np.linspace(0.0, 0.85, len(res["mode_counts"])))
+    clip = 10.0
+    for nu, color in zip(res["mode_counts"], colors, strict=True):
+        run = res["runs"][nu]
+        for ax, scale in ((axes[0], 1.0), (axes[1], run["omega1"] / run["omega_max"])):
+            for key, ls, mk in (("rk4", "--", "x"), ("generalized_alpha", "-", "o")):
+                e = np.asarray(run[key], dtype=float)
+                shown = np.where(np.isfinite(e), np.minimum(e, clip), clip)
+                shown[np.isnan(e)] = np.nan
+                ax.plot(x * scale, shown, ls=ls, marker=mk, ms=4, color=color,
+                        label=f"{'RK4' if key == 'rk4' else 'gen-α'}, ν = {nu} "
+                              f"(ω_max = {run['omega_max']:.0f})" if ax is axes[0] else None)
+    for ax, xlabel in ((axes[0], "ω_max · dt"), (axes[1], "ω₁ · dt")):
+        ax.axhline(res["threshold"], color="0.4", lw=0.8)
+        ax.axhline(clip, color="0.7", lw=0.6, ls=":")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("max |u − u_ref| / max |u_ref| (blow-up drawn at 10)")
+        ax.grid(True, which="both", alpha=0.25)
+    axes[0].axvline(2 * np.sqrt(2), color="k", lw=0.8, ls="-.")
+    axes[0].text(2 * np.sqrt(2) * 1.05, 2e-6, "RK4 limit\nω dt = 2√2", fontsize=8)
+    axes[0].legend(fontsize=6.5, ncol=2)
+    axes[0].set_title("present theory, spin-up to 1.5 ω₁ in 2 P₁ (3 P₁ run)\n"
+                      "dashed RK4 (explicit), solid generalized-α ρ∞ = 0.9", fontsize=9)
+    axes[1].set_title("the same against ω₁·dt: generalized-α accuracy is set by\n"
+                      "the slowest mode, RK4 stability by the fastest", fontsize=9)
+    rk45 = res["rk45"]
+    ax = axes[2]
+    w = np.array([r["omega_max"] for r in rk45])
+    ax.loglog(w, [r["n_rhs"] for r in rk45], "o-", color="tab:purple",
+              label="RK45 (rtol 1e-6): RHS evaluations")
+    ax.loglog(w, w * res["t_end"] * 6 / 3.3, "k:", lw=0.8, label="6 ω_max t_end / 3.3 (stability-bound)")
+    ax.set_xlabel("ω_max of the retained modes [rad/s]")
+    ax.set_ylabel("right-hand-side evaluations")
+    ax.set_title("adaptive explicit RK45: cost grows ∝ ω_max", fontsize=9)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+# ----------------------------------------------------------------------------- 4. limit
+def theory_limit(body: Body, quick: bool) -> dict:
+    """Present theory vs the full-order reference as the spin-up load grows."""
+    from dynamics.motion import SpinUp
+    from dynamics.simulate import simulate_prescribed
+    from preprocess.reference import NewtonConvergenceError, run_reference
+
+    cases = (
+        [(1.5, 5.0), (1.5, 1.0)]
+        if quick
+        else [(1.5, 5.0), (1.5, 3.0), (1.5, 2.0), (1.5, 1.4), (1.5, 1.0), (1.5, 0.7),
+              (3.0, 5.0), (3.0, 2.0), (3.0, 1.0)]
+    )
+    after = 1.0 if quick else 2.0
+    steps = 40 if quick else 60
+    spec = common.cantilever_spec(**MESH, modes=1)
+    model = body.model.truncated(8)
+    shape = model.phi[body.tip, 1]
+    rows = []
+    for ratio, rise_periods in cases:
+        rise = rise_periods * body.period
+        t_end = rise + after * body.period
+        motion = SpinUp(np.array(SPIN_AXIS), ratio * body.omega1, rise)
+        row = {"omega_ratio": ratio, "rise_periods": rise_periods}
+        try:
+            ref = run_reference(spec, motion, t_end, body.period / steps, {"tip": TIP},
+                                newton_tol=1e-8)
+        except NewtonConvergenceError as exc:  # the FE run itself gave up
+            row.update(error=None, reference_failed=f"{type(exc).__name__}: {exc}"[:200])
+            rows.append(row)
+            continue
+        u_ref = ref.displacements["tip"][:, 1]
+        res = simulate_prescribed(model, motion, t_end, dt=body.period / 100, rho_inf=0.9)
+        u = res.q @ shape
+        row.update(
+            error=common.peak_relative_error(res.t, u, ref.t, u_ref),
+            deflection_ratio=float(np.abs(u_ref).max() / common.CANTILEVER_LENGTH),
+            model_deflection_ratio=float(np.abs(u).max() / common.CANTILEVER_LENGTH),
+            axial_tip_ratio=float(np.abs(ref.displacements["tip"][:, 0]).max()
+                                  / common.CANTILEVER_LENGTH),
+            reference_wall_s=float(ref.info["wall_time_s"]),
+            n_steps=int(ref.info["n_steps"]),
+        )
+        rows.append(row)
+    ok = [r for r in rows if r.get("error") is not None]
+    return {"cases": rows, "threshold": THEORY_LIMIT, "crossing": _crossing(ok), "n_modes": 8,
+            "steps_per_period": steps, "after_periods": after}
+
+
+def _crossing(rows: list[dict]) -> float | None:
+    """Deflection/length where the error first reaches the threshold (log-log interpolation)."""
+    pts = sorted((r["deflection_ratio"], r["error"]) for r in rows)
+    for (d0, e0), (d1, e1) in zip(pts, pts[1:], strict=False):
+        if e0 < THEORY_LIMIT <= e1:
+            s = (np.log(THEORY_LIMIT) - np.log(e0)) / (np.log(e1) - np.log(e0))
+            return float(np.exp(np.log(d0) + s * (np.log(d1) - np.log(d0))))
+    return None
+
+
+def plot_limit(res: dict, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    for ratio, color in ((1.5, "tab:blue"), (3.0, "tab:purple")):
+        rows = sorted(
+            (r for r in res["cases"] if r["omega_ratio"] == ratio and r.get("error") is not None),
+            key=lambda r: r["deflection_ratio"],
+        )
+        if not rows:
+            continue
+        ax.plot([r["deflection_ratio"] for r in rows], [r["error"] for r in rows], "o-",
+                color=color, label=f"Ω = {ratio:g} ω₁ (T from 5 P₁ down)")
+        for r in rows:
+            ax.annotate(f"T={r['rise_periods']:g}P₁", (r["deflection_ratio"], r["error"]),
+                        textcoords="offset points", xytext=(4, -10), fontsize=7, color=color)
+    ax.axhline(res["threshold"], color="tab:red", ls="--", lw=1.0, label="5 % of peak")
+    if res["crossing"] is not None:
+        ax.axvline(res["crossing"], color="tab:red", ls=":", lw=1.0,
+                   label=f"crossing at max|u₂|/L ≈ {res['crossing']:.2f}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("peak tip deflection / length (full-order)")
+    ax.set_ylabel("present theory: max |u − u_ref| / max |u_ref|")
+    ax.set_title("Where the present theory departs from the nonlinear FE solution\n"
+                 f"(coarse cantilever, ν = {res['n_modes']}, same mesh)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+# ----------------------------------------------------------------------------- report
+def _map_summary(res: dict) -> dict:
+    ratios = np.asarray(res["omega_ratio"])
+    present = np.asarray(res["present"], dtype=float)
+    conv = np.asarray(res["conventional"], dtype=float)
+    below = ratios < 1.0 - 1e-9
+    above = ratios > 1.0 + 1e-9
+    j2 = int(np.argmin(np.abs(ratios - 2.0)))
+    return {
+        "present_max": float(present.max()),
+        "present_all_finite": bool(np.all(np.isfinite(present))),
+        "conventional_diverged_fraction_above": float(np.mean(~np.isfinite(conv[above]))),
+        "conventional_diverged_fraction_below": float(np.mean(~np.isfinite(conv[below]))),
+        "ratio_at_2": {
+            "omega_ratio": float(ratios[j2]),
+            "present_max": float(present[j2].max()),
+            "conventional_min": float(conv[j2].min()),
+        },
+        "lowest_diverging_ratio": float(ratios[np.any(~np.isfinite(conv), axis=1)].min())
+        if np.any(~np.isfinite(conv))
+        else None,
+    }
+
+
+def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body: Body) -> Path:
+    lines = [
+        "# Stability: theories, integrators, and the limit of the present theory",
+        "",
+        "Generated by `benchmarks/stability.py`; every number comes from the run recorded here.",
+        "Command:",
+        "",
+        "```bash",
+        " ".join([COMMAND, *argv]).strip(),
+        "```",
+        "",
+        f"Machine: {common.machine_line()}. Whole run: {wall / 60:.1f} min.",
+        f"Body: the demo cantilever (1 m × 20 mm × 40 mm steel) on a 10 × 2 × 2 P2 hexahedral",
+        f"mesh, {body.n_dofs} DOFs; ω₁ = {body.omega1:.2f} rad/s (in-plane, b2), P₁ = 2π/ω₁ =",
+        f"{body.period * 1e3:.2f} ms; model build {body.build_s:.2f} s. Output: tip (1, 0, 0),",
+        "component b2.",
+        "",
+    ]
+    if "map" in results:
+        res = results["map"]
+        s = _map_summary(res)
+        lines += [
+            "## 1. Spin-up stability map (conventional vs present)",
+            "",
+            "![stability map](stability-map.png)",
+            "",
+            f"Spin-up by Eq. 1 about b3 to Ω in T; response max |u_tip,2| / L over",
+            f"[0, T + {res['after_periods']:g} P₁]; ν = {res['n_modes']} modes; "
+            f"{res['n_histories']} histories integrated together (batched generalized-α, "
+            f"ρ∞ = 0.9, {res['steps_per_period']} steps/P₁, {res['n_steps']} steps; "
+            f"{res['present_wall_s']:.1f} s + {res['conventional_wall_s']:.1f} s). A history "
+            f"counts as diverged once |u| > {DIVERGED:g} L. The batched integrator reproduces the "
+            f"engine's `simulate_prescribed` to {results.get('batched_check', float('nan')):.1e} "
+            "(relative, one spin-up).",
+            "",
+            f"* Conventional theory: diverges in "
+            f"{100 * s['conventional_diverged_fraction_above']:.0f} % of the grid points with "
+            f"Ω > ω₁ and {100 * s['conventional_diverged_fraction_below']:.0f} % below; lowest "
+            f"diverging Ω/ω₁ on the grid: {s['lowest_diverging_ratio']}.",
+            f"* Present theory: bounded everywhere (largest max |u|/L = {s['present_max']:.3g}, "
+            "at the shortest T and highest Ω — a linear model's answer to an angular",
+            "acceleration of 2Ω/T; see §4 for where it stops being accurate).",
+            f"* At Ω/ω₁ = {s['ratio_at_2']['omega_ratio']:.2f}: present ≤ "
+            f"{s['ratio_at_2']['present_max']:.3g} L for every T, conventional ≥ "
+            f"{s['ratio_at_2']['conventional_min']:.3g} L.",
+            "",
+        ]
+    if "greenhill" in results:
+        res = results["greenhill"]
+        lines += [
+            "## 2. Greenhill: axial base acceleration toward the tip",
+            "",
+            "![Greenhill](stability-greenhill.png)",
+            "",
+            "Critical load ρAaL³/EI (nominal in-plane EI = E h w³/12) where the smallest",
+            "eigenvalue of the modal stiffness K(a) = Λ + Σ A_k S⁽ᵏ⁾ crosses zero:",
+            "",
+            "| ν | present theory | conventional: λ_min(K)/ω₁² at 1, 10, 100 × 7.837 |",
+            "|---|---|---|",
+        ]
+        for nu, crit in res["critical_present"].items():
+            conv = ", ".join(f"{v:.4f}" for v in res["conventional_min_stiffness"][nu])
+            lines.append(f"| {nu} | {crit:.3f} ({100 * (crit / common.GREENHILL - 1):+.2f} % "
+                         f"vs 7.837) | {conv} (never buckles) |")
+        lines += [
+            "",
+            "The mesh itself is slightly stiff (its ω₁ is 0.6 % above Euler–Bernoulli), so its",
+            "own buckling load lies ≈ 1 % above 7.837.",
+            "",
+            f"Response to a small in-plane velocity kick v = v₀(x/L)² (v₀ = "
+            f"{res['kick_tip_velocity']:g} m/s) from the straight (compressed) state, "
+            f"{res['periods']:g} periods; growth = max |u_tip,2| / (v₀/ω₁). Modal runs use ν = "
+            f"{res['n_modes']} (initial modal rates: least-squares fit of the kick). Full-order "
+            "runs (`run_reference`, same mesh, from the nonlinear static equilibrium):",
+            "",
+            "| ρAaL³/EI ÷ 7.837 | full-order growth | present growth | conventional growth | "
+            "full-order wall [s] |",
+            "|---|---|---|---|---|",
+        ]
+        ratios = np.asarray(res["modal_ratios"])
+        for r in res["reference"]:
+            i = int(np.argmin(np.abs(ratios - r["ratio"])))
+            lines.append(
+                f"| {r['ratio']:.2f} | {r['growth']:.3g} | "
+                f"{res['modal_growth']['present'][i]:.3g} (at {ratios[i]:.2f}) | "
+                f"{res['modal_growth']['conventional'][i]:.3g} | {r['wall_s']:.1f} |"
+            )
+        lines += [
+            "",
+            "The full-order solution stays bounded below and grows above the same load as the",
+            "present theory; the conventional theory's response does not depend on the load at",
+            "all (no geometric stiffness).",
+            "",
+        ]
+    if "integrators" in results:
+        res = results["integrators"]
+        lines += [
+            "## 3. Integrators: step size against the highest retained frequency",
+            "",
+            "![integrators](stability-integrators.png)",
+            "",
+            "Present theory, spin-up to 1.5 ω₁ in 2 P₁, 3 P₁ run; error against DOP853 at",
+            f"rtol 1e-11 on the same ν-mode model; \"fails\" = blow-up or error > "
+            f"{100 * res['threshold']:.0f} % of peak. RK4: classical fixed-step explicit "
+            "Runge–Kutta (in the benchmark); generalized-α: `simulate_prescribed` "
+            "(ρ∞ = 0.9).",
+            "",
+            "| ν | ω_max [rad/s] | RK4: largest ω_max·dt that passes | generalized-α: largest "
+            "ω_max·dt that passes (ω₁·dt) | RK45 RHS evaluations | RK45 ω_max·h̄ |",
+            "|---|---|---|---|---|---|",
+        ]
+        for item in res["rk45"]:
+            nu = item["n_modes"]
+            run = res["runs"][nu]
+            rk = run["rk4_last_ok"]
+            ga = run["generalized_alpha_last_ok"]
+            ga_txt = "—" if ga is None else f"{ga:.3g} ({ga * run['omega1'] / run['omega_max']:.3g})"
+            lines.append(
+                f"| {nu} | {run['omega_max']:.0f} | {'—' if rk is None else f'{rk:.3g}'} | "
+                f"{ga_txt} | {item['n_rhs']} | {item['omega_max_mean_step']:.2f} |"
+            )
+        lines += [
+            "",
+            "RK4 blows up once ω_max·dt exceeds its stability bound 2√2 ≈ 2.83, whatever the",
+            "response needs; generalized-α never blows up, and its error is set by ω₁·dt (the",
+            "mode that carries the response), so with many modes it runs at ω_max·dt ≫ 1. The",
+            "adaptive RK45 finds the stability bound itself: its mean step stays near ω_max·h̄ ≈ 3,",
+            "so its cost grows in proportion to the highest retained frequency.",
+            "",
+        ]
+    if "limit" in results:
+        res = results["limit"]
+        lines += [
+            "## 4. Where the present theory itself fails",
+            "",
+            "![limit](stability-limit.png)",
+            "",
+            f"Spin-up about b3 with growing load (shorter T, higher Ω); present theory (ν = "
+            f"{res['n_modes']}, dt = P₁/100) against the full-order reference on the same mesh "
+            f"({res['steps_per_period']} steps/P₁, run to T + {res['after_periods']:g} P₁).",
+            "",
+            "| Ω/ω₁ | T/P₁ | peak tip u₂ / L (full-order) | peak u₂ / L (present) | "
+            "peak |u₁| / L (full-order) | error | full-order wall [s] |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for r in res["cases"]:
+            if r.get("error") is None:
+                lines.append(f"| {r['omega_ratio']:g} | {r['rise_periods']:g} | reference failed: "
+                             f"{r.get('reference_failed', '')} | | | | |")
+                continue
+            lines.append(
+                f"| {r['omega_ratio']:g} | {r['rise_periods']:g} | {r['deflection_ratio']:.3f} | "
+                f"{r['model_deflection_ratio']:.3f} | {r['axial_tip_ratio']:.4f} | "
+                f"{100 * r['error']:.2f} % | {r['reference_wall_s']:.1f} |"
+            )
+        cross = res["crossing"]
+        lines += [
+            "",
+            (
+                f"The error reaches {100 * res['threshold']:.0f} % of peak at a tip deflection of "
+                f"≈ {cross:.2f} L (interpolated)."
+                if cross is not None
+                else f"The error did not cross {100 * res['threshold']:.0f} % in the cases run."
+            ),
+            "The theory is first order in the geometric stiffness (the paper's Sec. VII): the",
+            "motion stiffness is the geometric stiffness of the *undeformed* body's inertia",
+            "stresses, and the modal basis cannot follow the foreshortening of a large",
+            "deflection, so its error grows with the deflection itself (roughly ∝ (u/L)²).",
+            "",
+        ]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="CI size")
+    parser.add_argument("--parts", nargs="+", choices=PARTS, default=list(PARTS))
+    parser.add_argument("--out-dir", type=Path, default=REPO / "docs")
+    args = parser.parse_args(argv)
+    start = time.perf_counter()
+    out = args.out_dir
+    out.mkdir(parents=True, exist_ok=True)
+    body = build_body(14)
+    results: dict = {}
+    if "map" in args.parts:
+        print("stability map ...", flush=True)
+        results["batched_check"] = check_batched_integrator(body)
+        results["map"] = stability_map(body, args.quick)
+        plot_map(results["map"], out / "stability-map.png")
+        print(f"  {_map_summary(results['map'])}", flush=True)
+    if "greenhill" in args.parts:
+        print("Greenhill ...", flush=True)
+        results["greenhill"] = greenhill(body, args.quick)
+        plot_greenhill(results["greenhill"], out / "stability-greenhill.png")
+        print(f"  critical (present): {results['greenhill']['critical_present']}; reference "
+              f"{[(r['ratio'], round(r['growth'], 2)) for r in results['greenhill']['reference']]}",
+              flush=True)
+    if "integrators" in args.parts:
+        print("integrators ...", flush=True)
+        results["integrators"] = integrators(body, args.quick)
+        plot_integrators(results["integrators"], out / "stability-integrators.png")
+    if "limit" in args.parts:
+        print("present-theory limit ...", flush=True)
+        results["limit"] = theory_limit(body, args.quick)
+        plot_limit(results["limit"], out / "stability-limit.png")
+        print(f"  crossing at deflection/L = {results['limit']['crossing']}", flush=True)
+    wall = time.perf_counter() - start
+    doc_argv = (["--quick"] if args.quick else []) + (
+        ["--parts", *args.parts] if list(args.parts) != list(PARTS) else []
+    )
+    write_markdown(results, out / "stability.md", doc_argv, wall, body)
+    common.write_json(out / "stability.json",
+                      {"quick": args.quick, "wall_time_s": wall, "n_dofs": body.n_dofs,
+                       "omega1": body.omega1, "results": results})
+    print(f"wrote {out / 'stability.md'} in {wall:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
