@@ -11,5 +11,7 @@ $PY -m dynamics campbell out/cantilever.h5 --spin-axis 0 0 1 --max-speed 300 -o 
 cp out/campbell/campbell.png docs/figures/cantilever_campbell.png
 $PY -m dynamics example simple -o out/simple
 cp out/simple/simple.png docs/figures/simple_example.png
+$PY scripts/pipeline.py fig7_plate_spinup
+cp out/fig7_plate_spinup/displacement_corner.png docs/figures/fig7_plate_corner.png
 $PY benchmarks/fig6_reference.py          # docs/figures/fig6_beam_reference.png
 echo "figures written to docs/figures/"
