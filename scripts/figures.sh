@@ -13,5 +13,7 @@ $PY -m dynamics example simple -o out/simple
 cp out/simple/simple.png docs/figures/simple_example.png
 $PY scripts/pipeline.py fig7_plate_spinup
 cp out/fig7_plate_spinup/displacement_corner.png docs/figures/fig7_plate_corner.png
+$PY scripts/pipeline.py antenna_spinup
+$PY scripts/antenna_figures.py            # docs/figures/antenna_fig2.png, antenna_mode*.png
 $PY benchmarks/fig6_reference.py          # docs/figures/fig6_beam_reference.png
 echo "figures written to docs/figures/"
