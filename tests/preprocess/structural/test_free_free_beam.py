@@ -3,9 +3,9 @@
 Euler–Bernoulli free-free beam: ω_n = (β_n L)² √(EI / (ρ A L⁴)) with β L = 4.730041,
 7.853205 (roots of cos x cosh x = 1); each bending frequency appears twice (two planes,
 square section), after six rigid-body modes.  Tolerance 0.5 % (the issue's): 40 Hermite
-elements are converged to ~1e-5 for these modes and the section's rotary inertia (kept so
-torsion has mass) lowers them by ~0.1 % at L/a = 40 (measured −0.13 % for mode 1), so the check is on the element's
-stiffness and consistent mass.
+elements are converged to ~1e-5 for these modes and the section's rotary inertia (kept
+so torsion has mass) lowers them by ~0.1 % at L/a = 40 (measured −0.13 % for mode 1),
+so the check is on the element's stiffness and consistent mass.
 """
 
 from __future__ import annotations
