@@ -108,3 +108,47 @@ def test_not_cad_for_inspect(tmp_path):
     bad.write_text("hello")
     with pytest.raises(InputError, match="not a CAD file"):
         list_entities(bad)
+
+
+def test_step_part_through_preprocess_and_dynamics(tmp_path):
+    """STEP → model → spin-up scene (scenes/plate_with_hole_spinup.toml, shortened):
+    above ω₁ the present theory stays bounded, the conventional theory runs away.
+
+    Closed-form expectation: for bending in the plane of rotation the conventional
+    stiffness is ω₁² − Ω² < 0 at Ω = 1.5 ω₁ (exponential growth at rate ≈ 1.1 ω₁),
+    while motion stiffness adds ≈ +K Ω² with K ≈ 1.2 (Southwell-like), keeping it
+    positive."""
+    import shutil
+
+    import h5py
+
+    from dynamics.cli import main as dynamics_main
+    from preprocess.cli import main as preprocess_main
+
+    model = tmp_path / "plate.h5"
+    assert (
+        preprocess_main([str(REPO / "meshes" / "plate_with_hole.toml"), "-o", str(model), "-q"])
+        == 0
+    )
+    scene = tmp_path / "scene.toml"
+    text = (REPO / "scenes" / "plate_with_hole_spinup.toml").read_text()
+    text = text.replace('model = "../out/plate_with_hole.h5"', f'model = "{model}"')
+    text = text.replace('spec = "../meshes/plate_with_hole.toml"', "")
+    text = text.replace("duration = 0.3", "duration = 0.25").replace("dt = 2e-5", "dt = 5e-5")
+    scene.write_text(text)
+    out = tmp_path / "out"
+    assert dynamics_main(["run", str(scene), "-o", str(out)]) == 0
+    with h5py.File(out / "results.h5") as f:
+        present = f["present/point_displacement"][()]
+        conventional = f["conventional/point_displacement"][()]
+    peak_present = np.abs(present[..., 2]).max()
+    assert 0 < peak_present < 0.05  # centimetres at most on a 0.3 m part
+    n = present.shape[0]
+    # after the spin-up (t > T = 0.176 s) the present response does not grow
+    late, steady = (
+        np.abs(present[int(0.85 * n) :, ..., 2]).max(),
+        np.abs(present[int(0.72 * n) : int(0.85 * n), ..., 2]).max(),
+    )
+    assert late <= 1.5 * steady + 1e-9
+    assert np.abs(conventional[..., 2]).max() > 1e3 * peak_present
+    shutil.rmtree(out)
