@@ -353,42 +353,57 @@ def plot_greenhill(res: dict, path: Path) -> Path:
 
 
 # ----------------------------------------------------------------------------- 3. integrators
+def _scipy_spin(system, rates, t_end, times, method: str, rtol: float, atol: float):
+    """scipy ``solve_ivp`` on the first-order form of a :class:`common.SpinSystem`."""
+    from scipy.integrate import solve_ivp
+
+    nu = system.n_modes
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        g, k, r = system.matrices(*rates(t))
+        return np.concatenate([y[nu:], r[0] - g[0] @ y[nu:] - k[0] @ y[:nu]])
+
+    sol = solve_ivp(rhs, (0.0, t_end), np.zeros(2 * nu), method=method, t_eval=times,
+                    rtol=rtol, atol=atol)
+    return sol.y[:nu].T, int(sol.nfev)
+
+
 def integrators(body: Body, quick: bool) -> dict:
     """Error vs ω_max·dt for RK4 and generalized-α; RK45 cost vs ω_max."""
     from dynamics.motion import SpinUp
     from dynamics.simulate import simulate_prescribed
 
     counts = [1, 5, 12] if quick else [1, 3, 5, 9, 12]
-    x_values = np.geomspace(0.3, 100.0, 5 if quick else 14)
+    x_values = np.geomspace(0.03, 100.0, 8 if quick else 22)
+    max_steps = 4000 if quick else 40000
     rise, t_end = 2 * body.period, 3 * body.period
     final_rate = 1.5 * body.omega1
     motion = SpinUp(np.array(SPIN_AXIS), final_rate, rise)
-    out: dict = {"mode_counts": counts, "omega_max_dt": x_values, "runs": {}, "rk45": []}
+    out: dict = {"mode_counts": counts, "omega_max_dt": x_values, "runs": {}, "rk45": [],
+                 "max_steps": max_steps}
+
+    def rates(t: float):
+        return common.spin_up_history(t, np.array([final_rate]), np.array([rise]))
+
     for nu in counts:
         model = body.model.truncated(nu)
         omega_max = float(model.omega.max())
         shape = model.phi[body.tip, 1]
-        truth = simulate_prescribed(
-            model, motion, t_end, method="DOP853", rtol=1e-11, atol=1e-14,
-            dt=body.period / 400,
-        )
-        t_ref, u_ref = truth.t, truth.q @ shape
         system = common.SpinSystem.from_model(model, SPIN_AXIS, motion_stiffness=True)
-
-        def rates(t: float):
-            return common.spin_up_history(t, np.array([final_rate]), np.array([rise]))
-
+        t_ref = np.linspace(0.0, t_end, 1201)
+        q_ref, _ = _scipy_spin(system, rates, t_end, t_ref, "DOP853", 1e-11, 1e-14)
+        u_ref = q_ref @ shape
         rk4, galpha = [], []
         for x in x_values:
             dt = x / omega_max
             n = int(np.ceil(t_end / dt))
+            if n > max_steps:
+                rk4.append(np.nan)  # not run: too many steps for this setting
+                galpha.append(np.nan)
+                continue
             times = np.linspace(0.0, t_end, n + 1)
-            if n <= 60000:
-                q, blew = common.rk4_spin(system, rates, times)
-                err = np.inf if blew else common.peak_relative_error(times, q @ shape, t_ref, u_ref)
-            else:
-                err = np.nan  # not run (too many steps)
-            rk4.append(err)
+            q, blew = common.rk4_spin(system, rates, times)
+            rk4.append(np.inf if blew else common.peak_relative_error(times, q @ shape, t_ref, u_ref))
             res = simulate_prescribed(model, motion, t_end, dt=dt, rho_inf=0.9)
             galpha.append(common.peak_relative_error(res.t, res.q @ shape, t_ref, u_ref))
         out["runs"][nu] = {
@@ -398,15 +413,17 @@ def integrators(body: Body, quick: bool) -> dict:
             "generalized_alpha": galpha,
             "rk4_last_ok": _last_ok(x_values, rk4),
             "generalized_alpha_last_ok": _last_ok(x_values, galpha),
+            "rk4_first_blow_up": next(
+                (float(x) for x, e in zip(x_values, rk4, strict=True) if e == np.inf), None
+            ),
         }
-        res = simulate_prescribed(model, motion, t_end, method="RK45", rtol=1e-6, atol=1e-9,
-                                  dt=body.period / 100)
-        err = common.peak_relative_error(res.t, res.q @ shape, t_ref, u_ref)
-        nfev = int(res.info["n_rhs_evaluations"])
+        start = time.perf_counter()
+        q45, nfev = _scipy_spin(system, rates, t_end, t_ref, "RK45", 1e-6, 1e-9)
         out["rk45"].append(
-            {"n_modes": nu, "omega_max": omega_max, "n_rhs": nfev, "error": err,
+            {"n_modes": nu, "omega_max": omega_max, "n_rhs": nfev,
+             "error": common.peak_relative_error(t_ref, q45 @ shape, t_ref, u_ref),
              "omega_max_mean_step": omega_max * t_end / (nfev / 6.0),
-             "wall_s": float(res.info["wall_time_s"])}
+             "wall_s": time.perf_counter() - start}
         )
     out["t_end"] = t_end
     out["threshold"] = ERROR_THRESHOLD
@@ -414,13 +431,15 @@ def integrators(body: Body, quick: bool) -> dict:
 
 
 def _last_ok(x_values: np.ndarray, errors: list[float]) -> float | None:
-    """Largest ω_max·dt below which every run has error ≤ threshold (None if the first fails)."""
+    """Largest ω_max·dt up to which every run made has error ≤ threshold (None: none passes)."""
     last = None
     for x, e in zip(x_values, errors, strict=True):
         if np.isnan(e):
             continue
         if not (e <= ERROR_THRESHOLD):
-            break
+            if last is not None:
+                break
+            continue
         last = float(x)
     return last
 
@@ -463,12 +482,12 @@ def plot_integrators(res: dict, path: Path) -> Path:
     rk45 = res["rk45"]
     ax = axes[2]
     w = np.array([r["omega_max"] for r in rk45])
-    ax.loglog(w, [r["n_rhs"] for r in rk45], "o-", color="tab:purple",
-              label="RK45 (rtol 1e-6): RHS evaluations")
-    ax.loglog(w, w * res["t_end"] * 6 / 3.3, "k:", lw=0.8, label="6 ω_max t_end / 3.3 (stability-bound)")
+    n_rhs = np.array([r["n_rhs"] for r in rk45], dtype=float)
+    ax.loglog(w, n_rhs, "o-", color="tab:purple", label="scipy RK45 (rtol 1e-6): RHS evaluations")
+    ax.loglog(w, n_rhs[-1] * w / w[-1], "k:", lw=0.8, label="∝ ω_max")
     ax.set_xlabel("ω_max of the retained modes [rad/s]")
     ax.set_ylabel("right-hand-side evaluations")
-    ax.set_title("adaptive explicit RK45: cost grows ∝ ω_max", fontsize=9)
+    ax.set_title("adaptive explicit RK45: cost against ω_max", fontsize=9)
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=110, bbox_inches="tight")

@@ -4,7 +4,10 @@ from the scene, to a stated tolerance — model no more than the scene needs.
 The choices and the reasoning behind them:
 
 1. **Load sets** — only those whose A_k(t) is non-zero over the scene
-   (:func:`dynamics.pruning.active_load_sets`).
+   (:func:`dynamics.pruning.active_load_sets`); for beams/shells/masses the 9
+   inertia-couple sets are kept only if rotary inertia carries more than the
+   tolerance of some kept mode's kinetic energy (ψᵀ dI ψ of the mass-normalized
+   modes), else 12 sets (paper Eq. 42) — unless ``[load_sets] count`` forces it.
 2. **Mode cutoff** — the frame's motion drives the body through A_k(t).  Its
    excitation bandwidth ω_exc is the frequency below which 99.9 % of the energy of
    dA_k/dt lies (all active sets, each normalized), and spin of rate Ω couples
@@ -128,6 +131,13 @@ def mesh_error_estimate(spec: PreprocessSpec, n_modes: int, tolerance: float):
     """
     from .pipeline import modal_analysis
 
+    if spec.groups:
+        return (
+            None,
+            None,
+            "mesh: not estimated for beam/shell models (their element count is set by the "
+            "geometry script's parameters; compare two values of it to check convergence)",
+        )
     p = spec.mesh.order
     if spec.mesh.size is not None:
         h = spec.mesh.size
@@ -199,6 +209,20 @@ def choose_fidelity(
     else:
         reasons.append("no static correction needed (every active set within tolerance)")
     chosen_modes = trial.model.n_modes  # clusters may have extended the count
+    load_sets_table = dict(spec.load_sets)
+    rotary_share = float(trial.checks.get("rotary_modal_mass_max", 0.0))
+    if not spec.groups:
+        reasons.append("load sets: solid elements carry no rotary inertia → the 12 force sets")
+    elif "count" in load_sets_table:
+        reasons.append(f"load sets: {load_sets_table['count']} as the spec forces")
+    else:
+        count = 12 if rotary_share <= tolerance else 21
+        load_sets_table["count"] = count
+        reasons.append(
+            f"load sets: rotary inertia carries at most {rotary_share:.2%} of a kept mode's "
+            f"kinetic energy → {count} sets"
+            + (" (couple sets negligible, paper Eq. 42)" if count == 12 else "")
+        )
     mesh_error, suggested, why = mesh_error_estimate(spec, chosen_modes, tolerance)
     reasons.append(why)
     mesh = spec.mesh
@@ -206,6 +230,7 @@ def choose_fidelity(
         mesh = dataclasses.replace(mesh, size=suggested)
     chosen = dataclasses.replace(
         spec,
+        load_sets=load_sets_table,
         mesh=mesh,
         modes=ModesSpec(count=chosen_modes, static_correction=tuple(sorted(missed))),
     )
