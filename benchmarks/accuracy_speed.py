@@ -217,9 +217,11 @@ def run_scene(scene: Scene, log=print) -> dict:
         log(f"    {r['n_dofs']} DOFs, {r['simulate_s']:.1f} s")
     truth = references[0]
     t_ref, u_ref = truth["t"], truth["u"]
-    same_mesh = {r["mesh"]: r for r in references if r["steps_per_period"] == max(
-        s for lv, s in scene.reference_steps if lv == r["mesh"]
-    )}
+    same_mesh = {
+        r["mesh"]: r
+        for r in references
+        if r["steps_per_period"] == max(s for lv, s in scene.reference_steps if lv == r["mesh"])
+    }
     runs: list[dict] = []
     for r in references:
         r["error"] = common.peak_relative_error(r["t"], r["u"], t_ref, u_ref)
@@ -355,8 +357,9 @@ def plot(results: list[dict], path: Path) -> Path:
                         "truth (full-order,\nfinest mesh & step)",
                         (x, y_min),
                         textcoords="offset points",
-                        xytext=(-10, 12),
+                        xytext=(-12, 0),
                         ha="right",
+                        va="center",
                         fontsize=8,
                     )
                     continue
@@ -364,11 +367,13 @@ def plot(results: list[dict], path: Path) -> Path:
                 marker = "^" if r["error"] >= ERROR_CLIP else markers[r["mesh"]]
                 ax.plot(x, y, marker=marker, ms=7, mfc=face, mec=color, mew=1.4, ls="none")
                 if kind in ("present", "present+sc") and fine_dt and key == "total_s":
+                    left = r["mesh"] == "fine"
                     ax.annotate(
                         str(r["n_vibration_modes"]),
                         (x, y),
                         textcoords="offset points",
-                        xytext=(5, 2),
+                        xytext=(-6 if left else 6, -3 if kind == "present+sc" else 3),
+                        ha="right" if left else "left",
                         fontsize=7,
                         color=color,
                     )
@@ -401,7 +406,9 @@ def plot(results: list[dict], path: Path) -> Path:
                 else "wall time, simulation only [s]"
             )
             ax.set_ylabel("max |u − u_truth| / max |u_truth|")
-        row[0].set_title(f"{res['title']}\ntotal wall time; dashed: Pareto front", fontsize=9)
+        row[0].set_title(
+            f"{res['title']}\ntotal wall time; dashed: Pareto front; numbers: ν", fontsize=9
+        )
         row[1].set_title(
             f"tip {'b' + str(res['component'] + 1)} displacement, peak "
             f"{res['peak_truth'] * 1e3:.1f} mm ({100 * res['deflection_ratio']:.1f} % of length)"
@@ -410,7 +417,14 @@ def plot(results: list[dict], path: Path) -> Path:
         )
     handles = [
         Line2D([], [], color=colors["present"], marker="o", ls="none", label="present theory"),
-        Line2D([], [], color=colors["present+sc"], marker="o", ls="none", label="present + static corr."),
+        Line2D(
+            [],
+            [],
+            color=colors["present+sc"],
+            marker="o",
+            ls="none",
+            label="present + static corr.",
+        ),
         Line2D([], [], color=colors["conventional"], marker="o", ls="none", label="conventional"),
         Line2D([], [], color="black", marker="o", ls="none", label="full-order FE"),
         Line2D([], [], color="0.3", marker="o", ls="none", label="coarse mesh"),
@@ -446,6 +460,73 @@ def _headline(res: dict) -> list[dict]:
         and r["n_vibration_modes"] == nu_max
         and r["steps_per_period"] == steps_max
     ]
+
+
+def _findings(res: dict) -> list[str]:
+    """A few sentences per scene, computed from the runs."""
+    runs = res["runs"]
+    truth = next(r for r in runs if r.get("is_truth"))
+    present = [r for r in runs if r["kind"] == "present"]
+    best = min(present, key=lambda r: r["error"])
+    fastest_ok = min(
+        (r for r in present if r["error"] < SAME_MESH_TOLERANCE),
+        key=lambda r: r["total_s"],
+        default=None,
+    )
+    conv = [float(r["error"]) for r in runs if r["kind"] == "conventional"]
+    out = [
+        f"* Most accurate reduced model: {_label(best)}, {best['mesh']} mesh, "
+        f"{best['steps_per_period']} steps/P₁ — {_fmt_err(best['error'])} of peak in "
+        f"{best['total_s']:.2f} s, against {truth['total_s']:.0f} s for the truth "
+        f"({truth['total_s'] / best['total_s']:.0f}× faster)."
+    ]
+    if fastest_ok is not None:
+        out.append(
+            f"* Fastest reduced model within {100 * SAME_MESH_TOLERANCE:.0f} %: "
+            f"{_label(fastest_ok)}, {fastest_ok['mesh']} mesh, "
+            f"{fastest_ok['steps_per_period']} steps/P₁ — {_fmt_err(fastest_ok['error'])} in "
+            f"{fastest_ok['total_s']:.2f} s ({truth['total_s'] / fastest_ok['total_s']:.0f}× "
+            "faster than the truth)."
+        )
+    others = [r for r in runs if r["kind"] == "full-order" and not r.get("is_truth")]
+    for r in others:
+        out.append(
+            f"* Full-order, {r['mesh']} mesh, {r['steps_per_period']} steps/P₁: "
+            f"{_fmt_err(r['error'])} in {r['total_s']:.0f} s."
+        )
+    coarse_ref = next((r for r in others if r["mesh"] == "coarse"), None)
+    coarse_present = [
+        r
+        for r in present
+        if r["mesh"] == "coarse" and "error_same_mesh" in r and not r["static_correction"]
+    ]
+    if coarse_ref is not None and coarse_present:
+        best_same = min(coarse_present, key=lambda r: r["error_same_mesh"])
+        out.append(
+            f"* On the coarse mesh the mesh's own error ({_fmt_err(coarse_ref['error'])}, the "
+            "full-order solution there against the truth) exceeds the theory's error on that "
+            f"mesh ({_fmt_err(best_same['error_same_mesh'])}, {_label(best_same)}): refine the "
+            "mesh before adding modes."
+        )
+    for mesh in res["meshes"]:
+        one = [
+            r
+            for r in present
+            if r["mesh"] == mesh and r["n_vibration_modes"] == 1 and r["steps_per_period"] == 100
+        ]
+        plain = next((r for r in one if not r["static_correction"]), None)
+        corr = next((r for r in one if r["static_correction"]), None)
+        if plain and corr:
+            out.append(
+                f"* Static correction ({', '.join(res['static_correction'])}), {mesh} mesh, one "
+                f"vibration mode: {_fmt_err(plain['error'])} → {_fmt_err(corr['error'])}."
+            )
+    if conv:
+        out.append(
+            f"* Conventional theory: error {min(conv):.1e} … {max(conv):.1e} for every "
+            "ν, mesh and step — it diverges once ω(t) passes ω₁."
+        )
+    return out
 
 
 def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], wall: float):
@@ -522,6 +603,8 @@ def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], 
             + "; ".join(f"{k} {v}" for k, v in res["meshes"].items())
             + f". Static correction sets: {', '.join(res['static_correction'])}.",
             "",
+            *_findings(res),
+            "",
             "| run | mesh | DOFs | ν (total) | steps/P₁ | error | error vs same-mesh ref. | "
             "preprocess [s] | simulation [s] | total [s] | Pareto |",
             "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -529,8 +612,13 @@ def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], 
         order = {"full-order": 0, "present": 1, "conventional": 2}
         for r in sorted(
             res["runs"],
-            key=lambda r: (order[r["kind"]], r["mesh"], bool(r.get("static_correction")),
-                           r.get("n_vibration_modes", 0), -r["steps_per_period"]),
+            key=lambda r: (
+                order[r["kind"]],
+                r["mesh"],
+                bool(r.get("static_correction")),
+                r.get("n_vibration_modes", 0),
+                -r["steps_per_period"],
+            ),
         ):
             err = "truth" if r.get("is_truth") else _fmt_err(r["error"])
             same = _fmt_err(r["error_same_mesh"]) if "error_same_mesh" in r else "—"
@@ -552,31 +640,49 @@ def main(argv: list[str] | None = None) -> int:
         "--scenes", nargs="+", choices=("cantilever", "plate"), default=["cantilever", "plate"]
     )
     parser.add_argument("--out-dir", type=Path, default=REPO / "docs")
+    parser.add_argument(
+        "--from-json",
+        type=Path,
+        help="redraw the chart and page from an earlier run's accuracy-speed.json (no runs)",
+    )
     args = parser.parse_args(argv)
-    start = time.perf_counter()
-    all_scenes = scenes(args.quick)
-    results = []
-    for key in args.scenes:
-        print(f"scene {key}: {all_scenes[key].title}", flush=True)
-        results.append(run_scene(all_scenes[key], log=lambda s: print(s, flush=True)))
-    wall = time.perf_counter() - start
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
+    if args.from_json is not None:
+        data = common.read_json(args.from_json)
+        results, wall, doc_argv = data["scenes"], data["wall_time_s"], data["argv"]
+        for res in results:
+            _mark_pareto(res["runs"])
+    else:
+        start = time.perf_counter()
+        all_scenes = scenes(args.quick)
+        results = []
+        for key in args.scenes:
+            print(f"scene {key}: {all_scenes[key].title}", flush=True)
+            results.append(run_scene(all_scenes[key], log=lambda s: print(s, flush=True)))
+        wall = time.perf_counter() - start
+        doc_argv = (["--quick"] if args.quick else []) + (
+            ["--scenes", *args.scenes] if args.scenes != ["cantilever", "plate"] else []
+        )
+        common.write_json(
+            out / "accuracy-speed.json",
+            {
+                "quick": args.quick,
+                "argv": doc_argv,
+                "wall_time_s": wall,
+                "machine": common.machine_line(),
+                "scenes": results,
+            },
+        )
     png = plot(results, out / "accuracy-speed.png")
-    doc_argv = (["--quick"] if args.quick else []) + (
-        ["--scenes", *args.scenes] if args.scenes != ["cantilever", "plate"] else []
-    )
     write_markdown(results, out / "accuracy-speed.md", png, doc_argv, wall)
-    common.write_json(
-        out / "accuracy-speed.json",
-        {"quick": args.quick, "wall_time_s": wall, "machine": common.machine_line(),
-         "scenes": results},
-    )
     for res in results:
         for r in _headline(res):
-            print(f"{res['key']} {r['mesh']} {r['kind']} ν={r['n_vibration_modes']}: "
-                  f"same-mesh error {_fmt_err(r['error_same_mesh'])}")
-    print(f"wrote {png}, {out / 'accuracy-speed.md'} in {wall:.0f} s")
+            print(
+                f"{res['key']} {r['mesh']} {r['kind']} ν={r['n_vibration_modes']}: "
+                f"same-mesh error {_fmt_err(r['error_same_mesh'])}"
+            )
+    print(f"wrote {png}, {out / 'accuracy-speed.md'} ({wall:.0f} s of runs)")
     return 0
 
 

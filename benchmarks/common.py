@@ -208,9 +208,7 @@ class SpinSystem:
     ra: np.ndarray
 
     @classmethod
-    def from_model(
-        cls, model: FlexibleBodyModel, axis, *, motion_stiffness: bool
-    ) -> SpinSystem:
+    def from_model(cls, model: FlexibleBodyModel, axis, *, motion_stiffness: bool) -> SpinSystem:
         """Decompose the engine's modal system of ``model`` for a spin about ``axis``."""
         n = np.asarray(axis, dtype=float)
         n = n / np.linalg.norm(n)
@@ -308,12 +306,7 @@ def batched_generalized_alpha(
         q_f = (1.0 - af) * qp + af * q
         v_f = (1.0 - af) * vp + af * v
         lhs = (1.0 - am) * eye + (1.0 - af) * (gamma * h * g + beta * h * h * k)
-        rhs = (
-            r
-            - am * a
-            - np.einsum("bij,bj->bi", g, v_f)
-            - np.einsum("bij,bj->bi", k, q_f)
-        )
+        rhs = r - am * a - np.einsum("bij,bj->bi", g, v_f) - np.einsum("bij,bj->bi", k, q_f)
         a = np.linalg.solve(lhs, rhs[..., None])[..., 0]
         q = qp + beta * h * h * a
         v = vp + gamma * h * a
@@ -388,6 +381,21 @@ def write_json(path: Path, data) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(clean(data), indent=1) + "\n")
     return path
+
+
+def read_json(path: Path):
+    """Read what :func:`write_json` wrote, turning ``"inf"``/``"nan"`` back into floats."""
+
+    def restore(obj):
+        if isinstance(obj, dict):
+            return {k: restore(v) for k, v in obj.items()}
+        if isinstance(obj, list):
+            return [restore(v) for v in obj]
+        if obj in ("inf", "-inf", "nan"):
+            return float(obj)
+        return obj
+
+    return restore(json.loads(Path(path).read_text()))
 
 
 def machine_line() -> str:

@@ -49,9 +49,7 @@ SPIN_AXIS = (0.0, 0.0, 1.0)
 DIVERGED = 1e3  # max |u| / L above which a history counts as diverged (and is frozen)
 ERROR_THRESHOLD = 0.01  # integrator study: "fails" above 1 % of peak
 THEORY_LIMIT = 0.05  # limit study: present theory "departs" above 5 % of peak
-EI_IN_PLANE = (
-    common.STEEL["E"] * common.CANTILEVER_HEIGHT * common.CANTILEVER_WIDTH**3 / 12.0
-)
+EI_IN_PLANE = common.STEEL["E"] * common.CANTILEVER_HEIGHT * common.CANTILEVER_WIDTH**3 / 12.0
 RHO_AREA = common.STEEL["rho"] * common.CANTILEVER_WIDTH * common.CANTILEVER_HEIGHT
 
 
@@ -141,8 +139,11 @@ def check_batched_integrator(body: Body, n_modes: int = 4) -> float:
     final_rate, rise_time = 1.5 * body.omega1, 3 * body.period
     times = np.linspace(0.0, 4 * body.period, 161)
     engine = simulate_prescribed(
-        model, SpinUp(np.array(SPIN_AXIS), final_rate, rise_time), times[-1],
-        dt=times[1], rho_inf=0.9,
+        model,
+        SpinUp(np.array(SPIN_AXIS), final_rate, rise_time),
+        times[-1],
+        dt=times[1],
+        rho_inf=0.9,
     )
     system = common.SpinSystem.from_model(model, SPIN_AXIS, motion_stiffness=True)
     q_end = common.batched_generalized_alpha(
@@ -166,34 +167,46 @@ def plot_map(res: dict, path: Path) -> Path:
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), gridspec_kw={"width_ratios": [1, 1, 1]})
     norm = LogNorm(1e-4, 1e1)
     cmap = plt.get_cmap("viridis").copy()
-    cmap.set_over("white")
-    cmap.set_bad("white")
+    cmap.set_over("white")  # diverged
+    cmap.set_under(cmap(0.0))  # Ω = 0: no motion, no response
     for ax, theory in zip(axes[:2], ("conventional", "present"), strict=True):
         data = np.asarray(res[theory], dtype=float)
-        shown = np.where(np.isfinite(data), data, 1e300)
+        shown = np.where(np.isfinite(data), np.maximum(data, 1e-12), 1e300)
         mesh = ax.pcolormesh(ratios, rise, shown.T, norm=norm, cmap=cmap, shading="nearest")
         div = ~np.isfinite(data)
         if div.any():
-            ax.contourf(
-                ratios, rise, div.T.astype(float), levels=[0.5, 1.5], colors="none",
-                hatches=["////"],
+            cols = np.flatnonzero(div.any(axis=1))
+            ax.text(
+                0.5 * (ratios[cols[0]] + ratios[-1]),
+                np.sqrt(rise[0] * rise[-1]),
+                f"diverged\n(|u| > {DIVERGED:g} L)",
+                ha="center",
+                va="center",
+                fontsize=10,
+                color="tab:red",
             )
         ax.axvline(1.0, color="tab:red", ls="--", lw=1.0)
         ax.set_yscale("log")
         ax.set_xlabel("final spin Ω / ω₁")
         ax.set_ylabel("spin-up time T / P₁ (P₁ = 2π/ω₁)")
         ax.set_title(
-            f"{theory} theory: max |u_tip,2| / L\n(hatched white: diverged, > {DIVERGED:g} L)",
+            f"{theory} theory: max |u_tip,2| / L over [0, T + {res['after_periods']:g} P₁]\n"
+            f"(white: diverged, > {DIVERGED:g} L; dashed: Ω = ω₁)",
             fontsize=9,
         )
-    fig.colorbar(mesh, ax=axes[:2], extend="max", label="max |u_tip,2| / L", shrink=0.9)
+    fig.colorbar(mesh, ax=axes[:2], extend="both", label="max |u_tip,2| / L", shrink=0.9)
     ax = axes[2]
     for t_periods, ls in ((1.0, ":"), (5.0, "-"), (20.0, "--")):
         j = int(np.argmin(np.abs(rise - t_periods)))
         for theory, color in (("present", "tab:blue"), ("conventional", "tab:red")):
             data = np.asarray(res[theory], dtype=float)[:, j]
-            ax.plot(ratios, np.minimum(data, DIVERGED), color=color, ls=ls,
-                    label=f"{theory}, T = {rise[j]:.1f} P₁")
+            ax.plot(
+                ratios,
+                np.minimum(data, DIVERGED),
+                color=color,
+                ls=ls,
+                label=f"{theory}, T = {rise[j]:.1f} P₁",
+            )
     ax.axhline(DIVERGED, color="0.5", lw=0.6)
     ax.axvline(1.0, color="tab:red", ls="--", lw=1.0)
     ax.set_yscale("log")
@@ -313,8 +326,12 @@ def greenhill(body: Body, quick: bool) -> dict:
         )
         growth = float(np.abs(res.displacements["tip"][:, 1]).max() / scale)
         reference.append(
-            {"ratio": r, "growth": growth, "wall_s": float(res.info["wall_time_s"]),
-             "n_steps": int(res.info["n_steps"])}
+            {
+                "ratio": r,
+                "growth": growth,
+                "wall_s": float(res.info["wall_time_s"]),
+                "n_steps": int(res.info["n_steps"]),
+            }
         )
     out["reference"] = reference
     out["periods"] = periods
@@ -332,15 +349,30 @@ def plot_greenhill(res: dict, path: Path) -> Path:
     ratios = np.asarray(res["modal_ratios"])
     nu = res["n_modes"]
     for theory, color in (("present", "tab:blue"), ("conventional", "tab:red")):
-        ax.plot(ratios, res["modal_growth"][theory], color=color, lw=1.6,
-                label=f"{theory} theory (ν = {nu})")
+        ax.plot(
+            ratios,
+            res["modal_growth"][theory],
+            color=color,
+            lw=1.6,
+            label=f"{theory} theory (ν = {nu})",
+        )
     ref = res["reference"]
-    ax.plot([r["ratio"] for r in ref], [r["growth"] for r in ref], "ko", ms=7,
-            label="full-order nonlinear FE (same mesh)")
+    ax.plot(
+        [r["ratio"] for r in ref],
+        [r["growth"] for r in ref],
+        "ko",
+        ms=7,
+        label="full-order nonlinear FE (same mesh)",
+    )
     crit = res["critical_present"][nu] / common.GREENHILL
     ax.axvline(1.0, color="0.3", ls="--", lw=1.0, label="Greenhill 7.837")
-    ax.axvline(crit, color="tab:blue", ls=":", lw=1.2,
-               label=f"present theory's critical value {res['critical_present'][nu]:.3f}")
+    ax.axvline(
+        crit,
+        color="tab:blue",
+        ls=":",
+        lw=1.2,
+        label=f"present theory's critical value {res['critical_present'][nu]:.3f}",
+    )
     ax.set_yscale("log")
     ax.set_xlabel("ρ A a L³ / EI  ÷  7.837")
     ax.set_ylabel(f"max |u_tip,2| / (v₀/ω₁) over {res['periods']:g} periods")
@@ -363,8 +395,9 @@ def _scipy_spin(system, rates, t_end, times, method: str, rtol: float, atol: flo
         g, k, r = system.matrices(*rates(t))
         return np.concatenate([y[nu:], r[0] - g[0] @ y[nu:] - k[0] @ y[:nu]])
 
-    sol = solve_ivp(rhs, (0.0, t_end), np.zeros(2 * nu), method=method, t_eval=times,
-                    rtol=rtol, atol=atol)
+    sol = solve_ivp(
+        rhs, (0.0, t_end), np.zeros(2 * nu), method=method, t_eval=times, rtol=rtol, atol=atol
+    )
     return sol.y[:nu].T, int(sol.nfev)
 
 
@@ -379,8 +412,13 @@ def integrators(body: Body, quick: bool) -> dict:
     rise, t_end = 2 * body.period, 3 * body.period
     final_rate = 1.5 * body.omega1
     motion = SpinUp(np.array(SPIN_AXIS), final_rate, rise)
-    out: dict = {"mode_counts": counts, "omega_max_dt": x_values, "runs": {}, "rk45": [],
-                 "max_steps": max_steps}
+    out: dict = {
+        "mode_counts": counts,
+        "omega_max_dt": x_values,
+        "runs": {},
+        "rk45": [],
+        "max_steps": max_steps,
+    }
 
     def rates(t: float):
         return common.spin_up_history(t, np.array([final_rate]), np.array([rise]))
@@ -403,7 +441,9 @@ def integrators(body: Body, quick: bool) -> dict:
                 continue
             times = np.linspace(0.0, t_end, n + 1)
             q, blew = common.rk4_spin(system, rates, times)
-            rk4.append(np.inf if blew else common.peak_relative_error(times, q @ shape, t_ref, u_ref))
+            rk4.append(
+                np.inf if blew else common.peak_relative_error(times, q @ shape, t_ref, u_ref)
+            )
             res = simulate_prescribed(model, motion, t_end, dt=dt, rho_inf=0.9)
             galpha.append(common.peak_relative_error(res.t, res.q @ shape, t_ref, u_ref))
         out["runs"][nu] = {
@@ -420,10 +460,14 @@ def integrators(body: Body, quick: bool) -> dict:
         start = time.perf_counter()
         q45, nfev = _scipy_spin(system, rates, t_end, t_ref, "RK45", 1e-6, 1e-9)
         out["rk45"].append(
-            {"n_modes": nu, "omega_max": omega_max, "n_rhs": nfev,
-             "error": common.peak_relative_error(t_ref, q45 @ shape, t_ref, u_ref),
-             "omega_max_mean_step": omega_max * t_end / (nfev / 6.0),
-             "wall_s": time.perf_counter() - start}
+            {
+                "n_modes": nu,
+                "omega_max": omega_max,
+                "n_rhs": nfev,
+                "error": common.peak_relative_error(t_ref, q45 @ shape, t_ref, u_ref),
+                "omega_max_mean_step": omega_max * t_end / (nfev / 6.0),
+                "wall_s": time.perf_counter() - start,
+            }
         )
     out["t_end"] = t_end
     out["threshold"] = ERROR_THRESHOLD
@@ -461,9 +505,18 @@ def plot_integrators(res: dict, path: Path) -> Path:
                 e = np.asarray(run[key], dtype=float)
                 shown = np.where(np.isfinite(e), np.minimum(e, clip), clip)
                 shown[np.isnan(e)] = np.nan
-                ax.plot(x * scale, shown, ls=ls, marker=mk, ms=4, color=color,
-                        label=f"{'RK4' if key == 'rk4' else 'gen-α'}, ν = {nu} "
-                              f"(ω_max = {run['omega_max']:.0f})" if ax is axes[0] else None)
+                ax.plot(
+                    x * scale,
+                    shown,
+                    ls=ls,
+                    marker=mk,
+                    ms=4,
+                    color=color,
+                    label=f"{'RK4' if key == 'rk4' else 'gen-α'}, ν = {nu} "
+                    f"(ω_max = {run['omega_max']:.0f})"
+                    if ax is axes[0]
+                    else None,
+                )
     for ax, xlabel in ((axes[0], "ω_max · dt"), (axes[1], "ω₁ · dt")):
         ax.axhline(res["threshold"], color="0.4", lw=0.8)
         ax.axhline(clip, color="0.7", lw=0.6, ls=":")
@@ -473,12 +526,18 @@ def plot_integrators(res: dict, path: Path) -> Path:
         ax.set_ylabel("max |u − u_ref| / max |u_ref| (blow-up drawn at 10)")
         ax.grid(True, which="both", alpha=0.25)
     axes[0].axvline(2 * np.sqrt(2), color="k", lw=0.8, ls="-.")
-    axes[0].text(2 * np.sqrt(2) * 1.05, 2e-6, "RK4 limit\nω dt = 2√2", fontsize=8)
-    axes[0].legend(fontsize=6.5, ncol=2)
-    axes[0].set_title("present theory, spin-up to 1.5 ω₁ in 2 P₁ (3 P₁ run)\n"
-                      "dashed RK4 (explicit), solid generalized-α ρ∞ = 0.9", fontsize=9)
-    axes[1].set_title("the same against ω₁·dt: generalized-α accuracy is set by\n"
-                      "the slowest mode, RK4 stability by the fastest", fontsize=9)
+    axes[0].text(2 * np.sqrt(2) * 1.08, 3e-2, "RK4 limit\nω dt = 2√2", fontsize=8)
+    axes[0].legend(fontsize=6.5, ncol=2, loc="lower right")
+    axes[0].set_title(
+        "present theory, spin-up to 1.5 ω₁ in 2 P₁ (3 P₁ run)\n"
+        "dashed RK4 (explicit), solid generalized-α ρ∞ = 0.9",
+        fontsize=9,
+    )
+    axes[1].set_title(
+        "the same against ω₁·dt: generalized-α accuracy is set by\n"
+        "the slowest mode, RK4 stability by the fastest",
+        fontsize=9,
+    )
     rk45 = res["rk45"]
     ax = axes[2]
     w = np.array([r["omega_max"] for r in rk45])
@@ -503,10 +562,19 @@ def theory_limit(body: Body, quick: bool) -> dict:
     from preprocess.reference import NewtonConvergenceError, run_reference
 
     cases = (
-        [(1.5, 5.0), (1.5, 1.0)]
+        [(1.5, 5.0), (1.5, 2.0)]
         if quick
-        else [(1.5, 5.0), (1.5, 3.0), (1.5, 2.0), (1.5, 1.4), (1.5, 1.0), (1.5, 0.7),
-              (3.0, 5.0), (3.0, 2.0), (3.0, 1.0)]
+        else [
+            (1.5, 5.0),
+            (1.5, 3.0),
+            (1.5, 2.0),
+            (1.5, 1.4),
+            (1.5, 1.0),
+            (1.5, 0.7),
+            (3.0, 5.0),
+            (3.0, 2.0),
+            (3.0, 1.0),
+        ]
     )
     after = 1.0 if quick else 2.0
     steps = 40 if quick else 60
@@ -520,8 +588,15 @@ def theory_limit(body: Body, quick: bool) -> dict:
         motion = SpinUp(np.array(SPIN_AXIS), ratio * body.omega1, rise)
         row = {"omega_ratio": ratio, "rise_periods": rise_periods}
         try:
-            ref = run_reference(spec, motion, t_end, body.period / steps, {"tip": TIP},
-                                newton_tol=1e-8)
+            ref = run_reference(
+                spec,
+                motion,
+                t_end,
+                body.period / steps,
+                {"tip": TIP},
+                newton_tol=1e-8,
+                max_newton_iterations=60,
+            )
         except NewtonConvergenceError as exc:  # the FE run itself gave up
             row.update(error=None, reference_failed=f"{type(exc).__name__}: {exc}"[:200])
             rows.append(row)
@@ -533,15 +608,28 @@ def theory_limit(body: Body, quick: bool) -> dict:
             error=common.peak_relative_error(res.t, u, ref.t, u_ref),
             deflection_ratio=float(np.abs(u_ref).max() / common.CANTILEVER_LENGTH),
             model_deflection_ratio=float(np.abs(u).max() / common.CANTILEVER_LENGTH),
-            axial_tip_ratio=float(np.abs(ref.displacements["tip"][:, 0]).max()
-                                  / common.CANTILEVER_LENGTH),
+            axial_tip_ratio=float(
+                np.abs(ref.displacements["tip"][:, 0]).max() / common.CANTILEVER_LENGTH
+            ),
             reference_wall_s=float(ref.info["wall_time_s"]),
             n_steps=int(ref.info["n_steps"]),
         )
         rows.append(row)
     ok = [r for r in rows if r.get("error") is not None]
-    return {"cases": rows, "threshold": THEORY_LIMIT, "crossing": _crossing(ok), "n_modes": 8,
-            "steps_per_period": steps, "after_periods": after}
+    exponent = None
+    if len(ok) >= 2:
+        d = np.log([r["deflection_ratio"] for r in ok])
+        e = np.log([r["error"] for r in ok])
+        exponent = float(np.polyfit(d, e, 1)[0])
+    return {
+        "error_exponent": exponent,
+        "cases": rows,
+        "threshold": THEORY_LIMIT,
+        "crossing": _crossing(ok),
+        "n_modes": 8,
+        "steps_per_period": steps,
+        "after_periods": after,
+    }
 
 
 def _crossing(rows: list[dict]) -> float | None:
@@ -568,21 +656,40 @@ def plot_limit(res: dict, path: Path) -> Path:
         )
         if not rows:
             continue
-        ax.plot([r["deflection_ratio"] for r in rows], [r["error"] for r in rows], "o-",
-                color=color, label=f"Ω = {ratio:g} ω₁ (T from 5 P₁ down)")
+        ax.plot(
+            [r["deflection_ratio"] for r in rows],
+            [r["error"] for r in rows],
+            "o-",
+            color=color,
+            label=f"Ω = {ratio:g} ω₁ (T from 5 P₁ down)",
+        )
         for r in rows:
-            ax.annotate(f"T={r['rise_periods']:g}P₁", (r["deflection_ratio"], r["error"]),
-                        textcoords="offset points", xytext=(4, -10), fontsize=7, color=color)
+            ax.annotate(
+                f"T={r['rise_periods']:g}P₁",
+                (r["deflection_ratio"], r["error"]),
+                textcoords="offset points",
+                xytext=(4, -10),
+                fontsize=7,
+                color=color,
+            )
     ax.axhline(res["threshold"], color="tab:red", ls="--", lw=1.0, label="5 % of peak")
     if res["crossing"] is not None:
-        ax.axvline(res["crossing"], color="tab:red", ls=":", lw=1.0,
-                   label=f"crossing at max|u₂|/L ≈ {res['crossing']:.2f}")
+        ax.axvline(
+            res["crossing"],
+            color="tab:red",
+            ls=":",
+            lw=1.0,
+            label=f"crossing at max|u₂|/L ≈ {res['crossing']:.2f}",
+        )
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("peak tip deflection / length (full-order)")
     ax.set_ylabel("present theory: max |u − u_ref| / max |u_ref|")
-    ax.set_title("Where the present theory departs from the nonlinear FE solution\n"
-                 f"(coarse cantilever, ν = {res['n_modes']}, same mesh)", fontsize=10)
+    ax.set_title(
+        "Where the present theory departs from the nonlinear FE solution\n"
+        f"(coarse cantilever, ν = {res['n_modes']}, same mesh)",
+        fontsize=10,
+    )
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=110, bbox_inches="tight")
@@ -626,7 +733,7 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
         "```",
         "",
         f"Machine: {common.machine_line()}. Whole run: {wall / 60:.1f} min.",
-        f"Body: the demo cantilever (1 m × 20 mm × 40 mm steel) on a 10 × 2 × 2 P2 hexahedral",
+        "Body: the demo cantilever (1 m × 20 mm × 40 mm steel) on a 10 × 2 × 2 P2 hexahedral",
         f"mesh, {body.n_dofs} DOFs; ω₁ = {body.omega1:.2f} rad/s (in-plane, b2), P₁ = 2π/ω₁ =",
         f"{body.period * 1e3:.2f} ms; model build {body.build_s:.2f} s. Output: tip (1, 0, 0),",
         "component b2.",
@@ -640,7 +747,7 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
             "",
             "![stability map](stability-map.png)",
             "",
-            f"Spin-up by Eq. 1 about b3 to Ω in T; response max |u_tip,2| / L over",
+            "Spin-up by Eq. 1 about b3 to Ω in T; response max |u_tip,2| / L over",
             f"[0, T + {res['after_periods']:g} P₁]; ν = {res['n_modes']} modes; "
             f"{res['n_histories']} histories integrated together (batched generalized-α, "
             f"ρ∞ = 0.9, {res['steps_per_period']} steps/P₁, {res['n_steps']} steps; "
@@ -676,8 +783,10 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
         ]
         for nu, crit in res["critical_present"].items():
             conv = ", ".join(f"{v:.4f}" for v in res["conventional_min_stiffness"][nu])
-            lines.append(f"| {nu} | {crit:.3f} ({100 * (crit / common.GREENHILL - 1):+.2f} % "
-                         f"vs 7.837) | {conv} (never buckles) |")
+            lines.append(
+                f"| {nu} | {crit:.3f} ({100 * (crit / common.GREENHILL - 1):+.2f} % "
+                f"vs 7.837) | {conv} (never buckles) |"
+            )
         lines += [
             "",
             "The mesh itself is slightly stiff (its ω₁ is 0.6 % above Euler–Bernoulli), so its",
@@ -716,7 +825,7 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
             "![integrators](stability-integrators.png)",
             "",
             "Present theory, spin-up to 1.5 ω₁ in 2 P₁, 3 P₁ run; error against DOP853 at",
-            f"rtol 1e-11 on the same ν-mode model; \"fails\" = blow-up or error > "
+            f'rtol 1e-11 on the same ν-mode model; "fails" = blow-up or error > '
             f"{100 * res['threshold']:.0f} % of peak. RK4: classical fixed-step explicit "
             "Runge–Kutta (in the benchmark); generalized-α: `simulate_prescribed` "
             "(ρ∞ = 0.9).",
@@ -730,7 +839,9 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
             run = res["runs"][nu]
             rk = run["rk4_last_ok"]
             ga = run["generalized_alpha_last_ok"]
-            ga_txt = "—" if ga is None else f"{ga:.3g} ({ga * run['omega1'] / run['omega_max']:.3g})"
+            ga_txt = (
+                "—" if ga is None else f"{ga:.3g} ({ga * run['omega1'] / run['omega_max']:.3g})"
+            )
             lines.append(
                 f"| {nu} | {run['omega_max']:.0f} | {'—' if rk is None else f'{rk:.3g}'} | "
                 f"{ga_txt} | {item['n_rhs']} | {item['omega_max_mean_step']:.2f} |"
@@ -761,8 +872,10 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
         ]
         for r in res["cases"]:
             if r.get("error") is None:
-                lines.append(f"| {r['omega_ratio']:g} | {r['rise_periods']:g} | reference failed: "
-                             f"{r.get('reference_failed', '')} | | | | |")
+                lines.append(
+                    f"| {r['omega_ratio']:g} | {r['rise_periods']:g} | reference failed: "
+                    f"{r.get('reference_failed', '')} | | | | |"
+                )
                 continue
             lines.append(
                 f"| {r['omega_ratio']:g} | {r['rise_periods']:g} | {r['deflection_ratio']:.3f} | "
@@ -781,7 +894,13 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
             "The theory is first order in the geometric stiffness (the paper's Sec. VII): the",
             "motion stiffness is the geometric stiffness of the *undeformed* body's inertia",
             "stresses, and the modal basis cannot follow the foreshortening of a large",
-            "deflection, so its error grows with the deflection itself (roughly ∝ (u/L)²).",
+            "deflection, so its error grows with the deflection itself"
+            + (
+                f": a log-log fit over the cases gives error ∝ (u/L)^{res['error_exponent']:.2f}."
+                if res.get("error_exponent") is not None
+                else "."
+            ),
+            "Below ≈ 0.1 L (the accuracy benchmark's spin-ups) it is well under 1 %.",
             "",
         ]
     path.write_text("\n".join(lines) + "\n")
@@ -810,9 +929,11 @@ def main(argv: list[str] | None = None) -> int:
         print("Greenhill ...", flush=True)
         results["greenhill"] = greenhill(body, args.quick)
         plot_greenhill(results["greenhill"], out / "stability-greenhill.png")
-        print(f"  critical (present): {results['greenhill']['critical_present']}; reference "
-              f"{[(r['ratio'], round(r['growth'], 2)) for r in results['greenhill']['reference']]}",
-              flush=True)
+        print(
+            f"  critical (present): {results['greenhill']['critical_present']}; reference "
+            f"{[(r['ratio'], round(r['growth'], 2)) for r in results['greenhill']['reference']]}",
+            flush=True,
+        )
     if "integrators" in args.parts:
         print("integrators ...", flush=True)
         results["integrators"] = integrators(body, args.quick)
@@ -827,9 +948,16 @@ def main(argv: list[str] | None = None) -> int:
         ["--parts", *args.parts] if list(args.parts) != list(PARTS) else []
     )
     write_markdown(results, out / "stability.md", doc_argv, wall, body)
-    common.write_json(out / "stability.json",
-                      {"quick": args.quick, "wall_time_s": wall, "n_dofs": body.n_dofs,
-                       "omega1": body.omega1, "results": results})
+    common.write_json(
+        out / "stability.json",
+        {
+            "quick": args.quick,
+            "wall_time_s": wall,
+            "n_dofs": body.n_dofs,
+            "omega1": body.omega1,
+            "results": results,
+        },
+    )
     print(f"wrote {out / 'stability.md'} in {wall:.0f} s")
     return 0
 

@@ -1,0 +1,155 @@
+"""The benchmarks run in their smallest setting and their outputs say what the docs claim.
+
+Each script is run in-process (``main([... "--quick", "--out-dir", tmp_path])``)
+and its JSON output is checked for a physical property, not just for existence:
+
+* accuracy_speed (cantilever, coarse 10 × 2 × 2 P2 mesh): the present theory
+  agrees with the full-order nonlinear FE solution on the same mesh within 3 %
+  of peak at Ω = 1.5 ω₁ (issue 5), the conventional theory diverges (> 100 %),
+  and the present theory beats the conventional one for every mode count;
+* stability: the conventional theory's response at Ω/ω₁ = 2 exceeds the present
+  one by orders of magnitude while both agree in kind below ω₁; the present
+  theory buckles within 2 % of Greenhill's 7.837 and the full-order FE solution
+  is bounded at 0.9 and grows at 1.1 of it; RK4 blows up beyond ω_max·dt = 2√2,
+  generalized-α does not.
+
+The FE parts need Debian's DOLFINx and skip cleanly without it; the batched
+integrator check uses a model built from arrays and always runs.
+Whole file ≈ 60–80 s on 2 shared cores (warm FFCx cache).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+BENCHMARKS = REPO / "benchmarks"
+
+
+def _load(name: str):
+    """Import benchmarks/<name>.py (a script, not a package) once."""
+    key = f"flexbody_benchmark_{name}"
+    if key not in sys.modules:
+        if str(BENCHMARKS) not in sys.path:
+            sys.path.insert(0, str(BENCHMARKS))
+        spec = importlib.util.spec_from_file_location(key, BENCHMARKS / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[key] = module
+        spec.loader.exec_module(module)
+    return sys.modules[key]
+
+
+def _needs_dolfinx() -> None:
+    pytest.importorskip("dolfinx", reason="DOLFINx (python3-dolfinx-real) is not installed")
+
+
+def test_batched_generalized_alpha_matches_the_engine():
+    """The vectorized integrator of the stability map is the engine's generalized-α.
+
+    Model from arrays (the paper's two-rod example, no FE): a batch of three
+    spin-ups, each compared with ``simulate_prescribed`` to round-off.
+    """
+    from dynamics.examples import simple_example_model
+    from dynamics.motion import SpinUp
+    from dynamics.simulate import simulate_prescribed
+
+    common = _load("common")
+    model = simple_example_model(natural_frequency=2.0)
+    axis = (0.0, 0.0, 1.0)
+    rates = np.array([1.0, 2.5, 4.0])
+    rises = np.array([3.0, 5.0, 2.0])
+    times = np.linspace(0.0, 8.0, 801)
+    for present in (True, False):
+        system = common.SpinSystem.from_model(model, axis, motion_stiffness=present)
+        q_end = common.batched_generalized_alpha(
+            system, lambda t: common.spin_up_history(t, rates, rises), times, 3, 0.9
+        )
+        for i in range(3):
+            engine = simulate_prescribed(
+                model,
+                SpinUp(np.array(axis), rates[i], rises[i]),
+                times[-1],
+                motion_stiffness=present,
+                dt=times[1],
+                rho_inf=0.9,
+            )
+            scale = np.abs(engine.q).max()
+            assert abs(q_end[i, 0] - engine.q[-1, 0]) < 1e-10 * scale
+
+
+def test_accuracy_speed_quick_present_within_3_percent_conventional_diverges(tmp_path):
+    _needs_dolfinx()
+    bench = _load("accuracy_speed")
+    assert bench.main(["--quick", "--scenes", "cantilever", "--out-dir", str(tmp_path)]) == 0
+    assert (tmp_path / "accuracy-speed.png").stat().st_size > 10_000
+    assert "Same-mesh agreement" in (tmp_path / "accuracy-speed.md").read_text()
+    (scene,) = json.loads((tmp_path / "accuracy-speed.json").read_text())["scenes"]
+    runs = scene["runs"]
+    truth = [r for r in runs if r.get("is_truth")]
+    assert len(truth) == 1 and truth[0]["n_dofs"] == 1575
+    assert scene["deflection_ratio"] > 0.05  # a real spin-up lag, not a trivial response
+    (present,) = [r for r in bench._headline(scene) if r["kind"] == "present"]
+    (conventional,) = [r for r in bench._headline(scene) if r["kind"] == "conventional"]
+    assert present["node_offset_from_reference"] < 1e-9  # same mesh, same node
+    assert present["error_same_mesh"] < 0.03
+    assert float(conventional["error_same_mesh"]) > 1.0
+    for nu in {r["n_vibration_modes"] for r in runs if r["kind"] == "present"}:
+        errors = {
+            r["kind"]: float(r["error"])
+            for r in runs
+            if r.get("n_vibration_modes") == nu
+            and not r.get("static_correction")
+            and r["steps_per_period"] == 100
+        }
+        assert errors["present"] < 0.05 < 1.0 < errors["conventional"]
+
+
+def test_stability_quick_map_greenhill_integrators(tmp_path):
+    _needs_dolfinx()
+    bench = _load("stability")
+    argv = ["--quick", "--parts", "map", "greenhill", "integrators", "--out-dir", str(tmp_path)]
+    assert bench.main(argv) == 0
+    for name in ("stability-map.png", "stability-greenhill.png", "stability-integrators.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    results = json.loads((tmp_path / "stability.json").read_text())["results"]
+    assert results["batched_check"] < 1e-10
+
+    # Map: conventional ≫ present at Ω = 2 ω₁ for every T; same order below ω₁.
+    grid = results["map"]
+    ratios = np.asarray(grid["omega_ratio"])
+    present = np.asarray(grid["present"], dtype=float)
+    conventional = np.asarray(grid["conventional"], dtype=float)  # "inf" → inf
+    assert np.all(np.isfinite(present))
+    i2 = int(np.argmin(np.abs(ratios - 2.0)))
+    assert np.all(conventional[i2] > 1e3 * present[i2])
+    slow = (ratios > 0) & (ratios <= 0.5)
+    assert np.all(np.isfinite(conventional[slow]))
+    assert np.all(conventional[slow] < 10 * present[slow])
+
+    # Greenhill: the present theory buckles at 7.837 (within 2 %), the conventional never;
+    # the full-order FE solution is bounded below and grows above it.
+    green = results["greenhill"]
+    (critical,) = green["critical_present"].values()
+    assert abs(critical / 7.837 - 1) < 0.02
+    for values in green["conventional_min_stiffness"].values():
+        assert min(values) > 0.99
+    growth = {r["ratio"]: r["growth"] for r in green["reference"]}
+    assert growth[0.9] < 6 and growth[1.1] > 60
+
+    # Integrators: RK4 blows up above ω_max·dt = 2√2; generalized-α stays finite.
+    integ = results["integrators"]
+    x = np.asarray(integ["omega_max_dt"])
+    for run in integ["runs"].values():
+        rk4 = np.asarray(run["rk4"], dtype=float)
+        galpha = np.asarray(run["generalized_alpha"], dtype=float)
+        ran = ~np.isnan(rk4)
+        assert np.all(np.isinf(rk4[ran & (x > 3.0)]))
+        assert np.all(np.isfinite(galpha[~np.isnan(galpha)]))
+    many = integ["runs"][str(max(integ["mode_counts"]))]
+    assert many["generalized_alpha_last_ok"] > 3.0 > (many["rk4_last_ok"] or 0.0)
