@@ -721,6 +721,28 @@ def _map_summary(res: dict) -> dict:
     }
 
 
+def _spin_rate_remark(res: dict) -> list[str]:
+    """Compare the Ω = 3 ω₁ errors with the Ω = 1.5 ω₁ curve at the same deflection."""
+    ok = [r for r in res["cases"] if r.get("error") is not None]
+    base = sorted((r for r in ok if r["omega_ratio"] == 1.5), key=lambda r: r["deflection_ratio"])
+    high = [r for r in ok if r["omega_ratio"] == 3.0]
+    if len(base) < 2 or not high:
+        return []
+    d = np.log([r["deflection_ratio"] for r in base])
+    e = np.log([r["error"] for r in base])
+    ratios = [
+        r["error"] / float(np.exp(np.interp(np.log(r["deflection_ratio"]), d, e)))
+        for r in high
+        if d[0] <= np.log(r["deflection_ratio"]) <= d[-1]
+    ]
+    if not ratios:
+        return []
+    return [
+        f"At Ω = 3 ω₁ the error is {min(ratios):.2f}–{max(ratios):.2f} × that of Ω = 1.5 ω₁ "
+        "at the same deflection: the limit is set by the deflection, not by the spin rate."
+    ]
+
+
 def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body: Body) -> Path:
     lines = [
         "# Stability: theories, integrators, and the limit of the present theory",
@@ -900,6 +922,7 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
                 if res.get("error_exponent") is not None
                 else "."
             ),
+            *_spin_rate_remark(res),
             "Below ≈ 0.1 L (the accuracy benchmark's spin-ups) it is well under 1 %.",
             "",
         ]
