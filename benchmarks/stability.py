@@ -163,7 +163,7 @@ def plot_map(res: dict, path: Path) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
-    ratios, rise = res["omega_ratio"], res["rise_periods"]
+    ratios, rise = np.asarray(res["omega_ratio"]), np.asarray(res["rise_periods"])
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), gridspec_kw={"width_ratios": [1, 1, 1]})
     norm = LogNorm(1e-4, 1e1)
     cmap = plt.get_cmap("viridis").copy()
@@ -285,7 +285,8 @@ def greenhill(body: Body, quick: bool) -> dict:
     periods = 3.0 if quick else 4.0
     t_end = periods * body.period
     scale = v0 / omega0
-    ratios = np.linspace(0.5, 1.5, 11 if quick else 51)
+    ref_ratios = [0.9, 1.1] if quick else [0.9, 0.95, 0.98, 1.02, 1.05, 1.1]
+    ratios = np.union1d(np.linspace(0.5, 1.5, 11 if quick else 51), ref_ratios)
     curves = {"present": [], "conventional": []}
     for theory in curves:
         for r in ratios:
@@ -306,7 +307,6 @@ def greenhill(body: Body, quick: bool) -> dict:
     from preprocess.reference import run_reference
 
     spec = common.cantilever_spec(**MESH, modes=1)
-    ref_ratios = [0.9, 1.1] if quick else [0.9, 0.95, 0.98, 1.02, 1.05, 1.1]
     steps = 40 if quick else 60
 
     def kick_field(x):
@@ -721,6 +721,26 @@ def _map_summary(res: dict) -> dict:
     }
 
 
+def _greenhill_bracket(res: dict) -> str:
+    """Where the full-order runs turn from bounded (growth < 10) to growing (> 20)."""
+    ref = sorted(res["reference"], key=lambda r: r["ratio"])
+    bounded = [r["ratio"] for r in ref if r["growth"] < 10]
+    growing = [r["ratio"] for r in ref if r["growth"] > 20]
+    if not bounded or not growing or max(bounded) > min(growing):
+        return ""
+    nu = res["n_modes"]
+    crit = res["critical_present"][nu]
+    return (
+        f"; the full-order FE runs turn from bounded to growing between {max(bounded):.2f} and "
+        f"{min(growing):.2f} × 7.837, and the present theory (ν = {nu}) buckles at "
+        f"{crit / common.GREENHILL:.4f} × 7.837"
+    )
+
+
+def _fmt_opt(value) -> str:
+    return "—" if value is None else f"{value:.3g}"
+
+
 def _spin_rate_remark(res: dict) -> list[str]:
     """Compare the Ω = 3 ω₁ errors with the Ω = 1.5 ω₁ curve at the same deflection."""
     ok = [r for r in res["cases"] if r.get("error") is not None]
@@ -743,7 +763,9 @@ def _spin_rate_remark(res: dict) -> list[str]:
     ]
 
 
-def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body: Body) -> Path:
+def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body: dict) -> Path:
+    """The results page; ``body`` holds ``n_dofs``, ``omega1`` and ``build_s``."""
+    period = 2 * np.pi / body["omega1"]
     lines = [
         "# Stability: theories, integrators, and the limit of the present theory",
         "",
@@ -756,8 +778,14 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
         "",
         f"Machine: {common.machine_line()}. Whole run: {wall / 60:.1f} min.",
         "Body: the demo cantilever (1 m × 20 mm × 40 mm steel) on a 10 × 2 × 2 P2 hexahedral",
-        f"mesh, {body.n_dofs} DOFs; ω₁ = {body.omega1:.2f} rad/s (in-plane, b2), P₁ = 2π/ω₁ =",
-        f"{body.period * 1e3:.2f} ms; model build {body.build_s:.2f} s. Output: tip (1, 0, 0),",
+        f"mesh, {body['n_dofs']} DOFs; ω₁ = {body['omega1']:.2f} rad/s (in-plane, b2), "
+        f"P₁ = 2π/ω₁ = {period * 1e3:.2f} ms"
+        + (
+            f"; model build (14 modes) {body['build_s']:.2f} s"
+            if np.isfinite(body.get("build_s", np.nan))
+            else ""
+        )
+        + ". Output: tip (1, 0, 0),",
         "component b2.",
         "",
     ]
@@ -786,8 +814,12 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
             "at the shortest T and highest Ω — a linear model's answer to an angular",
             "acceleration of 2Ω/T; see §4 for where it stops being accurate).",
             f"* At Ω/ω₁ = {s['ratio_at_2']['omega_ratio']:.2f}: present ≤ "
-            f"{s['ratio_at_2']['present_max']:.3g} L for every T, conventional ≥ "
-            f"{s['ratio_at_2']['conventional_min']:.3g} L.",
+            f"{s['ratio_at_2']['present_max']:.3g} L for every T; conventional "
+            + (
+                "diverged (> 1000 L) for every T."
+                if not np.isfinite(s["ratio_at_2"]["conventional_min"])
+                else f"≥ {s['ratio_at_2']['conventional_min']:.3g} L."
+            ),
             "",
         ]
     if "greenhill" in results:
@@ -809,10 +841,15 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
                 f"| {nu} | {crit:.3f} ({100 * (crit / common.GREENHILL - 1):+.2f} % "
                 f"vs 7.837) | {conv} (never buckles) |"
             )
+        beam_omega1 = 1.8751040687**2 * np.sqrt(
+            EI_IN_PLANE / (RHO_AREA * common.CANTILEVER_LENGTH**4)
+        )
+        stiff = (body["omega1"] / beam_omega1) ** 2 - 1
         lines += [
             "",
-            "The mesh itself is slightly stiff (its ω₁ is 0.6 % above Euler–Bernoulli), so its",
-            "own buckling load lies ≈ 1 % above 7.837.",
+            f"The mesh itself is stiff by (ω₁,mesh / ω₁,Euler–Bernoulli)² − 1 = "
+            f"{100 * stiff:+.2f} % ({body['omega1']:.2f} vs {beam_omega1:.2f} rad/s), so its own "
+            "buckling load lies above 7.837 by about as much" + _greenhill_bracket(res) + ".",
             "",
             f"Response to a small in-plane velocity kick v = v₀(x/L)² (v₀ = "
             f"{res['kick_tip_velocity']:g} m/s) from the straight (compressed) state, "
@@ -852,9 +889,10 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
             "Runge–Kutta (in the benchmark); generalized-α: `simulate_prescribed` "
             "(ρ∞ = 0.9).",
             "",
-            "| ν | ω_max [rad/s] | RK4: largest ω_max·dt that passes | generalized-α: largest "
-            "ω_max·dt that passes (ω₁·dt) | RK45 RHS evaluations | RK45 ω_max·h̄ |",
-            "|---|---|---|---|---|---|",
+            "| ν | ω_max [rad/s] | RK4: largest ω_max·dt that passes | RK4: first blow-up | "
+            "generalized-α: largest ω_max·dt that passes (ω₁·dt) | RK45 RHS evaluations | "
+            "RK45 ω_max·h̄ |",
+            "|---|---|---|---|---|---|---|",
         ]
         for item in res["rk45"]:
             nu = item["n_modes"]
@@ -866,15 +904,43 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
             )
             lines.append(
                 f"| {nu} | {run['omega_max']:.0f} | {'—' if rk is None else f'{rk:.3g}'} | "
-                f"{ga_txt} | {item['n_rhs']} | {item['omega_max_mean_step']:.2f} |"
+                f"{_fmt_opt(run.get('rk4_first_blow_up'))} | {ga_txt} | {item['n_rhs']} | "
+                f"{item['omega_max_mean_step']:.2f} |"
             )
+        rk45 = res["rk45"]
+        blowups = [
+            run["rk4_first_blow_up"]
+            for run in res["runs"].values()
+            if run.get("rk4_first_blow_up") is not None
+        ]
         lines += [
             "",
-            "RK4 blows up once ω_max·dt exceeds its stability bound 2√2 ≈ 2.83, whatever the",
-            "response needs; generalized-α never blows up, and its error is set by ω₁·dt (the",
-            "mode that carries the response), so with many modes it runs at ω_max·dt ≫ 1. The",
-            "adaptive RK45 finds the stability bound itself: its mean step stays near ω_max·h̄ ≈ 3,",
-            "so its cost grows in proportion to the highest retained frequency.",
+            (
+                f"RK4 blows up from ω_max·dt = "
+                + (
+                    f"{min(blowups):.3g}"
+                    if min(blowups) == max(blowups)
+                    else f"{min(blowups):.3g} … {max(blowups):.3g}"
+                )
+                + " on (the "
+                "first grid value above its stability bound 2√2 ≈ 2.83 for an undamped mode), "
+                "whatever accuracy the response needs. "
+                if blowups
+                else ""
+            )
+            + "Generalized-α never blows up; its error is set by ω₁·dt (the mode that carries "
+            "the response: it passes up to ω₁·dt ≈ "
+            + ", ".join(
+                f"{run['generalized_alpha_last_ok'] * run['omega1'] / run['omega_max']:.2f}"
+                for run in res["runs"].values()
+                if run["generalized_alpha_last_ok"] is not None
+            )
+            + " for the mode counts above), so with many modes it runs at ω_max·dt ≫ 1. "
+            f"The adaptive RK45 (rtol 1e-6) needs {rk45[0]['n_rhs']} right-hand sides with "
+            f"ω_max = {rk45[0]['omega_max']:.0f} rad/s and {rk45[-1]['n_rhs']} with "
+            f"{rk45[-1]['omega_max']:.0f} rad/s; its mean step rises to ω_max·h̄ ≈ "
+            f"{rk45[-1]['omega_max_mean_step']:.2f} and is then held by the fastest mode "
+            "(stability), not by the response.",
             "",
         ]
     if "limit" in results:
@@ -936,53 +1002,89 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="CI size")
     parser.add_argument("--parts", nargs="+", choices=PARTS, default=list(PARTS))
     parser.add_argument("--out-dir", type=Path, default=REPO / "docs")
+    parser.add_argument(
+        "--from-json",
+        type=Path,
+        help="redraw the charts and page from an earlier run's stability.json (no runs)",
+    )
     args = parser.parse_args(argv)
-    start = time.perf_counter()
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
-    body = build_body(14)
+    if args.from_json is not None:
+        data = common.read_json(args.from_json)
+        results = _int_keys(data["results"])
+        body_info = {k: data.get(k) for k in ("n_dofs", "omega1", "build_s")}
+        body_info["build_s"] = body_info["build_s"] if body_info["build_s"] is not None else np.nan
+        wall, doc_argv = data["wall_time_s"], data.get("argv", [])
+    else:
+        start = time.perf_counter()
+        body = build_body(14)
+        results = run_parts(body, args.parts, args.quick)
+        wall = time.perf_counter() - start
+        doc_argv = (["--quick"] if args.quick else []) + (
+            ["--parts", *args.parts] if list(args.parts) != list(PARTS) else []
+        )
+        body_info = {"n_dofs": body.n_dofs, "omega1": body.omega1, "build_s": body.build_s}
+        common.write_json(
+            out / "stability.json",
+            {
+                "quick": args.quick,
+                "argv": doc_argv,
+                "wall_time_s": wall,
+                **body_info,
+                "results": results,
+            },
+        )
+    plots = {
+        "map": (plot_map, "stability-map.png"),
+        "greenhill": (plot_greenhill, "stability-greenhill.png"),
+        "integrators": (plot_integrators, "stability-integrators.png"),
+        "limit": (plot_limit, "stability-limit.png"),
+    }
+    for part, (draw, name) in plots.items():
+        if part in results:
+            draw(results[part], out / name)
+    write_markdown(results, out / "stability.md", doc_argv, wall, body_info)
+    print(f"wrote {out / 'stability.md'} ({wall:.0f} s of runs)")
+    return 0
+
+
+def run_parts(body: Body, parts, quick: bool) -> dict:
+    """Run the selected studies; returns their JSON-able results."""
     results: dict = {}
-    if "map" in args.parts:
+    if "map" in parts:
         print("stability map ...", flush=True)
         results["batched_check"] = check_batched_integrator(body)
-        results["map"] = stability_map(body, args.quick)
-        plot_map(results["map"], out / "stability-map.png")
+        results["map"] = stability_map(body, quick)
         print(f"  {_map_summary(results['map'])}", flush=True)
-    if "greenhill" in args.parts:
+    if "greenhill" in parts:
         print("Greenhill ...", flush=True)
-        results["greenhill"] = greenhill(body, args.quick)
-        plot_greenhill(results["greenhill"], out / "stability-greenhill.png")
+        results["greenhill"] = greenhill(body, quick)
         print(
             f"  critical (present): {results['greenhill']['critical_present']}; reference "
             f"{[(r['ratio'], round(r['growth'], 2)) for r in results['greenhill']['reference']]}",
             flush=True,
         )
-    if "integrators" in args.parts:
+    if "integrators" in parts:
         print("integrators ...", flush=True)
-        results["integrators"] = integrators(body, args.quick)
-        plot_integrators(results["integrators"], out / "stability-integrators.png")
-    if "limit" in args.parts:
+        results["integrators"] = integrators(body, quick)
+    if "limit" in parts:
         print("present-theory limit ...", flush=True)
-        results["limit"] = theory_limit(body, args.quick)
-        plot_limit(results["limit"], out / "stability-limit.png")
+        results["limit"] = theory_limit(body, quick)
         print(f"  crossing at deflection/L = {results['limit']['crossing']}", flush=True)
-    wall = time.perf_counter() - start
-    doc_argv = (["--quick"] if args.quick else []) + (
-        ["--parts", *args.parts] if list(args.parts) != list(PARTS) else []
-    )
-    write_markdown(results, out / "stability.md", doc_argv, wall, body)
-    common.write_json(
-        out / "stability.json",
-        {
-            "quick": args.quick,
-            "wall_time_s": wall,
-            "n_dofs": body.n_dofs,
-            "omega1": body.omega1,
-            "results": results,
-        },
-    )
-    print(f"wrote {out / 'stability.md'} in {wall:.0f} s")
-    return 0
+    return results
+
+
+def _int_keys(results: dict) -> dict:
+    """JSON turns the mode-count keys into strings; turn them back."""
+    green = results.get("greenhill")
+    if green:
+        for key in ("critical_present", "conventional_min_stiffness"):
+            green[key] = {int(k): v for k, v in green[key].items()}
+    integ = results.get("integrators")
+    if integ:
+        integ["runs"] = {int(k): v for k, v in integ["runs"].items()}
+    return results
 
 
 if __name__ == "__main__":
