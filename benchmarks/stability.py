@@ -916,7 +916,7 @@ def write_markdown(results: dict, path: Path, argv: list[str], wall: float, body
         lines += [
             "",
             (
-                f"RK4 blows up from ω_max·dt = "
+                "RK4 blows up from ω_max·dt = "
                 + (
                     f"{min(blowups):.3g}"
                     if min(blowups) == max(blowups)
