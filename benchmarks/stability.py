@@ -189,12 +189,14 @@ def plot_map(res: dict, path: Path) -> Path:
         ax.set_yscale("log")
         ax.set_xlabel("final spin Ω / ω₁")
         ax.set_ylabel("spin-up time T / P₁ (P₁ = 2π/ω₁)")
-        ax.set_title(
-            f"{theory} theory: max |u_tip,2| / L over [0, T + {res['after_periods']:g} P₁]\n"
-            f"(white: diverged, > {DIVERGED:g} L; dashed: Ω = ω₁)",
-            fontsize=9,
-        )
+        ax.set_title(f"{theory} theory", fontsize=10)
     fig.colorbar(mesh, ax=axes[:2], extend="both", label="max |u_tip,2| / L", shrink=0.9)
+    fig.suptitle(
+        f"Spin-up (Eq. 1) about b3 to Ω in T: max |u_tip,2| / L over [0, T + "
+        f"{res['after_periods']:g} P₁], ν = {res['n_modes']}; white: diverged (> {DIVERGED:g} L); "
+        "dashed: Ω = ω₁",
+        fontsize=10,
+    )
     ax = axes[2]
     for t_periods, ls in ((1.0, ":"), (5.0, "-"), (20.0, "--")):
         j = int(np.argmin(np.abs(rise - t_periods)))

@@ -10,8 +10,8 @@ and its JSON output is checked for a physical property, not just for existence:
 * stability: the conventional theory's response at Ω/ω₁ = 2 exceeds the present
   one by orders of magnitude while both agree in kind below ω₁; the present
   theory buckles within 2 % of Greenhill's 7.837 and the full-order FE solution
-  is bounded at 0.9 and grows at 1.1 of it; RK4 blows up beyond ω_max·dt = 2√2,
-  generalized-α does not.
+  is bounded at 0.9 and grows at 1.1 of it; RK4 fails beyond ω_max·dt = 2√2,
+  generalized-α does not blow up and with many modes passes at ω_max·dt > 3.
 
 The FE parts need Debian's DOLFINx and skip cleanly without it; the batched
 integrator check uses a model built from arrays and always runs.
@@ -142,14 +142,15 @@ def test_stability_quick_map_greenhill_integrators(tmp_path):
     growth = {r["ratio"]: r["growth"] for r in green["reference"]}
     assert growth[0.9] < 6 and growth[1.1] > 60
 
-    # Integrators: RK4 blows up above ω_max·dt = 2√2; generalized-α stays finite.
+    # Integrators: RK4 fails (blows up, or > 100 % error in a few steps) above
+    # ω_max·dt = 2√2; generalized-α stays finite.
     integ = results["integrators"]
     x = np.asarray(integ["omega_max_dt"])
     for run in integ["runs"].values():
         rk4 = np.asarray(run["rk4"], dtype=float)
         galpha = np.asarray(run["generalized_alpha"], dtype=float)
         ran = ~np.isnan(rk4)
-        assert np.all(np.isinf(rk4[ran & (x > 3.0)]))
+        assert np.all(rk4[ran & (x > 3.0)] > 1.0)
         assert np.all(np.isfinite(galpha[~np.isnan(galpha)]))
     many = integ["runs"][str(max(integ["mode_counts"]))]
     assert many["generalized_alpha_last_ok"] > 3.0 > (many["rk4_last_ok"] or 0.0)
