@@ -41,6 +41,7 @@ from common import REPO  # noqa: E402
 COMMAND = ".venv/bin/python benchmarks/accuracy_speed.py"
 ERROR_CLIP = 10.0  # errors above this are drawn at the clip line (diverged)
 SAME_MESH_TOLERANCE = 0.03  # issue 5: present theory within 3 % of peak, same mesh
+AUTO_TOLERANCE = 0.03  # issue 7: fidelity = "auto" asked for this accuracy
 
 
 @dataclass
@@ -191,6 +192,77 @@ def _modal(scene, model, node, theory, steps_per_period) -> tuple[np.ndarray, np
     return res.t, u, float(res.info["wall_time_s"])
 
 
+def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -> dict:
+    """``fidelity = "auto"``: the choice (incl. its model build and mesh check) is timed as
+    preprocessing; the simulation uses the chosen time step."""
+    import time
+
+    from dynamics.simulate import simulate_prescribed
+    from preprocess.fidelity import choose_fidelity
+
+    start = time.perf_counter()
+    choice = choose_fidelity(
+        scene.spec(kwargs, scene.n_modes), scene.motion(), scene.t_end, AUTO_TOLERANCE
+    )
+    preprocess_s = time.perf_counter() - start
+    model = choice.report.model
+    node = common.nearest_node(model.nodes, scene.point)
+    res = simulate_prescribed(model, scene.motion(), scene.t_end, dt=choice.time_step, rho_inf=0.9)
+    u = res.q @ model.phi[node, scene.component]
+    entry = {
+        "kind": "auto",
+        "mesh": level,
+        "n_dofs": int(choice.report.n_dofs),
+        "n_modes": int(model.n_modes),
+        "n_vibration_modes": int(model.metadata.get("n_vibration_modes", model.n_modes)),
+        "static_correction": [
+            x for x in str(model.metadata.get("static_correction_sets", "")).split(",") if x
+        ],
+        "steps_per_period": int(round(scene.period / choice.time_step)),
+        "omega_max": float(model.omega.max()),
+        "preprocess_s": preprocess_s,
+        "simulate_s": float(res.info["wall_time_s"]),
+        "node": model.nodes[node].tolist(),
+        "error": common.peak_relative_error(res.t, u, t_ref, u_ref),
+        "reasons": choice.reasons,
+    }
+    if same_mesh_ref is not None:
+        entry["error_same_mesh"] = common.peak_relative_error(
+            res.t, u, same_mesh_ref["t"], same_mesh_ref["u"]
+        )
+    return entry
+
+
+def auto_verdict(res: dict) -> list[str]:
+    """Issue 7's check: auto meets the tolerance against the truth, within 1.5× the
+    total wall time of the cheapest manual reduced model that meets it too."""
+    runs = res["runs"]
+    manual = [r for r in runs if r["kind"] == "present" and r["error"] <= AUTO_TOLERANCE]
+    cheapest = min(manual, key=lambda r: r["total_s"], default=None)
+    lines = []
+    for a in (r for r in runs if r["kind"] == "auto"):
+        ok_err = a["error"] <= AUTO_TOLERANCE
+        if cheapest is None:
+            lines.append(
+                f"* auto ({a['mesh']} mesh): error {_fmt_err(a['error'])}; no manual "
+                f"setting meets {AUTO_TOLERANCE:.0%}"
+            )
+            continue
+        ratio = a["total_s"] / cheapest["total_s"]
+        verdict = "meets both" if ok_err and ratio <= 1.5 else "FAILS"
+        sc = ", ".join(a["static_correction"])
+        lines.append(
+            f"* auto ({a['mesh']} mesh: ν = {a['n_vibration_modes']}"
+            f"{' + static corr. ' + sc if sc else ''}"
+            f", {a['steps_per_period']} steps/P₁): error {_fmt_err(a['error'])} "
+            f"(tolerance {AUTO_TOLERANCE:.0%}) in {a['total_s']:.2f} s = {ratio:.2f}× the cheapest "
+            f"manual setting within the tolerance ({_label(cheapest)}, {cheapest['mesh']} mesh, "
+            f"{cheapest['steps_per_period']} steps/P₁, {cheapest['total_s']:.2f} s) — {verdict} "
+            "(issue 7: within tolerance and ≤ 1.5×)"
+        )
+    return lines
+
+
 def _warm_up(scene: Scene) -> None:
     """Compile (FFCx JIT) every form once so no timed run pays for it."""
     from preprocess.reference import run_reference
@@ -278,6 +350,9 @@ def run_scene(scene: Scene, log=print) -> dict:
                         scene.modal_steps[0],
                     )
                 )
+    for level, kwargs in scene.meshes.items():
+        log(f"  fidelity = auto (tolerance {AUTO_TOLERANCE:g}), {level} mesh ...")
+        runs.append(_auto(scene, kwargs, level, t_ref, u_ref, same_mesh.get(level)))
     for r in runs:
         r["total_s"] = r["preprocess_s"] + r["simulate_s"]
     _mark_pareto(runs)
@@ -331,6 +406,7 @@ def plot(results: list[dict], path: Path) -> Path:
     from matplotlib.lines import Line2D
 
     colors = {
+        "auto": "tab:orange",
         "present": "tab:blue",
         "present+sc": "tab:green",
         "conventional": "tab:red",
@@ -365,6 +441,8 @@ def plot(results: list[dict], path: Path) -> Path:
                     continue
                 y = min(r["error"], ERROR_CLIP)
                 marker = "^" if r["error"] >= ERROR_CLIP else markers[r["mesh"]]
+                if kind == "auto":
+                    marker, face = "D", color
                 ax.plot(x, y, marker=marker, ms=7, mfc=face, mec=color, mew=1.4, ls="none")
                 if kind in ("present", "present+sc") and fine_dt and key == "total_s":
                     left = r["mesh"] == "fine"
@@ -426,6 +504,7 @@ def plot(results: list[dict], path: Path) -> Path:
             label="present + static corr.",
         ),
         Line2D([], [], color=colors["conventional"], marker="o", ls="none", label="conventional"),
+        Line2D([], [], color=colors["auto"], marker="D", ls="none", label='fidelity = "auto"'),
         Line2D([], [], color="black", marker="o", ls="none", label="full-order FE"),
         Line2D([], [], color="0.3", marker="o", ls="none", label="coarse mesh"),
         Line2D([], [], color="0.3", marker="s", ls="none", label="fine mesh"),
@@ -521,6 +600,7 @@ def _findings(res: dict) -> list[str]:
                 f"* Static correction ({', '.join(res['static_correction'])}), {mesh} mesh, one "
                 f"vibration mode: {_fmt_err(plain['error'])} → {_fmt_err(corr['error'])}."
             )
+    out.extend(auto_verdict(res))
     if conv:
         out.append(
             f"* Conventional theory: error {min(conv):.1e} … {max(conv):.1e} for every "
@@ -609,7 +689,7 @@ def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], 
             "preprocess [s] | simulation [s] | total [s] | Pareto |",
             "|---|---|---|---|---|---|---|---|---|---|---|",
         ]
-        order = {"full-order": 0, "present": 1, "conventional": 2}
+        order = {"full-order": 0, "present": 1, "conventional": 2, "auto": 3}
         for r in sorted(
             res["runs"],
             key=lambda r: (

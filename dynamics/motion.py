@@ -51,7 +51,11 @@ class FrameState:
     @property
     def origin_acceleration(self) -> np.ndarray:
         """``a0 = u̇ + ω × v``: acceleration of O in N, B components (3,)."""
-        return self.velocity_rate + np.cross(self.angular_velocity, self.velocity)
+        w, v = self.angular_velocity, self.velocity
+        # written out: np.cross costs ~70 µs per call on 3-vectors, this ~2 µs
+        return self.velocity_rate + np.array(
+            [w[1] * v[2] - w[2] * v[1], w[2] * v[0] - w[0] * v[2], w[0] * v[1] - w[1] * v[0]]
+        )
 
 
 class PrescribedMotion(Protocol):

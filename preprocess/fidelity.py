@@ -25,9 +25,10 @@ The choices and the reasoning behind them:
    size that meets the tolerance is h (tol / err)^{1/(2p)}.  Without a size (structured
    scripts), P1 and P2 on the same mesh are compared and their difference bounds
    the P1 error (reported; the P2 error is smaller by orders).
-5. **Time step** — 1/20 of the period at ω_c for the implicit integrator (the
-   static-correction vectors are stiff but respond quasi-statically, and
-   generalized-α is unconditionally stable for them).
+5. **Time step** — N = max(12, 2π/√(12 tol)) steps per period of the fastest kept
+   vibration mode (generalized-α's period error is ≈ (ω dt)²/12) for the implicit
+   integrator (the static-correction vectors are stiff but respond
+   quasi-statically, and generalized-α is unconditionally stable for them).
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ __all__ = [
     "mesh_error_estimate",
     "choose_fidelity",
     "CUTOFF_FACTOR",
+    "steps_per_period",
 ]
 
 #: ω_c = CUTOFF_FACTOR · max(ω_exc, Ω_max)
@@ -74,6 +76,8 @@ class FidelityChoice:
         Estimated relative frequency error of the kept modes at the chosen mesh.
     reasons : list of str
         One line per decision, for the user.
+    report : preprocess.pipeline.PipelineReport
+        The model built with these choices.
     """
 
     spec: PreprocessSpec
@@ -82,9 +86,10 @@ class FidelityChoice:
     time_step: float
     mesh_error: float | None
     reasons: list[str] = field(default_factory=list)
+    report: object = None
 
 
-def excitation_bandwidth(motion, t_end: float, n_samples: int = 8192) -> tuple[float, float]:
+def excitation_bandwidth(motion, t_end: float, n_samples: int = 4096) -> tuple[float, float]:
     """(ω_exc, Ω_max) of a prescribed motion [rad/time].
 
     ω_exc: the frequency below which 99.9 % of the energy of dA_k/dt lies, over
@@ -122,8 +127,13 @@ def mode_cutoff(motion, t_end: float) -> tuple[float, str]:
     return cutoff, why
 
 
-def mesh_error_estimate(spec: PreprocessSpec, n_modes: int, tolerance: float):
+def mesh_error_estimate(
+    spec: PreprocessSpec, n_modes: int, tolerance: float, known_omega: np.ndarray | None = None
+):
     """Estimated relative frequency error of the first ``n_modes`` modes.
+
+    ``known_omega`` — the spec's own frequencies, when already computed — saves
+    one modal analysis; only the coarser discretization is then solved.
 
     Returns
     -------
@@ -141,7 +151,7 @@ def mesh_error_estimate(spec: PreprocessSpec, n_modes: int, tolerance: float):
     p = spec.mesh.order
     if spec.mesh.size is not None:
         h = spec.mesh.size
-        fine = modal_analysis(spec, n_modes)
+        fine = known_omega[:n_modes] if known_omega is not None else modal_analysis(spec, n_modes)
         coarse_spec = dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, size=2 * h))
         coarse = modal_analysis(coarse_spec, n_modes)
         k = min(fine.size, coarse.size)
@@ -154,7 +164,8 @@ def mesh_error_estimate(spec: PreprocessSpec, n_modes: int, tolerance: float):
         )
         return err, suggested, why
     other = dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, order=1 if p == 2 else 2))
-    a, b = modal_analysis(spec, n_modes), modal_analysis(other, n_modes)
+    a = known_omega[:n_modes] if known_omega is not None else modal_analysis(spec, n_modes)
+    b = modal_analysis(other, n_modes)
     k = min(a.size, b.size)
     diff = float(np.max(np.abs(a[:k] - b[:k]) / np.maximum(a[:k], b[:k])))
     why = (
@@ -164,21 +175,50 @@ def mesh_error_estimate(spec: PreprocessSpec, n_modes: int, tolerance: float):
     return (diff if p == 1 else None), None, why
 
 
+def steps_per_period(tolerance: float) -> int:
+    """Steps per period of the fastest kept mode for a relative accuracy ``tolerance``.
+
+    Generalized-α's relative period error is ≈ (ω dt)²/12; keeping it at most the
+    tolerance gives ω dt ≤ √(12 tol), i.e. N ≥ 2π / √(12 tol) steps per period (at
+    least 12).
+    """
+    return max(12, int(np.ceil(2 * np.pi / np.sqrt(12.0 * tolerance))))
+
+
 def choose_fidelity(
-    spec: PreprocessSpec, motion, duration: float, tolerance: float = 0.01
+    spec: PreprocessSpec,
+    motion,
+    duration: float,
+    tolerance: float = 0.01,
+    *,
+    check_mesh: bool = True,
 ) -> FidelityChoice:
-    """Decide load sets, modes, static correction, mesh and time step for a scene.
+    """Decide load sets, modes, static correction, mesh and time step — and build the model.
+
+    One model build does the work: the modes below ω_c (SLEPc asked for all of
+    them), static solves only for the excited load sets, static correction for
+    those the modes miss by more than ``tolerance``.  The mesh check (optional)
+    costs extra modal analyses on a coarser discretization.
 
     Parameters
     ----------
     spec : PreprocessSpec
-        The user's spec (its mode count is replaced by the automatic choice).
+        The user's spec (its mode settings are replaced by the automatic choice).
     motion : PrescribedMotion
     duration : float
     tolerance : float
-        Target relative accuracy (frequencies, static truncation).
+        Target relative accuracy (static truncation, mesh frequencies, couple sets).
+    check_mesh : bool
+        Estimate the discretization error of the kept modes (and suggest a size).
+
+    Returns
+    -------
+    FidelityChoice
+        ``report`` holds the built model; ``spec`` rebuilds the same model.
     """
-    from .pipeline import build_model, modal_analysis
+    from dynamics.errors import InputError
+
+    from .pipeline import build_model
 
     reasons: list[str] = []
     load_sets = active_load_sets(motion, duration)
@@ -186,32 +226,39 @@ def choose_fidelity(
     reasons.append(f"load sets: the motion excites {', '.join(names) or 'none'} (others pruned)")
     cutoff, why = mode_cutoff(motion, duration)
     reasons.append(why)
-    omega = modal_analysis(spec, 60, max_frequency=cutoff)
-    n_modes = max(1, int(np.searchsorted(omega, cutoff, side="right")))
-    reasons.append(
-        f"modes: {n_modes} below ω_c (ω = {', '.join(f'{w:.4g}' for w in omega[:n_modes])})"
-    )
-    trial_spec = dataclasses.replace(spec, modes=ModesSpec(count=n_modes))
-    trial = build_model(trial_spec, quiet=True, load_sets=load_sets)
-    missed = [
-        LOAD_SET_NAMES.index(name)
-        for name, err in trial.truncation_errors.items()
-        if np.isfinite(err) and err > tolerance and load_sets[LOAD_SET_NAMES.index(name)]
-    ]
-    if missed:
+    below = ModesSpec(count=None, max_frequency_hz=cutoff / (2 * np.pi))
+    structural = bool(spec.groups)
+    load_sets_table = dict(spec.load_sets)
+
+    def build(modes_spec, table):
+        trial_spec = dataclasses.replace(spec, modes=modes_spec, load_sets=table)
+        return trial_spec, build_model(
+            trial_spec,
+            quiet=True,
+            load_sets=load_sets,
+            load_set_reason="A_k = 0 throughout the scene",
+            static_correction_tolerance=None if structural else tolerance,
+        )
+
+    try:
+        chosen_spec, report = build(below, load_sets_table)
+    except InputError:
+        chosen_spec, report = build(ModesSpec(count=1), load_sets_table)
+        reasons.append("no mode lies below ω_c: keeping the first one")
+    n_vibration = int(report.model.metadata.get("n_vibration_modes", report.model.n_modes))
+    omega = report.model.omega
+    reasons.append(f"modes: {n_vibration} below ω_c (never splitting a repeated pair)")
+    sets = [s for s in str(report.model.metadata.get("static_correction_sets", "")).split(",") if s]
+    if sets:
         reasons.append(
             "static correction for "
-            + ", ".join(
-                f"{LOAD_SET_NAMES[k]} (modes miss {trial.truncation_errors[LOAD_SET_NAMES[k]]:.1%})"
-                for k in missed
-            )
+            + ", ".join(sets)
+            + f" (their static responses are missed by more than {tolerance:.1%})"
         )
-    else:
-        reasons.append("no static correction needed (every active set within tolerance)")
-    chosen_modes = trial.model.n_modes  # clusters may have extended the count
-    load_sets_table = dict(spec.load_sets)
-    rotary_share = float(trial.checks.get("rotary_modal_mass_max", 0.0))
-    if not spec.groups:
+    elif not structural:
+        reasons.append("no static correction needed (every excited set within tolerance)")
+    rotary_share = float(report.checks.get("rotary_modal_mass_max", 0.0))
+    if not structural:
         reasons.append("load sets: solid elements carry no rotary inertia → the 12 force sets")
     elif "count" in load_sets_table:
         reasons.append(f"load sets: {load_sets_table['count']} as the spec forces")
@@ -223,17 +270,42 @@ def choose_fidelity(
             f"kinetic energy → {count} sets"
             + (" (couple sets negligible, paper Eq. 42)" if count == 12 else "")
         )
-    mesh_error, suggested, why = mesh_error_estimate(spec, chosen_modes, tolerance)
-    reasons.append(why)
+        if count == 12:
+            chosen_spec, report = build(below, load_sets_table)
+    vibration = [
+        i
+        for i in range(report.model.n_modes)
+        if str(i + 1)
+        not in str(report.model.metadata.get("static_correction_modes", "")).split(",")
+    ]
+    mesh_error = None
     mesh = spec.mesh
-    if suggested is not None:
-        mesh = dataclasses.replace(mesh, size=suggested)
+    if check_mesh:
+        mesh_error, suggested, why = mesh_error_estimate(
+            spec, max(n_vibration, 1), tolerance, report.model.omega[vibration]
+        )
+        reasons.append(why)
+        if suggested is not None:
+            mesh = dataclasses.replace(mesh, size=suggested)
+            reasons.append(
+                "  (the model was built at the spec's size; rebuild at the suggested one)"
+            )
     chosen = dataclasses.replace(
-        spec,
-        load_sets=load_sets_table,
+        chosen_spec,
         mesh=mesh,
-        modes=ModesSpec(count=chosen_modes, static_correction=tuple(sorted(missed))),
+        modes=ModesSpec(
+            count=n_vibration,
+            static_correction=tuple(LOAD_SET_NAMES.index(s) for s in sets),
+        ),
     )
-    time_step = 2 * np.pi / max(cutoff, omega[0]) / 20.0
-    reasons.append(f"time step: 1/20 of the period at ω_c → dt = {time_step:.3g}")
-    return FidelityChoice(chosen, load_sets, cutoff, time_step, mesh_error, reasons)
+    # resolve the fastest kept vibration mode (the static-correction vectors respond
+    # quasi-statically; generalized-α is unconditionally stable for them)
+    omega_dynamic = float(np.max(report.model.omega[vibration])) if vibration else float(omega[0])
+    steps = steps_per_period(tolerance)
+    time_step = 2 * np.pi / omega_dynamic / steps
+    reasons.append(
+        f"time step: 1/{steps} of the period of the fastest kept vibration mode "
+        f"({omega_dynamic:.4g} rad/time; generalized-α period error (ω dt)²/12 ≤ tolerance) "
+        f"→ dt = {time_step:.3g}"
+    )
+    return FidelityChoice(chosen, load_sets, cutoff, time_step, mesh_error, reasons, report)

@@ -69,6 +69,7 @@ def build_model(
     geometric_stiffness_method: str = "quadrature",
     load_sets=None,
     load_set_reason: str = "not needed by the scene",
+    static_correction_tolerance: float | None = None,
 ) -> PipelineReport:
     """Run the whole pipeline for a solid body and (optionally) write the model file.
 
@@ -86,6 +87,10 @@ def build_model(
         Only these unit load sets get static solves and S⁽ᵏ⁾ (pruning from a
         scene, :func:`dynamics.pruning.active_load_sets`); the others are flagged
         ``"pruned (<load_set_reason>)"``.  Default: all 12 force sets.
+    static_correction_tolerance : float, optional
+        Also add the static response of every computed force set whose
+        energy-norm truncation error on the vibration modes exceeds this
+        (:mod:`preprocess.truncation`) — static correction chosen by the model.
     """
     from mpi4py import MPI
 
@@ -149,9 +154,18 @@ def build_model(
             lambda i, n: timer.item("static solves", i, n),
         )
     correction_modes: list[int] = []
-    if spec.modes.static_correction:
+    correction_sets = set(spec.modes.static_correction)
+    if static_correction_tolerance is not None:
+        kept_sets = np.nonzero(wanted)[0]
+        errs = truncation.static_truncation_errors(
+            stiffness, mass, basis.vectors, static[:, kept_sets]
+        )
+        correction_sets |= {
+            int(k) for k, e in zip(kept_sets, errs, strict=True) if e > static_correction_tolerance
+        }
+    if correction_sets:
         with timer.stage("static correction"):
-            sets = list(spec.modes.static_correction)
+            sets = sorted(correction_sets)
             omega_aug, vectors_aug, flags = static_correction.augment_with_static_responses(
                 stiffness, mass, basis.vectors, basis.omega, static[:, sets]
             )
@@ -195,6 +209,8 @@ def build_model(
         ),
         "preprocess_wall_time_s": 0.0,
         "static_correction_modes": ",".join(map(str, correction_modes)),
+        "static_correction_sets": ",".join(LOAD_SET_NAMES[k] for k in sorted(correction_sets)),
+        "n_vibration_modes": int(nu - len(correction_modes)),
     }
     model = assemble_model(
         node_coordinates=disc.node_coordinates,

@@ -91,7 +91,6 @@ def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: 
     from dynamics.errors import FlexbodyError
     from dynamics.scene import load_scene_motion
     from preprocess.fidelity import choose_fidelity
-    from preprocess.pipeline import build_model
     from preprocess.report import summary_table
     from preprocess.spec import load_spec
 
@@ -102,13 +101,7 @@ def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: 
         choice = choose_fidelity(spec, motion, duration, tolerance)
         for line in choice.reasons:
             print(f"  {line}", file=sys.stderr)
-        report = build_model(
-            choice.spec,
-            None,
-            quiet=True,
-            load_sets=choice.load_sets,
-            load_set_reason=f"A_k = 0 throughout scene {scene_path.name}",
-        )
+        report = choice.report  # the model built with the chosen settings
     except FlexbodyError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
