@@ -15,7 +15,12 @@ from .kinematics import load_coefficients
 from .model import LOAD_SET_NAMES, N_LOAD_SETS, STATUS_COMPUTED, FlexibleBodyModel
 from .motion import PrescribedMotion
 
-__all__ = ["load_coefficient_history", "active_load_sets", "missing_load_sets"]
+__all__ = [
+    "load_coefficient_history",
+    "active_load_sets",
+    "active_from_coefficients",
+    "missing_load_sets",
+]
 
 
 def load_coefficient_history(
@@ -49,7 +54,12 @@ def active_load_sets(
     their coefficients have different units.
     """
     _, coeff = load_coefficient_history(motion, t_end, n_samples)
-    peak = np.abs(coeff).max(axis=0)
+    return active_from_coefficients(coeff, rel_tol=rel_tol)
+
+
+def active_from_coefficients(coefficients: np.ndarray, *, rel_tol: float = 1e-12) -> np.ndarray:
+    """(21,) bool from a sampled history ``coefficients`` (m, 21) of the A_k."""
+    peak = np.abs(coefficients).max(axis=0)
     active = np.zeros(N_LOAD_SETS, dtype=bool)
     for block in (slice(0, 3), slice(3, 12), slice(12, 21)):
         scale = peak[block].max()

@@ -40,7 +40,7 @@ import numpy as np
 
 from dynamics.kinematics import load_coefficients
 from dynamics.model import LOAD_SET_NAMES
-from dynamics.pruning import active_load_sets
+from dynamics.pruning import active_from_coefficients
 
 from .spec import ModesSpec, PreprocessSpec
 
@@ -51,7 +51,9 @@ __all__ = [
     "mesh_error_estimate",
     "choose_fidelity",
     "CUTOFF_FACTOR",
+    "sample_motion",
     "steps_per_period",
+    "excited_modes",
 ]
 
 #: ω_c = CUTOFF_FACTOR · max(ω_exc, Ω_max)
@@ -89,20 +91,32 @@ class FidelityChoice:
     report: object = None
 
 
-def excitation_bandwidth(motion, t_end: float, n_samples: int = 4096) -> tuple[float, float]:
+def sample_motion(motion, t_end: float, n_samples: int = 4096):
+    """Uniform samples of a motion: times (m,), A_k (m, 21), ω (m, 3)."""
+    times = np.linspace(0.0, t_end, n_samples)
+    states = [motion.state(float(t)) for t in times]
+    omega = np.array([s.angular_velocity for s in states])
+    coeff = load_coefficients(
+        omega,
+        np.array([s.angular_acceleration for s in states]),
+        np.array([s.origin_acceleration for s in states]),
+    )
+    return times, coeff, omega
+
+
+def excitation_bandwidth(
+    motion, t_end: float, n_samples: int = 4096, samples=None
+) -> tuple[float, float]:
     """(ω_exc, Ω_max) of a prescribed motion [rad/time].
 
     ω_exc: the frequency below which 99.9 % of the energy of dA_k/dt lies, over
     the active sets (each normalized to unit energy); Ω_max: the largest |ω(t)|.
+    ``samples`` — the output of :func:`sample_motion` — avoids sampling twice.
     """
-    times = np.linspace(0.0, t_end, n_samples)
-    states = [motion.state(float(t)) for t in times]
-    coeff = load_coefficients(
-        np.array([s.angular_velocity for s in states]),
-        np.array([s.angular_acceleration for s in states]),
-        np.array([s.origin_acceleration for s in states]),
+    times, coeff, omega = (
+        samples if samples is not None else sample_motion(motion, t_end, n_samples)
     )
-    rates = np.linalg.norm(np.array([s.angular_velocity for s in states]), axis=1)
+    rates = np.linalg.norm(omega, axis=1)
     derivative = np.gradient(coeff, times, axis=0)
     spectrum = np.abs(np.fft.rfft(derivative, axis=0)) ** 2
     energy = spectrum.sum(axis=0)
@@ -116,9 +130,9 @@ def excitation_bandwidth(motion, t_end: float, n_samples: int = 4096) -> tuple[f
     return omega_exc, float(rates.max())
 
 
-def mode_cutoff(motion, t_end: float) -> tuple[float, str]:
+def mode_cutoff(motion, t_end: float, samples=None) -> tuple[float, str]:
     """ω_c and the sentence explaining it."""
-    omega_exc, omega_max = excitation_bandwidth(motion, t_end)
+    omega_exc, omega_max = excitation_bandwidth(motion, t_end, samples=samples)
     cutoff = CUTOFF_FACTOR * max(omega_exc, omega_max)
     why = (
         f"mode cutoff ω_c = {CUTOFF_FACTOR:g} × max(excitation bandwidth {omega_exc:.4g}, "
@@ -179,10 +193,43 @@ def steps_per_period(tolerance: float) -> int:
     """Steps per period of the fastest kept mode for a relative accuracy ``tolerance``.
 
     Generalized-α's relative period error is ≈ (ω dt)²/12; keeping it at most the
-    tolerance gives ω dt ≤ √(12 tol), i.e. N ≥ 2π / √(12 tol) steps per period (at
-    least 12).
+    tolerance gives ω dt ≤ √(12 tol), i.e. N ≥ 2π / √(12 tol) steps per period —
+    and never fewer than 20, since the phase error accumulates over the periods
+    of a scene (20 steps kept the accuracy benchmark's runs within 1–2 %).
     """
-    return max(12, int(np.ceil(2 * np.pi / np.sqrt(12.0 * tolerance))))
+    return max(20, int(np.ceil(2 * np.pi / np.sqrt(12.0 * tolerance))))
+
+
+def excited_modes(
+    model, coefficient_peaks: np.ndarray, spin_peaks: np.ndarray, rel_tol: float = 1e-6
+) -> np.ndarray:
+    """Indices of the modes the scene can set in motion (directly or through coupling).
+
+    A mode starts in the set if its modal forcing Σ_k A_k Φᵀf⁽ᵏ⁾ can be non-zero
+    (``coefficient_peaks`` = max_t |A_k(t)|); a mode joins if its coupling to a mode in
+    the set — Σ_k max|A_k| (|S⁽ᵏ⁾_ij| + |E_ij[a, b]| for the D sets) + 2 Σ_a max|ω_a| |g_ij,a|
+    (``spin_peaks`` = max_t |ω_a(t)| per B axis) —
+    exceeds ``rel_tol`` of ω_j² .  The others obey a homogeneous equation from rest
+    and stay exactly at zero, so dropping them changes nothing.
+    """
+    nu = model.n_modes
+    peaks = np.asarray(coefficient_peaks, dtype=float)
+    forcing = np.abs(model.modal_forcing) @ peaks
+    coupling = np.einsum("k,kij->ij", peaks, np.abs(model.motion_stiffness))
+    e = np.abs(model.modal_second_moment)  # (ν, ν, 3, 3)
+    for j in range(3):
+        for a in range(3):
+            coupling += peaks[3 + 3 * j + a] * e[:, :, a, j]
+    coupling += 2.0 * np.abs(model.modal_cross_moment) @ np.asarray(spin_peaks, dtype=float)
+    scale = np.maximum(model.omega**2, 1e-300)
+    excited = forcing > rel_tol * max(forcing.max(), 1e-300)
+    while True:
+        reach = (coupling[excited].max(axis=0) if excited.any() else np.zeros(nu)) > rel_tol * scale
+        grown = excited | reach
+        if np.array_equal(grown, excited):
+            break
+        excited = grown
+    return np.nonzero(excited)[0]
 
 
 def choose_fidelity(
@@ -221,10 +268,11 @@ def choose_fidelity(
     from .pipeline import build_model
 
     reasons: list[str] = []
-    load_sets = active_load_sets(motion, duration)
+    samples = sample_motion(motion, duration)
+    load_sets = active_from_coefficients(samples[1])
     names = [LOAD_SET_NAMES[k] for k in range(12) if load_sets[k]]
     reasons.append(f"load sets: the motion excites {', '.join(names) or 'none'} (others pruned)")
-    cutoff, why = mode_cutoff(motion, duration)
+    cutoff, why = mode_cutoff(motion, duration, samples)
     reasons.append(why)
     below = ModesSpec(count=None, max_frequency_hz=cutoff / (2 * np.pi))
     structural = bool(spec.groups)
@@ -272,6 +320,27 @@ def choose_fidelity(
         )
         if count == 12:
             chosen_spec, report = build(below, load_sets_table)
+    # keep only modes the scene can excite (directly or by coupling)
+    keep = excited_modes(
+        report.model, np.abs(samples[1]).max(axis=0), np.abs(samples[2]).max(axis=0)
+    )
+    if keep.size < report.model.n_modes:
+        dropped = report.model.n_modes - keep.size
+        correction_flags = str(report.model.metadata.get("static_correction_modes", ""))
+        old = [str(i + 1) for i in keep]
+        model = report.model.select_modes(keep)
+        model.metadata["static_correction_modes"] = ",".join(
+            str(new + 1) for new, o in enumerate(old) if o in correction_flags.split(",")
+        )
+        n_vibration = int(
+            keep.size - len([x for x in model.metadata["static_correction_modes"].split(",") if x])
+        )
+        model.metadata["n_vibration_modes"] = n_vibration
+        report.model = model
+        reasons.append(
+            f"modes: {dropped} not excited by the motion (no forcing, no coupling) dropped → "
+            f"{n_vibration} vibration modes"
+        )
     vibration = [
         i
         for i in range(report.model.n_modes)
