@@ -34,6 +34,7 @@ __all__ = [
     "write_model",
     "read_model",
     "cross_moment_from_second_moment",
+    "angular_momentum_from_first_moment",
     "STATUS_COMPUTED",
     "STATUS_NO_ROTARY",
 ]
@@ -115,6 +116,25 @@ def cross_moment_from_second_moment(second_moment: np.ndarray) -> np.ndarray:
             e[..., 0, 1] - e[..., 1, 0],
         ],
         axis=-1,
+    )
+
+
+def angular_momentum_from_first_moment(first_moment: np.ndarray) -> np.ndarray:
+    """``Γ_j = ∫ r × φ_j dm`` from ``D_j = ∫ φ_j rᵀ dm`` (no rotary inertia).
+
+    Parameters
+    ----------
+    first_moment : (ν, 3, 3)
+        ``D[j, c, b] = ∫ φ_j,c r_b dm``.
+
+    Returns
+    -------
+    (ν, 3) array
+        ``(r × φ)_a = ε_abc r_b φ_c``.
+    """
+    d = first_moment
+    return np.stack(
+        [d[:, 2, 1] - d[:, 1, 2], d[:, 0, 2] - d[:, 2, 0], d[:, 1, 0] - d[:, 0, 1]], axis=-1
     )
 
 
@@ -275,11 +295,7 @@ class FlexibleBodyModel:
         d = np.asarray(modal_first_moment, dtype=float)
         c_modal = np.asarray(modal_momentum, dtype=float)
         if modal_angular_momentum is None:
-            # Γ_j = ∫ r × φ_j dm ; (r × φ)_a = ε_abc r_b φ_c ; D_j[c, b] = ∫ φ_c r_b
-            modal_angular_momentum = np.stack(
-                [d[:, 2, 1] - d[:, 1, 2], d[:, 0, 2] - d[:, 2, 0], d[:, 1, 0] - d[:, 0, 1]],
-                axis=-1,
-            )
+            modal_angular_momentum = angular_momentum_from_first_moment(d)
         e = np.asarray(modal_second_moment, dtype=float)
         if modal_cross_moment is None:
             modal_cross_moment = cross_moment_from_second_moment(e)

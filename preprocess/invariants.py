@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from dynamics.model import cross_moment_from_second_moment
+from dynamics.model import angular_momentum_from_first_moment, cross_moment_from_second_moment
 
 __all__ = ["BodyInvariants", "body_invariants", "petsc_to_scipy"]
 
@@ -71,11 +71,7 @@ def body_invariants(
     flat = mode_shapes.reshape(x.shape[0], 3 * nu)
     m_phi = (ms @ flat).reshape(x.shape[0], 3, nu)
     modal_second_moment = np.einsum("naj,nbk->jkab", mode_shapes, m_phi)
-    d = modal_first_moment
-    # Γ_j = ∫ r × φ_j dm: (r × φ)_a = ε_abc r_b φ_c, and D_j[c, b] = ∫ φ_c r_b
-    modal_angular_momentum = np.stack(
-        [d[:, 2, 1] - d[:, 1, 2], d[:, 0, 2] - d[:, 2, 0], d[:, 1, 0] - d[:, 0, 1]], axis=-1
-    )
+    modal_angular_momentum = angular_momentum_from_first_moment(modal_first_moment)
     return BodyInvariants(
         mass=mass,
         first_moment=first_moment,

@@ -20,7 +20,13 @@ from dynamics.errors import InputError
 from . import solver
 from .spec import ModesSpec
 
-__all__ = ["ModalBasis", "compute_modes", "cluster_slices", "CLUSTER_TOLERANCE"]
+__all__ = [
+    "ModalBasis",
+    "compute_modes",
+    "cluster_slices",
+    "orient_modes",
+    "CLUSTER_TOLERANCE",
+]
 
 #: Relative frequency distance below which two modes form a cluster.
 CLUSTER_TOLERANCE = 1e-3
@@ -87,6 +93,33 @@ def _align_cluster(vectors: np.ndarray, component_sums: np.ndarray) -> np.ndarra
     return vectors @ rotation
 
 
+def orient_modes(omega: np.ndarray, vectors: np.ndarray, momentum_rows: np.ndarray) -> np.ndarray:
+    """Align modes inside repeated-frequency clusters with body axes, then fix signs.
+
+    Parameters
+    ----------
+    omega : (ν,)
+    vectors : (N, ν)
+        Mass-normalized modes (modified in place and returned).
+    momentum_rows : (3, N)
+        ``momentum_rows @ φ = ∫ φ dm``.
+
+    Returns
+    -------
+    (N, ν) array
+        Each cluster rotated so its modal momenta point along body axes; every
+        mode's largest-magnitude DOF positive.
+    """
+    for g in cluster_slices(omega):
+        if g.stop - g.start > 1:
+            vectors[:, g] = _align_cluster(vectors[:, g], (momentum_rows @ vectors[:, g]).T)
+    for j in range(vectors.shape[1]):
+        i = int(np.argmax(np.abs(vectors[:, j])))
+        if vectors[i, j] < 0:
+            vectors[:, j] *= -1.0
+    return vectors
+
+
 def compute_modes(stiffness, mass, spec: ModesSpec, momentum_rows: np.ndarray) -> ModalBasis:
     """Solve for the modes the spec asks for.
 
@@ -132,13 +165,5 @@ def compute_modes(stiffness, mass, spec: ModesSpec, momentum_rows: np.ndarray) -
         n_request = min(2 * n_request, 500)
     vecs = vecs[:, :n_keep]
     omega = omega_all[:n_keep]
-    # rotate inside clusters so directions are meaningful
-    for g in cluster_slices(omega):
-        if g.stop - g.start > 1:
-            vecs[:, g] = _align_cluster(vecs[:, g], (momentum_rows @ vecs[:, g]).T)
-    # sign convention: largest-magnitude DOF of each mode positive
-    for j in range(vecs.shape[1]):
-        i = int(np.argmax(np.abs(vecs[:, j])))
-        if vecs[i, j] < 0:
-            vecs[:, j] *= -1.0
+    vecs = orient_modes(omega, vecs, momentum_rows)
     return ModalBasis(omega, vecs, sol.static_solver, n_conv)

@@ -57,6 +57,7 @@ __all__ = [
     "PreprocessSpec",
     "load_spec",
     "spec_from_dict",
+    "finite_number",
 ]
 
 
@@ -158,7 +159,8 @@ def _where(path: Path | None, key: str) -> str:
     return f"{path}: [{key}]" if path else f"[{key}]"
 
 
-def _number(value, where: str, *, positive=False, nonneg=False) -> float:
+def finite_number(value, where: str, *, positive=False, nonneg=False) -> float:
+    """``value`` as a finite float, or an InputError naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(f"{where} must be a number, got {value!r}")
     x = float(value)
@@ -169,6 +171,9 @@ def _number(value, where: str, *, positive=False, nonneg=False) -> float:
     if nonneg and x < 0:
         raise InputError(f"{where} must be ≥ 0, got {value!r}")
     return x
+
+
+_number = finite_number
 
 
 def _vector(value, where: str, n: int = 3) -> np.ndarray:

@@ -19,7 +19,7 @@ import scipy.sparse.linalg as spla
 
 from dynamics.errors import InputError
 
-from ..modes import cluster_slices
+from ..modes import cluster_slices, orient_modes
 from ..spec import ModesSpec
 
 __all__ = ["StiffnessFactorization", "StructuralModes", "factorize", "compute_modes"]
@@ -73,19 +73,6 @@ class StructuralModes:
     omega: np.ndarray
     vectors: np.ndarray
     n_converged: int
-
-
-def _align_cluster(vectors: np.ndarray, momenta: np.ndarray) -> np.ndarray:
-    """Rotate a cluster (p ≤ 3 modes) so its momenta ``(p, 3)`` align with body axes."""
-    p = vectors.shape[1]
-    if p == 1 or p > 3:
-        return vectors
-    strength = np.linalg.norm(momenta, axis=0)
-    if strength.max() <= 1e-12:
-        return vectors
-    axes = np.argsort(strength)[::-1][:p]
-    u, _, vt = np.linalg.svd(momenta[:, axes])
-    return vectors @ (u @ vt)
 
 
 def compute_modes(
@@ -156,11 +143,5 @@ def compute_modes(
         n_request = min(2 * n_request, 500)
     vecs = vecs[:, :n_keep]
     omega = omega_all[:n_keep]
-    for g in cluster_slices(omega):
-        if g.stop - g.start > 1:
-            vecs[:, g] = _align_cluster(vecs[:, g], (momentum_rows @ vecs[:, g]).T)
-    for j in range(vecs.shape[1]):
-        i = int(np.argmax(np.abs(vecs[:, j])))
-        if vecs[i, j] < 0:
-            vecs[:, j] *= -1.0
+    vecs = orient_modes(omega, vecs, momentum_rows)
     return StructuralModes(omega, vecs, omega_all.size)

@@ -43,6 +43,7 @@ import numpy as np
 from dynamics.errors import InputError
 
 from ..spec import Material
+from ..spec import finite_number as _number
 
 __all__ = [
     "FAMILIES",
@@ -131,19 +132,6 @@ class MassGroup:
 
 
 StructuralGroup = BeamGroup | ShellGroup | MassGroup
-
-
-def _number(value, where: str, *, positive: bool = False, nonneg: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"{where} must be a number, got {value!r}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise InputError(f"{where} must be finite, got {value!r}")
-    if positive and x <= 0:
-        raise InputError(f"{where} must be > 0, got {value!r}")
-    if nonneg and x < 0:
-        raise InputError(f"{where} must be ≥ 0, got {value!r}")
-    return x
 
 
 def _boolean(value, where: str) -> bool:
