@@ -9,6 +9,7 @@ tags and the names of the physical groups.
 from __future__ import annotations
 
 import runpy
+import sys
 from dataclasses import dataclass, field
 
 import gmsh
@@ -181,6 +182,21 @@ def _keep_only_clamp_surface_group(clamp_group: str) -> None:
         gmsh.model.removePhysicalGroups(others)
 
 
+def smallest_feature() -> float:
+    """Length of the shortest curve of the current gmsh geometry [length]."""
+    lengths = []
+    for _, tag in gmsh.model.getEntities(1):
+        try:
+            lengths.append(float(gmsh.model.occ.getMass(1, tag)))
+        except Exception:  # built-in kernel: use the bounding-box diagonal
+            b = np.array(gmsh.model.getBoundingBox(1, tag))
+            lengths.append(float(np.linalg.norm(b[3:] - b[:3])))
+    lengths = [x for x in lengths if x > 0]
+    if not lengths:
+        raise InputError("elements_per_feature: the geometry has no curves to measure")
+    return min(lengths)
+
+
 def _generate(spec: MeshSpec) -> None:
     """Generate the 3-D mesh unless the source already holds one.
 
@@ -193,9 +209,12 @@ def _generate(spec: MeshSpec) -> None:
         _, etags, _ = gmsh.model.mesh.getElements(3)
         if any(len(t) for t in etags):
             return  # an existing mesh (.msh)
-    if spec.size is not None:
-        gmsh.option.setNumber("Mesh.MeshSizeMax", spec.size)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", min(spec.size, spec.size / 4))
+    size = spec.size
+    if spec.elements_per_feature is not None:
+        size = smallest_feature() / spec.elements_per_feature
+    if size is not None:
+        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", size / 4)
     gmsh.model.mesh.generate(3)
     if spec.element == "hex":
         etypes, _, _ = gmsh.model.mesh.getElements(3)
@@ -246,6 +265,13 @@ def mesh_body(spec: MeshSpec, clamp: ClampSelector, *, comm=None) -> MeshedBody:
             volume_groups = _physical_names(3)
             surface_groups = _physical_names(2)
             n_nodes = int(gmsh.model.mesh.getNodes()[0].size)
+            if spec.elements_per_feature is not None:
+                feature = smallest_feature()
+                print(
+                    f"  mesh size {feature / spec.elements_per_feature:.4g} = smallest feature "
+                    f"{feature:.4g} / {spec.elements_per_feature} elements",
+                    file=sys.stderr,
+                )
         else:
             volume_groups, surface_groups, n_nodes = {}, {}, 0
         volume_groups, surface_groups, n_nodes = comm.bcast(

@@ -14,7 +14,8 @@ Example (``meshes/cantilever.toml``)::
     [mesh]
     order = 2                     # Lagrange degree of the displacement, 1 or 2
     element = "hex"               # "tet" or "hex" (ignored by scripts that choose themselves)
-    size = 0.02                   # global maximum element size (model length unit)
+    size = 0.02                   # global maximum element size (model length unit), or
+    # elements_per_feature = 2    # elements across the smallest feature (shortest curve)
 
     [materials.steel]             # one table per physical volume group ("body" if none)
     E = 2.1e11
@@ -79,6 +80,9 @@ class MeshSpec:
     order: int = 2
     element: str = "tet"
     size: float | None = None
+    #: Alternative to ``size``: this many elements across the smallest geometric
+    #: feature (the shortest curve of the geometry, e.g. a plate's thickness edge).
+    elements_per_feature: int | None = None
 
 
 @dataclass(frozen=True)
@@ -146,7 +150,7 @@ class PreprocessSpec:
 _ALLOWED = {
     "model": {"name", "units"},
     "geometry": {"source", "parameters"},
-    "mesh": {"order", "element", "size"},
+    "mesh": {"order", "element", "size", "elements_per_feature"},
     "materials": None,
     "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance"},
     "modes": {"count", "max_frequency_hz", "static_correction"},
@@ -268,6 +272,14 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
     size = mesh.get("size")
     if size is not None:
         size = _number(size, f"{_where(p, 'mesh')} size", positive=True)
+    per_feature = mesh.get("elements_per_feature")
+    if per_feature is not None:
+        if isinstance(per_feature, bool) or not isinstance(per_feature, int) or per_feature < 1:
+            raise InputError(
+                f"{_where(p, 'mesh')} elements_per_feature = {per_feature!r}; use an integer ≥ 1"
+            )
+        if size is not None:
+            raise InputError(f"{_where(p, 'mesh')}: give either size or elements_per_feature")
 
     materials_raw = data.get("materials")
     if not materials_raw:
@@ -350,7 +362,7 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
     return PreprocessSpec(
         name=name,
         units=units,
-        mesh=MeshSpec(source, dict(params), int(order), element, size),
+        mesh=MeshSpec(source, dict(params), int(order), element, size, per_feature),
         materials=materials,
         clamp=clamp,
         modes=modes,

@@ -152,3 +152,22 @@ def test_step_part_through_preprocess_and_dynamics(tmp_path):
     assert late <= 1.5 * steady + 1e-9
     assert np.abs(conventional[..., 2]).max() > 1e3 * peak_present
     shutil.rmtree(out)
+
+
+def test_elements_per_smallest_feature(tmp_path, capsys):
+    """[mesh] elements_per_feature = n meshes at (shortest curve)/n: for the STEP plate the
+    shortest curves are its 8 mm thickness edges, so n = 1 gives size 8 mm — finer than the
+    shipped spec's 12 mm, hence more DOFs; the chosen size is reported."""
+    from preprocess.pipeline import build_model
+    from preprocess.spec import spec_from_dict
+
+    base = _spec(STEP)
+    base["mesh"] = {"order": 1, "element": "tet", "size": 0.012}
+    coarse = build_model(spec_from_dict(base, tmp_path), quiet=True)
+    base["mesh"] = {"order": 1, "element": "tet", "elements_per_feature": 1}
+    fine = build_model(spec_from_dict(base, tmp_path), quiet=True)
+    assert fine.n_dofs > coarse.n_dofs
+    assert "mesh size 0.008 = smallest feature 0.008 / 1 elements" in capsys.readouterr().err
+    base["mesh"] = {"size": 0.01, "elements_per_feature": 2}
+    with pytest.raises(InputError, match="either size or elements_per_feature"):
+        spec_from_dict(base, tmp_path)
