@@ -19,7 +19,15 @@ from dynamics.errors import InputError
 
 from .spec import ClampSelector, MeshSpec
 
-__all__ = ["MeshedBody", "build_gmsh_model", "mesh_body", "CAD_SUFFIXES", "SCRIPT_SUFFIXES"]
+__all__ = [
+    "MeshedBody",
+    "load_geometry_source",
+    "build_gmsh_model",
+    "mesh_body",
+    "smallest_feature",
+    "CAD_SUFFIXES",
+    "SCRIPT_SUFFIXES",
+]
 
 CAD_SUFFIXES = (".step", ".stp", ".iges", ".igs", ".brep")
 SCRIPT_SUFFIXES = (".py", ".geo")
@@ -105,11 +113,14 @@ def _select_surfaces(selector: ClampSelector) -> list[int]:
     return chosen
 
 
-def build_gmsh_model(spec: MeshSpec, clamp: ClampSelector) -> None:
-    """Load or build the geometry in the current gmsh session and ensure physical groups.
+def load_geometry_source(spec: MeshSpec) -> None:
+    """Load or build the spec's geometry (script, .geo, CAD, .msh) into the gmsh session.
 
-    After this call the gmsh model has at least one physical volume group and a
-    physical surface group named ``clamp.group``.
+    Raises
+    ------
+    InputError
+        Missing file, a script without ``build(model, **parameters)``, a file gmsh
+        cannot read, or an unsupported type.
     """
     source = spec.source
     suffix = source.suffix.lower()
@@ -148,6 +159,16 @@ def build_gmsh_model(spec: MeshSpec, clamp: ClampSelector) -> None:
             f"{source}: unsupported geometry type {suffix!r}; use a gmsh script (.py, .geo), "
             f"CAD ({', '.join(CAD_SUFFIXES)}) or a mesh (.msh)"
         )
+
+
+def build_gmsh_model(spec: MeshSpec, clamp: ClampSelector) -> None:
+    """Load or build the geometry in the current gmsh session and ensure physical groups.
+
+    After this call the gmsh model has at least one physical volume group and a
+    physical surface group named ``clamp.group``.
+    """
+    load_geometry_source(spec)
+    source = spec.source
     volumes = gmsh.model.getEntities(3)
     if not volumes:
         surfaces = gmsh.model.getEntities(2)

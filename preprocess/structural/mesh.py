@@ -10,7 +10,6 @@ the element families share it.
 
 from __future__ import annotations
 
-import runpy
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,7 +18,7 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from ..mesh import CAD_SUFFIXES
+from ..mesh import load_geometry_source
 from ..spec import MeshSpec
 
 __all__ = ["GroupCells", "StructuralMesh", "read_structural_mesh", "structural_mesh_from_arrays"]
@@ -72,39 +71,6 @@ class StructuralMesh:
     nodes: np.ndarray
     groups: dict[str, GroupCells]
     source: str = ""
-
-
-def _load_source(spec: MeshSpec) -> None:
-    source = spec.source
-    suffix = source.suffix.lower()
-    if not source.is_file():
-        raise InputError(f"geometry source {str(source)!r} does not exist")
-    if suffix == ".py":
-        namespace = runpy.run_path(str(source))
-        build = namespace.get("build")
-        if not callable(build):
-            raise InputError(
-                f"{source}: a gmsh geometry script must define `build(model, **parameters)`"
-            )
-        gmsh.model.add(source.stem)
-        try:
-            build(gmsh.model, **spec.parameters)
-        except TypeError as exc:
-            raise InputError(f"{source}: build() rejected the spec's parameters: {exc}") from exc
-    elif suffix in (".geo", ".msh"):
-        try:
-            gmsh.open(str(source))
-        except Exception as exc:
-            raise InputError(f"{source}: gmsh could not read it ({exc})") from exc
-    elif suffix in CAD_SUFFIXES:
-        gmsh.model.add(source.stem)
-        try:
-            gmsh.model.occ.importShapes(str(source))
-            gmsh.model.occ.synchronize()
-        except Exception as exc:
-            raise InputError(f"{source}: not a readable CAD file ({exc})") from exc
-    else:
-        raise InputError(f"{source}: unsupported geometry type {suffix!r}")
 
 
 def _generate(spec: MeshSpec, dim: int) -> None:
@@ -175,7 +141,7 @@ def read_structural_mesh(spec: MeshSpec) -> StructuralMesh:
     gmsh.option.setNumber("General.Verbosity", 1)
     try:
         gmsh.clear()
-        _load_source(spec)
+        load_geometry_source(spec)
         physical = gmsh.model.getPhysicalGroups()
         if not physical:
             raise InputError(
