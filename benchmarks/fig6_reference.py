@@ -104,23 +104,10 @@ def reference_tip_history(
     pb = _planar_beam()
     spec = tomllib.loads(SPEC.read_text())
     scene = tomllib.loads(SCENE.read_text())
-    material = spec["materials"]["tube"]
-    section = spec["groups"]["boom"]["section"]
-    beam = pb.PlanarBeam.tube(
-        spec["geometry"]["parameters"]["length"],
-        n_elements,
-        outer_diameter=section["outer_diameter"],
-        wall=section["wall"],
-        youngs_modulus=material["E"],
-        density=material["rho"],
-    )
-    spin = scene["motion"]
-
-    def rate(t: float) -> tuple[float, float]:
-        return pb.spin_up(t, spin["final_rate"], spin["rise_time"])
-
     start = time.perf_counter()
-    result = pb.simulate_spin(beam, rate, duration, step, output_interval=OUTPUT_INTERVAL)
+    result = pb.spin_up_reference_from_files(
+        spec, scene, n_elements, step, duration, output_interval=OUTPUT_INTERVAL
+    )
     return result.t, result.tip_transverse, time.perf_counter() - start
 
 

@@ -1,12 +1,10 @@
 """Spinning cantilever frequencies against the Southwell coefficients."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 
 from dynamics.campbell import campbell_frequencies, write_campbell
+
+from . import beam_reference
 
 # Southwell coefficient of the first bending mode of a uniform cantilever
 # spinning about an axis through its root, perpendicular to it (closed-form /
@@ -14,20 +12,10 @@ from dynamics.campbell import campbell_frequencies, write_campbell
 SOUTHWELL_1 = 1.193
 
 
-def _beam():
-    name = "beam_reference"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
 def _model():
     # chordwise (b2) EI = 1, flapwise (b3) EI = 2: the two families never
     # coincide, so modes can be identified by ordering.
-    return _beam().cantilever(n_elements=10, n_modes_per_plane=3, ei_chord=1.0, ei_flap=2.0)
+    return beam_reference.cantilever(n_elements=10, n_modes_per_plane=3, ei_chord=1.0, ei_flap=2.0)
 
 
 def _coefficients(fe, motion_stiffness, spin=0.05):

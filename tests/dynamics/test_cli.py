@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import re
 import subprocess
@@ -16,11 +15,7 @@ import dynamics
 from dynamics.cli import main
 from dynamics.model import N_LOAD_SETS, write_model
 
-_spec = importlib.util.spec_from_file_location(
-    "_scene_models", Path(__file__).with_name("_scene_models.py")
-)
-helpers = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(helpers)
+from . import _scene_models as helpers
 
 REPO = Path(dynamics.__file__).resolve().parents[1]
 

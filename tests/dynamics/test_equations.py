@@ -1,9 +1,5 @@
 """Equations of motion: structure checks against independent constructions."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 
 from dynamics import equations as eqs
@@ -11,17 +7,9 @@ from dynamics.kinematics import load_coefficients, unit_force_fields
 from dynamics.model import FlexibleBodyModel
 from dynamics.motion import FrameState
 
+from . import beam_reference
+
 RNG = np.random.default_rng(7)
-
-
-def _load_beam_reference():
-    name = "beam_reference"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
 
 
 def _particle_body(n_points=7, nu=3):
@@ -130,7 +118,7 @@ def test_modal_rows_reduce_to_paper_eq40():
 def test_modal_forcing_cross_check_with_beam():
     # C_i·a0 + D:D_i = −Σ_k A_k modal_forcing[i, k], the forcing computed by the
     # reference FE as −Φᵀ M X⁽ᵏ⁾ (not from C, D). Round-off tolerance.
-    model = _load_beam_reference().cantilever(n_elements=6, n_modes_per_plane=3, ei_flap=2.0).model
+    model = beam_reference.cantilever(n_elements=6, n_modes_per_plane=3, ei_flap=2.0).model
     for _ in range(10):
         w, al, a0 = RNG.normal(size=(3, 3))
         coeff = load_coefficients(w, al, a0)

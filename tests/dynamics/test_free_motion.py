@@ -1,9 +1,6 @@
 """Free motion: conservation laws and consistency with prescribed motion."""
 
 import dataclasses
-import importlib.util
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,21 +11,13 @@ from dynamics.model import FlexibleBodyModel
 from dynamics.motion import SpinUp
 from dynamics.simulate import simulate_free, simulate_prescribed
 
-
-def _beam():
-    name = "beam_reference"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
+from . import beam_reference
 
 
 def _free_beam(n_modes_per_plane):
     """Cantilever FE plus a rigid hub at O (mass 0.5, inertia 0.05 U), so the
     free body has inertia about its axis (the line beam has none)."""
-    fe = _beam().cantilever(
+    fe = beam_reference.cantilever(
         n_elements=6, n_modes_per_plane=n_modes_per_plane, ei_chord=1.0, ei_flap=2.0
     )
     m = fe.model
@@ -138,7 +127,7 @@ def test_prescribed_motion_replayed_as_free_motion_with_hub_loads():
 def test_all_axes_prescribed_equals_prescribed_motion():
     # simulate_free with all six rigid speeds prescribed is the prescribed
     # problem: same q(t) and hub loads to integration tolerance (1e-6 rel).
-    fe = _beam().cantilever(n_elements=6, n_modes_per_plane=1, ei_chord=1.0, ei_flap=2.0)
+    fe = beam_reference.cantilever(n_elements=6, n_modes_per_plane=1, ei_chord=1.0, ei_flap=2.0)
     motion = SpinUp(axis=[0, 0, 1], final_rate=2.0, rise_time=3.0)
     opts = dict(method="DOP853", rtol=1e-10, atol=1e-12, dt=0.05)
     ref = simulate_prescribed(fe.model, motion, 4.0, **opts)

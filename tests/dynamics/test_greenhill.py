@@ -5,10 +5,6 @@ uniform cantilever compressed by its own distributed axial load; here the load
 is inertial: the clamp at x = 0 pushes the beam with acceleration a along +b1.
 """
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 from scipy.optimize import brentq
 
@@ -16,17 +12,9 @@ from dynamics import equations as eqs
 from dynamics.motion import FrameState
 from dynamics.simulate import simulate_prescribed
 
+from . import beam_reference
+
 GREENHILL = 7.837
-
-
-def _beam():
-    name = "beam_reference"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
 
 
 def _accelerating(a):
@@ -42,7 +30,7 @@ def _min_stiffness_eig(terms, a):
 def test_present_theory_buckles_at_greenhill_load():
     # EI = 1 in the weaker plane, ρA = L = 1: critical a = 7.837. 4 modes per
     # plane converge the Rayleigh-Ritz estimate to < 0.1%; tolerance 1% (brief).
-    fe = _beam().cantilever(n_elements=12, n_modes_per_plane=4, ei_chord=1.0, ei_flap=3.0)
+    fe = beam_reference.cantilever(n_elements=12, n_modes_per_plane=4, ei_chord=1.0, ei_flap=3.0)
     terms = eqs.body_terms(fe.model, motion_stiffness=True)
     a_crit = brentq(lambda a: _min_stiffness_eig(terms, a), 1.0, 20.0, xtol=1e-10)
     ratio = fe.rho_area * a_crit * fe.length**3 / fe.ei_chord
@@ -50,7 +38,7 @@ def test_present_theory_buckles_at_greenhill_load():
 
 
 def test_conventional_theory_never_buckles():
-    fe = _beam().cantilever(n_elements=12, n_modes_per_plane=4, ei_chord=1.0, ei_flap=3.0)
+    fe = beam_reference.cantilever(n_elements=12, n_modes_per_plane=4, ei_chord=1.0, ei_flap=3.0)
     terms = eqs.body_terms(fe.model, motion_stiffness=False)
     for a in (1.0, 10.0, 100.0, 1e4):
         assert _min_stiffness_eig(terms, a) > 0.9 * fe.model.omega[0] ** 2
@@ -70,7 +58,7 @@ def test_simulation_grows_above_and_stays_bounded_below():
     # A small initial tip deflection under constant acceleration 0.9 a* and
     # 1.1 a*: below, oscillation at its initial level; above, exponential
     # growth (rate √(−λ_min) ≈ 1 /s, so > 10× by t = 8 s).
-    fe = _beam().cantilever(n_elements=8, n_modes_per_plane=2, ei_chord=1.0, ei_flap=3.0)
+    fe = beam_reference.cantilever(n_elements=8, n_modes_per_plane=2, ei_chord=1.0, ei_flap=3.0)
     q0 = np.zeros(fe.model.n_modes)
     q0[0] = 1e-3
     peaks = {}

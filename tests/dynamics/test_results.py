@@ -16,7 +16,6 @@ foreshortening terms derived in test_step_acceleration_hub_reactions.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 
@@ -28,11 +27,7 @@ from dynamics.plotting import displacement_figure, hub_torque_figure, write_plot
 from dynamics.results import point_displacements, run_scene, write_results
 from dynamics.scene import load_scene
 
-_spec = importlib.util.spec_from_file_location(
-    "_scene_models", Path(__file__).with_name("_scene_models.py")
-)
-helpers = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(helpers)
+from . import _scene_models as helpers
 
 A_X, A_Y = 1.5, 0.4  # constant acceleration of O [m/s²]
 T_END = 5.0  # s: > the half periods 1.88 s (present) and 1.57 s (conventional)

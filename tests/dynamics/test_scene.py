@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 
@@ -13,11 +12,7 @@ from dynamics.errors import SceneError
 from dynamics.motion import ConstantRates, SpinUp, TabulatedMotion
 from dynamics.scene import INTEGRATOR_METHODS, IntegratorSettings, load_scene, nearest_node
 
-_spec = importlib.util.spec_from_file_location(
-    "_scene_models", Path(__file__).with_name("_scene_models.py")
-)
-helpers = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(helpers)
+from . import _scene_models as helpers
 
 SPIN_UP = """
 [scene]

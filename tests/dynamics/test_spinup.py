@@ -1,23 +1,11 @@
 """Spin-up of a cantilever above its first (chordwise) frequency (paper Fig. 6)."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 
 from dynamics.motion import SpinUp
 from dynamics.simulate import simulate_prescribed
 
-
-def _beam():
-    name = "beam_reference"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
+from . import beam_reference
 
 
 def test_spin_up_bounded_with_motion_stiffness_growing_without():
@@ -26,7 +14,7 @@ def test_spin_up_bounded_with_motion_stiffness_growing_without():
     # exp(√(Ω²−ω₁²) t) ≈ exp(3.9 t) after Ω passes ω₁; the present theory
     # (ω₁² + 0.193 Ω²) stays at the quasi-static bending of the spin-up, whose
     # scale is C·a/ω² ~ (Ω/T)/ω₁² ~ 0.05.
-    fe = _beam().cantilever(n_elements=8, n_modes_per_plane=2, ei_chord=1.0, ei_flap=2.0)
+    fe = beam_reference.cantilever(n_elements=8, n_modes_per_plane=2, ei_chord=1.0, ei_flap=2.0)
     omega_1 = fe.model.omega[0]
     motion = SpinUp(axis=[0, 0, 1], final_rate=1.5 * omega_1, rise_time=10.0)
     common = dict(dt=0.005, output_interval=0.05)

@@ -531,3 +531,33 @@ def euler_bernoulli_roots(count: int) -> np.ndarray:
             brentq(lambda x: math.cos(x) * math.cosh(x) + 1.0, guess - 0.6, guess + 0.6, xtol=1e-14)
         )
     return np.asarray(roots)
+
+
+def spin_up_reference_from_files(
+    spec_data: dict, scene_data: dict, n_elements: int, step: float, duration: float, **options
+) -> PlanarBeamResult:
+    """Run the reference for a beam spec and a spin-up scene, both parsed TOML.
+
+    Reads only numbers (tube length and section, E, ρ; Ω and T of Eq. 1) — no code
+    of the model under test — and simulates :func:`simulate_spin` with ``step``.
+    The spec's first ``[groups]`` table must be the tube beam; the scene's spin axis
+    must be normal to the beam (in-plane bending).
+    """
+    material = next(iter(spec_data["materials"].values()))
+    section = next(iter(spec_data["groups"].values()))["section"]
+    beam = PlanarBeam.tube(
+        spec_data["geometry"]["parameters"]["length"],
+        n_elements,
+        outer_diameter=section["outer_diameter"],
+        wall=section["wall"],
+        youngs_modulus=material["E"],
+        density=material["rho"],
+    )
+    spin = scene_data["motion"]
+    if spin["axis"] != [0.0, 0.0, 1.0]:
+        raise ValueError("the planar reference spins the beam about b3 (in-plane bending)")
+
+    def rate(t: float) -> tuple[float, float]:
+        return spin_up(t, spin["final_rate"], spin["rise_time"])
+
+    return simulate_spin(beam, rate, duration, step, **options)

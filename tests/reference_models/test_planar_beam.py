@@ -19,34 +19,22 @@ Checked before it is trusted as the Fig. 6 reference, on the Fig. 6 tube itself
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from . import planar_beam
+
 LENGTH = 150.0
 TUBE = dict(outer_diameter=0.0635, wall=0.00254, youngs_modulus=7.0837e11, density=2700.0)
 
 
-def _reference():
-    name = "planar_beam"
-    if name not in sys.modules:
-        path = Path(__file__).with_name(f"{name}.py")
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
 @pytest.fixture(scope="module")
 def pb():
-    return _reference()
+    return planar_beam
 
 
 @pytest.fixture(scope="module")

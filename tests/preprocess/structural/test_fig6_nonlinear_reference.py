@@ -29,13 +29,13 @@ the peak.
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+from ...reference_models import planar_beam
 
 REPO = Path(__file__).resolve().parents[3]
 SPEC = REPO / "meshes" / "fig6_beam.toml"
@@ -46,17 +46,6 @@ REFERENCE_ELEMENTS = 40
 REFERENCE_STEP = 2.0
 
 
-def _planar_beam():
-    name = "planar_beam"
-    if name not in sys.modules:
-        path = REPO / "tests" / "reference_models" / f"{name}.py"
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
 @pytest.fixture(scope="module")
 def histories():
     """Tip b2 deflection: (t, present, conventional, reference) on the reference's times."""
@@ -65,7 +54,6 @@ def histories():
     from preprocess.pipeline import build_model
     from preprocess.spec import load_spec
 
-    pb = _planar_beam()
     spec_data = tomllib.loads(SPEC.read_text())
     scene_data = tomllib.loads(SCENE.read_text())
 
@@ -88,24 +76,10 @@ def histories():
         )
         theory[present] = (result.t, result.q @ model.phi[tip, 1])
 
-    # Independent nonlinear reference from the same numbers.
-    material = spec_data["materials"]["tube"]
-    section = spec_data["groups"]["boom"]["section"]
-    beam = pb.PlanarBeam.tube(
-        spec_data["geometry"]["parameters"]["length"],
-        REFERENCE_ELEMENTS,
-        outer_diameter=section["outer_diameter"],
-        wall=section["wall"],
-        youngs_modulus=material["E"],
-        density=material["rho"],
+    # Independent nonlinear reference from the same numbers (spin axis b3 checked there).
+    reference = planar_beam.spin_up_reference_from_files(
+        spec_data, scene_data, REFERENCE_ELEMENTS, REFERENCE_STEP, duration, output_interval=10.0
     )
-    spin = scene_data["motion"]
-    assert spin["axis"] == [0.0, 0.0, 1.0]  # in the beam's b1–b2 plane
-
-    def rate(t: float) -> tuple[float, float]:
-        return pb.spin_up(t, spin["final_rate"], spin["rise_time"])
-
-    reference = pb.simulate_spin(beam, rate, duration, REFERENCE_STEP, output_interval=10.0)
     t = reference.t
     present = np.interp(t, *theory[True])
     conventional = np.interp(t, *theory[False])
