@@ -27,6 +27,7 @@ from . import (
 )
 from .export import assemble_model, export_model
 from .progress import StageTimer
+from .solver import matrix_times_columns
 from .spec import PreprocessSpec
 
 __all__ = ["PipelineReport", "build_model", "modal_analysis"]
@@ -123,12 +124,7 @@ def build_model(
     n_nodes = disc.n_nodes
     n_cells = body.mesh.topology.index_map(3).size_local
     with timer.stage("assemble K, M"):
-        k_form = fem.compile_form(
-            forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
-        )
-        m_form = fem.compile_form(forms.mass_form(disc.trial, disc.test, disc.density, disc.dx))
-        stiffness = fem.assemble(k_form, [disc.clamp_bc], diagonal=1.0)
-        mass = fem.assemble(m_form, [disc.clamp_bc], diagonal=0.0)
+        stiffness, mass, m_form = _stiffness_and_mass(disc)
         mass_unconstrained = fem.assemble(m_form)
         import ufl
 
@@ -192,10 +188,9 @@ def build_model(
         shapes = basis.vectors.reshape(n_nodes, 3, nu)
         inv = invariants.body_invariants(scalar_mass, disc.node_coordinates, shapes)
         modal_forcing = basis.vectors.T @ load_vectors  # Φᵀ f⁽ᵏ⁾, (ν, 12)
-        gram = basis.vectors.T @ fem_mass_times(mass, basis.vectors)
+        gram = basis.vectors.T @ matrix_times_columns(mass, basis.vectors)
     checks = {
         "orthonormality_error": float(np.abs(gram - np.eye(nu)).max()),
-        "max_S_asymmetry": 0.0,
     }
     metadata = {
         "name": spec.name,
@@ -238,6 +233,17 @@ def build_model(
     )
 
 
+def _stiffness_and_mass(disc):
+    """Constrained K (unit diagonal at the clamp), M (zero there) and the compiled mass form."""
+    k_form = fem.compile_form(
+        forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
+    )
+    m_form = fem.compile_form(forms.mass_form(disc.trial, disc.test, disc.density, disc.dx))
+    stiffness = fem.assemble(k_form, [disc.clamp_bc], diagonal=1.0)
+    mass = fem.assemble(m_form, [disc.clamp_bc], diagonal=0.0)
+    return stiffness, mass, m_form
+
+
 def modal_analysis(
     spec: PreprocessSpec, n_modes: int, *, max_frequency: float | None = None
 ) -> np.ndarray:
@@ -266,12 +272,7 @@ def modal_analysis(
         return build_structural_model(spec, quiet=True).model.omega
     body = mesh.mesh_body(spec.mesh, spec.clamp)
     disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
-    k_form = fem.compile_form(
-        forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
-    )
-    m_form = fem.compile_form(forms.mass_form(disc.trial, disc.test, disc.density, disc.dx))
-    stiffness = fem.assemble(k_form, [disc.clamp_bc], diagonal=1.0)
-    mass = fem.assemble(m_form, [disc.clamp_bc], diagonal=0.0)
+    stiffness, mass, _ = _stiffness_and_mass(disc)
     rows = np.zeros((3, 3 * disc.n_nodes))
     try:
         basis = modes.compute_modes(stiffness, mass, modes_spec, rows)
@@ -294,10 +295,3 @@ def _prune_statuses(model: FlexibleBodyModel, load_sets, reason: str) -> Flexibl
             status[k] = f"pruned ({reason})"
             s[k] = 0.0
     return dataclasses.replace(model, motion_stiffness=s, load_set_status=tuple(status))
-
-
-def fem_mass_times(mass, columns: np.ndarray) -> np.ndarray:
-    """``M @ columns`` with the constrained mass matrix."""
-    from .solver import matrix_times_columns
-
-    return matrix_times_columns(mass, columns)

@@ -206,7 +206,6 @@ def build_from_mesh(
     scale = max(np.abs(s_computed).max(), 1e-300)
     checks = {
         "orthonormality_error": float(np.abs(gram - np.eye(nu)).max()),
-        "max_S_asymmetry": 0.0,
         "rotary_modal_mass_max": float(
             np.abs(np.diag(invariants.rotary_modal_mass(system, shapes_full))).max()
         ),
