@@ -4,12 +4,14 @@ Usage::
 
     python scripts/antenna_figures.py [--results out/antenna_spinup/results.h5]
         [--model out/antenna.h5] [--out docs/figures] [--modes 4]
+    python scripts/antenna_figures.py --mixed      # the shell/beam/mass model
 
-Writes ``antenna_fig2.png`` — the elastic displacement along b2 of the output
+Writes ``<prefix>_fig2.png`` (prefix ``antenna``, or ``antenna_mixed`` with
+``--mixed``) — the elastic displacement along b2 of the output
 point (the paper's node 572) against time, present theory solid, conventional
 theory dashed, on the present theory's scale, with a second panel of |u₂| on a
 log scale that shows the conventional theory's unbounded growth — and
-``antenna_mode<j>.png`` for the first modes: deformed node positions (3-D
+``<prefix>_mode<j>.png`` for the first modes: deformed node positions (3-D
 scatter) coloured by |φ_j|, over the undeformed body in grey.
 
 Needs h5py, numpy and matplotlib only (runs without FEniCSx).
@@ -30,7 +32,13 @@ __all__ = ["fig2", "main", "mode_figure"]
 REPO = Path(__file__).resolve().parents[1]
 
 
-def fig2(results: str | Path, output: str | Path, point: int = 0, component: int = 1) -> dict:
+def fig2(
+    results: str | Path,
+    output: str | Path,
+    point: int = 0,
+    component: int = 1,
+    label: str = "solid model",
+) -> dict:
     """Plot one displacement component of one output point for both theories.
 
     Parameters
@@ -43,6 +51,8 @@ def fig2(results: str | Path, output: str | Path, point: int = 0, component: int
         Output point index (scene order).
     component : int
         0, 1, 2 for b1, b2, b3.
+    label : str
+        What model it is, for the title.
 
     Returns
     -------
@@ -97,7 +107,7 @@ def fig2(results: str | Path, output: str | Path, point: int = 0, component: int
     rate = motion.get("final_rate", float("nan"))
     rise = motion.get("rise_time", float("nan"))
     top.set_title(
-        f"Paraboloidal antenna (solid model), f₁ = 0.433 Hz, Ω = {rate / (2 * np.pi):.3g} Hz, "
+        f"Paraboloidal antenna ({label}), f₁ = 0.433 Hz, Ω = {rate / (2 * np.pi):.3g} Hz, "
         f"T = {rise:g} s\n{name}: node {node} at ({position[0]:.1f}, {position[1]:.1f}, "
         f"{position[2]:.1f}) {unit}",
         fontsize=10,
@@ -146,8 +156,9 @@ def mode_figure(model: str | Path, mode: int, output: str | Path, scale_fraction
     fig = Figure(figsize=(8.0, 5.5), layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(projection="3d")
-    ax.scatter(*nodes.T, s=0.3, color="0.8", alpha=0.3, depthshade=False)
-    art = ax.scatter(*deformed.T, s=0.8, c=magnitude, cmap="viridis", depthshade=False)
+    dot = max(0.8, 2000.0 / nodes.shape[0])  # coarse structural meshes: bigger dots
+    ax.scatter(*nodes.T, s=0.4 * dot, color="0.8", alpha=0.3, depthshade=False)
+    art = ax.scatter(*deformed.T, s=dot, c=magnitude, cmap="viridis", depthshade=False)
     lo, hi = np.minimum(nodes, deformed).min(axis=0), np.maximum(nodes, deformed).max(axis=0)
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
@@ -166,22 +177,32 @@ def mode_figure(model: str | Path, mode: int, output: str | Path, scale_fraction
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point; returns the exit status."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--results", default=str(REPO / "out/antenna_spinup/results.h5"))
-    parser.add_argument("--model", default=str(REPO / "out/antenna.h5"))
+    parser.add_argument(
+        "--mixed",
+        action="store_true",
+        help="the shell/beam/mass model (meshes/antenna_mixed.toml): its default files "
+        "and the figure prefix antenna_mixed",
+    )
+    parser.add_argument("--results", default=None, help="results.h5 of the spin-up scene")
+    parser.add_argument("--model", default=None, help="the model file")
     parser.add_argument("--out", default=str(REPO / "docs/figures"))
     parser.add_argument("--modes", type=int, default=4, help="how many mode shapes to draw")
     args = parser.parse_args(argv)
+    prefix = "antenna_mixed" if args.mixed else "antenna"
+    label = "shell/beam/mass model" if args.mixed else "solid model"
+    results = args.results or str(REPO / f"out/{prefix}_spinup/results.h5")
+    model = args.model or str(REPO / f"out/{prefix}.h5")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    summary = fig2(args.results, out / "antenna_fig2.png")
-    print(f"antenna_fig2.png: node {summary['node']} at {summary['position']}")
+    summary = fig2(results, out / f"{prefix}_fig2.png", label=label)
+    print(f"{prefix}_fig2.png: node {summary['node']} at {summary['position']}")
     for theory in ("present", "conventional"):
         if theory in summary:
             t, u = summary[theory]
             print(f"  {theory}: peak u2 = {u:.4g} at t = {t:.2f} s")
     for j in range(args.modes):
-        freq = mode_figure(args.model, j, out / f"antenna_mode{j + 1}.png")
-        print(f"antenna_mode{j + 1}.png: {freq:.4g} Hz")
+        freq = mode_figure(model, j, out / f"{prefix}_mode{j + 1}.png")
+        print(f"{prefix}_mode{j + 1}.png: {freq:.4g} Hz")
     return 0
 
 

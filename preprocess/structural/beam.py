@@ -21,12 +21,22 @@ vector made orthogonal to x, z = x × y.  Local DOFs per node
           + ∫ M_y (u0'·(δθ' × e_z) + δu0'·(θ' × e_z)) ds
           − ∫ M_z (u0'·(δθ' × e_y) + δu0'·(θ' × e_y)) ds
 
+          + ∫ V_y (u0'·(δθ × e_y) + δu0'·(θ × e_y)) ds
+          + ∫ V_z (u0'·(δθ × e_z) + δu0'·(θ × e_z)) ds
+
   with ``N = EA u'`` (constant per element) and ``M_y = −E I_y w''``,
   ``M_z = E I_z v''`` at the 3 Gauss points.  The moment terms are the classical
   lateral–torsional coupling (``−M v'θx' ~ M v''θx``); they make the
   inertia-couple sets (pure couples: no axial force in a tree-like structure)
-  produce motion stiffness.  Torque and transverse shear stresses are not
-  included.
+  produce motion stiffness.  The shear terms are the transverse shear stresses
+  τ_xy, τ_xz (section equilibrium: ``V_y = ∫τ_xy dA = d(∫y σ_xx dA)/ds = −E I_z v'''``,
+  ``V_z = −E I_y w'''``, constant per element; a section symmetric in y and z makes
+  ∫τ ρ dA vanish, so only the section rotation θ enters): a beam not along the
+  spin axis that carries shear — a rim, a rib, a tilted strut — contributes
+  ``−2 V_y Θ_x Θ_y`` to the rigid-rotation form, without which the virial identity
+  ``Θᵀ K_G Θ = Ω² ∫ ρ |r⊥|² dV`` (spin about b1, clamp on the axis) fails
+  (docs/structural.md).  Torque stresses are not included (they integrate to zero
+  over the section for the rigid-rotation part).
 """
 
 from __future__ import annotations
@@ -227,7 +237,7 @@ def beam_block(group: BeamGroup, nodes: np.ndarray, lines: np.ndarray) -> Elemen
     q_inertia = np.zeros((m, 4, 3, 3))
     q_trans = np.empty((m, 4, 3, 12))
     q_rot = np.empty((m, 4, 3, 12))
-    n_res = 1 + 2 * xi3.size  # N, then (M_y, M_z) at each Gauss point
+    n_res = 3 + 2 * xi3.size  # N, (M_y, M_z) at each Gauss point, then V_y, V_z
     resultant = np.zeros((m, n_res, 12))
     unit_geometric = np.empty((m, n_res, 12, 12))
     skew_y, skew_z = _skew(np.array([0.0, 1.0, 0.0])), _skew(np.array([0.0, 0.0, 1.0]))
@@ -260,6 +270,19 @@ def beam_block(group: BeamGroup, nodes: np.ndarray, lines: np.ndarray) -> Elemen
             du, dth = dtrans[iq], drot[iq]
             g_local[1 + 2 * iq] = -w3[iq] * L * (du.T @ skew_z @ dth + dth.T @ skew_z.T @ du)
             g_local[2 + 2 * iq] = w3[iq] * L * (du.T @ skew_y @ dth + dth.T @ skew_y.T @ du)
+        _, dtrans, rot, _ = _interpolation(xi3, L)
+        d3h = np.array([12.0 / L**3, 6.0 / L**2, -12.0 / L**3, 6.0 / L**2])
+        v3, w3_row = np.zeros(12), np.zeros(12)
+        v3[[1, 5, 7, 11]] = d3h
+        w3_row[[2, 4, 8, 10]] = d3h * np.array([1.0, -1.0, 1.0, -1.0])
+        resultant[e, n_res - 2] = -mat.youngs_modulus * sec.second_moment_z * (v3 @ t)
+        resultant[e, n_res - 1] = -mat.youngs_modulus * sec.second_moment_y * (w3_row @ t)
+        for c, skew in ((n_res - 2, skew_y), (n_res - 1, skew_z)):
+            # u0'·(θ × e) = −u0'ᵀ [e]× θ, symmetrized
+            g_local[c] = -L * (
+                np.einsum("q,qap,ab,qbk->pk", w3, dtrans, skew, rot)
+                + np.einsum("q,qap,ba,qbk->pk", w3, rot, skew, dtrans)
+            )
         unit_geometric[e] = np.einsum("pa,cpq,qb->cab", t, g_local, t)
     return ElementBlock(
         family="beam",

@@ -78,3 +78,75 @@ def test_twelve_sets_flag_the_couples():
     assert all(s == "computed" for s in model.load_set_status[:12])
     assert all("not computed" in s for s in model.load_set_status[12:])
     assert np.all(model.motion_stiffness[12:] == 0)
+
+
+def test_transverse_shear_enters_the_geometric_stiffness_of_a_tilted_member():
+    """Eq. 22 with the section-integrated 3-D stress of a straight member.
+
+    A tube cantilever from O along t = (4, 0, −5)/√41 with a tip mass, loaded by the
+    unit sets D_22 + D_33 (the field −ρ(0, y, z): a spin about b1 per unit −Ω²).  For a
+    rigid rotation about b1 the quadratic form of K_G is ∫(σ22 + σ33) dV; over a section
+    ∫σ dA = N t⊗t + t⊗V + V⊗t (bending stresses integrate out), so the form is
+    ∫ [N (1 − t1²) − 2 t1 (V·e1)] ds with N, V from the statics of the member
+    (computed here independently, by quadrature of the load).  Without the
+    shear term the beam element gives −0.769 instead of −1.754 (−56 %).  Tolerance
+    1e-4: 16 elements with element-constant N and V converge to ~1e-6.
+    """
+    from dynamics.model import LOAD_SET_NAMES
+    from preprocess.structural import assembly, loads, modes
+    from preprocess.structural import geometric_stiffness as gs
+    from preprocess.structural.mesh import structural_mesh_from_arrays
+    from preprocess.structural.pipeline import element_blocks
+    from preprocess.structural.spec import parse_groups
+
+    end, tip_mass, n_el = np.array([4.0, 0.0, -5.0]), 0.05, 16
+    length = float(np.linalg.norm(end))
+    t = end / length
+    nodes = np.outer(np.linspace(0.0, 1.0, n_el + 1), end)
+    lines = np.column_stack([np.arange(n_el), np.arange(1, n_el + 1)])
+    mesh = structural_mesh_from_arrays(
+        nodes,
+        {
+            "bar": (1, {"line": lines}),
+            "tip": (0, {"point": np.array([[n_el]])}),
+            "clamp": (0, {"point": np.array([[0]])}),
+        },
+    )
+    material = Material(1.0e7, 0.3, 1.0e-3)
+    section = {"type": "tube", "outer_diameter": 0.8, "wall": 0.1}
+    groups = parse_groups(
+        {
+            "bar": {"family": "beam", "section": section, "orientation": [0, 1, 0]}
+            | {"material": "m"},
+            "tip": {"family": "mass", "mass": tip_mass},
+        },
+        {"m": material},
+    )
+    blocks = element_blocks(mesh, groups)
+    system = assembly.assemble_system(blocks, mesh.nodes, np.array([0]))
+    sets = [LOAD_SET_NAMES.index("D_22"), LOAD_SET_NAMES.index("D_33")]
+    f = loads.unit_load_vectors(system)[:, sets]
+    static = system.expand(
+        modes.factorize(system.reduced(system.stiffness)).solve(f[system.free_dofs], what="t")
+    )
+    rigid = np.zeros((nodes.shape[0], 6))
+    rigid[:, :3] = np.cross([1.0, 0.0, 0.0], nodes)
+    rigid[:, 3:] = [1.0, 0.0, 0.0]
+    s = gs.motion_stiffness(blocks, static, rigid.reshape(-1, 1))
+    form = float(s[0, 0, 0] + s[1, 0, 0])
+
+    # independent statics: load per length q(s) = −μ P (s t), tip force −m P end (P = I − e1e1ᵀ)
+    mu = material.density * groups["bar"].section.area
+    projector = np.diag([0.0, 1.0, 1.0])
+    s_grid = np.linspace(0.0, length, 20001)
+    q = -mu * (projector @ np.outer(s_grid, t).T).T
+    tip = -tip_mass * projector @ end
+    # internal force R(s) = tip + ∫_s^L q (the outer part's pull; N = R·t > 0 in tension)
+    cum = np.zeros_like(q)
+    cum[:-1] = np.cumsum((0.5 * (q[1:] + q[:-1]) * np.diff(s_grid)[:, None])[::-1], axis=0)[::-1]
+    force = tip + cum
+    axial = force @ t
+    shear = force - np.outer(axial, t)
+    integrand = axial * (1.0 - t[0] ** 2) - 2.0 * t[0] * shear[:, 0]
+    expected = float(np.sum(0.5 * (integrand[1:] + integrand[:-1]) * np.diff(s_grid)))
+    assert form == pytest.approx(expected, rel=1e-4)
