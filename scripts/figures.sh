@@ -15,5 +15,7 @@ $PY scripts/pipeline.py fig7_plate_spinup
 cp out/fig7_plate_spinup/displacement_corner.png docs/figures/fig7_plate_corner.png
 $PY scripts/pipeline.py antenna_spinup
 $PY scripts/antenna_figures.py            # docs/figures/antenna_fig2.png, antenna_mode*.png
+$PY scripts/pipeline.py antenna_mixed_spinup
+$PY scripts/antenna_figures.py --mixed    # docs/figures/antenna_mixed_fig2.png, antenna_mixed_mode*.png
 $PY benchmarks/fig6_reference.py          # docs/figures/fig6_beam_reference.png
 echo "figures written to docs/figures/"
