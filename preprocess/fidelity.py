@@ -1,4 +1,4 @@
-"""``fidelity = "auto"``: choose load sets, modes, static correction and check the mesh
+"""``fidelity = "auto"``: choose load sets, modes, static correction, mesh and time step
 from the scene, to a stated tolerance — model no more than the scene needs.
 
 The choices and the reasoning behind them:
@@ -10,7 +10,8 @@ The choices and the reasoning behind them:
    modes), else 12 sets (paper Eq. 42) — unless ``[load_sets] count`` forces it.
 2. **Mode cutoff** — the frame's motion drives the body through A_k(t).  Its
    excitation bandwidth ω_exc is the frequency below which 99.9 % of the energy of
-   dA_k/dt lies (all active sets, each normalized), and spin of rate Ω couples
+   dA_k/dt lies (all active sets, each normalized; 1024 uniform samples of the
+   motion, 4× more while ω_exc is above 1/8 of their Nyquist frequency), and spin of rate Ω couples
    modes through gyroscopic and centrifugal terms of order Ω.  Modes well above
    both respond quasi-statically: their share of the response is the static
    response to the inertia loads, which static correction represents exactly.
@@ -19,13 +20,24 @@ The choices and the reasoning behind them:
 3. **Static correction** — is added for every active force set whose static
    response the kept modes miss by more than the tolerance (the energy-norm
    truncation error of :mod:`preprocess.truncation`).
-4. **Mesh adequacy** — when the spec gives ``[mesh] size`` h, the kept modes are
-   computed at h and 2h; with frequency errors O(h^{2p}) for Lagrange degree p the
-   Richardson estimate of the error at h is |ω_2h − ω_h| / ω_h / (2^{2p} − 1), and the
-   size that meets the tolerance is h (tol / err)^{1/(2p)}.  Without a size (structured
-   scripts), P1 and P2 on the same mesh are compared and their difference bounds
-   the P1 error (reported; the P2 error is smaller by orders).
-5. **Time step** — N = max(12, 2π/√(12 tol)) steps per period of the fastest kept
+4. **Mesh** — chosen *before* the one model build where the spec controls the size
+   (``[mesh] size`` h, or ``elements_per_feature``: h = smallest feature / n;
+   :func:`choose_mesh`): the modes below ω_c are solved on two coarser probe meshes
+   (2h, 4h, …; gmsh-identical meshes skipped), and Richardson with the rate
+   O(h^{2p}) of Lagrange degree p — h measured as N^{−1/3} from the cell count N,
+   since gmsh's nominal size saturates where features limit it — gives the relative
+   frequency error e(N) ≈ c N^{−2p/3} of any mesh.  The static deflection under the
+   inertia loads scales as 1/ω², so the response error is ≈ 2e; a mesh is adequate
+   when 1.5 · 2e ≤ tolerance (safety factor 1.5 for the estimate from coarse,
+   non-nested meshes and for phase errors).  The coarsest adequate mesh among the
+   probes, the spec's own and sizes refined from h (gmsh-only cell counts) is
+   built; the reasons give the estimate, the criterion and the mesh chosen.  The
+   error is relative to the converged solution, so auto refines a mesh that a
+   comparison with a not-much-finer reference would pass.  Where a geometry
+   script's parameters fix the mesh (structured scripts, no size) auto cannot
+   change it: P1 and P2 on that mesh are compared and reported (their difference
+   bounds the P1 error only); beam/shell models are not estimated.
+5. **Time step** — N = max(20, 2π/√(12 tol)) steps per period of the fastest kept
    vibration mode (generalized-α's period error is ≈ (ω dt)²/12) for the implicit
    integrator (the static-correction vectors are stiff but respond
    quasi-statically, and generalized-α is unconditionally stable for them).
@@ -49,6 +61,12 @@ __all__ = [
     "excitation_bandwidth",
     "mode_cutoff",
     "mesh_error_estimate",
+    "choose_mesh",
+    "richardson_coefficient",
+    "MeshChoice",
+    "MeshLevel",
+    "RESPONSE_PER_FREQUENCY",
+    "MESH_SAFETY",
     "choose_fidelity",
     "CUTOFF_FACTOR",
     "sample_motion",
@@ -75,7 +93,8 @@ class FidelityChoice:
     time_step : float
         Suggested fixed step for generalized-α [time].
     mesh_error : float or None
-        Estimated relative frequency error of the kept modes at the chosen mesh.
+        Estimated relative frequency error of the kept modes on the built mesh
+        (P1 specs without a size: the P1–P2 difference; None where not estimated).
     reasons : list of str
         One line per decision, for the user.
     report : preprocess.pipeline.PipelineReport
@@ -91,43 +110,61 @@ class FidelityChoice:
     report: object = None
 
 
-def sample_motion(motion, t_end: float, n_samples: int = 4096):
-    """Uniform samples of a motion: times (m,), A_k (m, 21), ω (m, 3)."""
+def sample_motion(motion, t_end: float, n_samples: int = 1024):
+    """Uniform samples of a motion: times (m,), A_k (m, 21), ω (m, 3).
+
+    One pass over ``motion.state`` filling one array (the motion protocol is scalar
+    in t).  1024 samples resolve the spin-ups of the benchmarks' excitation
+    bandwidth to 0.2 % (4096 change it by < 0.2 %); :func:`excitation_bandwidth`
+    resamples 4× finer when the 99.9 % frequency comes within 1/8 of Nyquist.
+    """
     times = np.linspace(0.0, t_end, n_samples)
-    states = [motion.state(float(t)) for t in times]
-    omega = np.array([s.angular_velocity for s in states])
-    coeff = load_coefficients(
-        omega,
-        np.array([s.angular_acceleration for s in states]),
-        np.array([s.origin_acceleration for s in states]),
-    )
+    values = np.empty((n_samples, 9))
+    for i, t in enumerate(times):
+        s = motion.state(float(t))
+        values[i, :3] = s.angular_velocity
+        values[i, 3:6] = s.angular_acceleration
+        values[i, 6:] = s.origin_acceleration
+    omega = values[:, :3]
+    coeff = load_coefficients(omega, values[:, 3:6], values[:, 6:])
     return times, coeff, omega
 
 
 def excitation_bandwidth(
-    motion, t_end: float, n_samples: int = 4096, samples=None
+    motion, t_end: float, n_samples: int = 1024, samples=None
 ) -> tuple[float, float]:
     """(ω_exc, Ω_max) of a prescribed motion [rad/time].
 
     ω_exc: the frequency below which 99.9 % of the energy of dA_k/dt lies, over
     the active sets (each normalized to unit energy); Ω_max: the largest |ω(t)|.
     ``samples`` — the output of :func:`sample_motion` — avoids sampling twice.
+    If ω_exc lies above 1/8 of the Nyquist frequency of the samples, the motion is
+    resampled 4× finer (up to 65536 samples) so that the spectrum is resolved.
     """
-    times, coeff, omega = (
-        samples if samples is not None else sample_motion(motion, t_end, n_samples)
-    )
+    while True:
+        if samples is None:
+            samples = sample_motion(motion, t_end, n_samples)
+        omega_exc, omega_max, nyquist = _bandwidth_of_samples(samples)
+        n = samples[0].size
+        if omega_exc <= nyquist / 8 or n >= 65536:
+            return omega_exc, omega_max
+        samples, n_samples = None, 4 * n
+
+
+def _bandwidth_of_samples(samples) -> tuple[float, float, float]:
+    times, coeff, omega = samples
     rates = np.linalg.norm(omega, axis=1)
+    freqs = 2 * np.pi * np.fft.rfftfreq(times.size, d=times[1] - times[0])
     derivative = np.gradient(coeff, times, axis=0)
     spectrum = np.abs(np.fft.rfft(derivative, axis=0)) ** 2
     energy = spectrum.sum(axis=0)
     active = energy > 1e-24 * max(energy.max(), 1e-300)
     if not active.any():
-        return 0.0, float(rates.max())
+        return 0.0, float(rates.max()), float(freqs[-1])
     normalized = (spectrum[:, active] / energy[active]).sum(axis=1)
     cumulative = np.cumsum(normalized) / normalized.sum()
-    freqs = 2 * np.pi * np.fft.rfftfreq(times.size, d=times[1] - times[0])
     omega_exc = float(freqs[np.searchsorted(cumulative, _ENERGY_FRACTION)])
-    return omega_exc, float(rates.max())
+    return omega_exc, float(rates.max()), float(freqs[-1])
 
 
 def mode_cutoff(motion, t_end: float, samples=None) -> tuple[float, str]:
@@ -144,10 +181,14 @@ def mode_cutoff(motion, t_end: float, samples=None) -> tuple[float, str]:
 def mesh_error_estimate(
     spec: PreprocessSpec, n_modes: int, tolerance: float, known_omega: np.ndarray | None = None
 ):
-    """Estimated relative frequency error of the first ``n_modes`` modes.
+    """P1 against P2 on the spec's own mesh, for meshes the spec cannot resize.
 
-    ``known_omega`` — the spec's own frequencies, when already computed — saves
-    one modal analysis; only the coarser discretization is then solved.
+    Where a geometry script's parameters fix the mesh (no ``[mesh] size``), the
+    first ``n_modes`` frequencies of the other Lagrange degree are solved on the
+    same mesh; their difference bounds the P1 error (it says nothing about the P2
+    error — compare two values of the script's parameters for that).  Specs with a
+    size go through :func:`choose_mesh` instead.  ``known_omega`` — the spec's own
+    frequencies, when already computed — saves one modal analysis.
 
     Returns
     -------
@@ -163,30 +204,262 @@ def mesh_error_estimate(
             "geometry script's parameters; compare two values of it to check convergence)",
         )
     p = spec.mesh.order
-    if spec.mesh.size is not None:
-        h = spec.mesh.size
-        fine = known_omega[:n_modes] if known_omega is not None else modal_analysis(spec, n_modes)
-        coarse_spec = dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, size=2 * h))
-        coarse = modal_analysis(coarse_spec, n_modes)
-        k = min(fine.size, coarse.size)
-        err = float(np.max(np.abs(coarse[:k] - fine[:k]) / fine[:k]) / (2 ** (2 * p) - 1))
-        suggested = h * (tolerance / err) ** (1.0 / (2 * p)) if err > tolerance else None
-        why = (
-            f"mesh: modes at h = {h:g} and 2h give an estimated frequency error {err:.2e} at h "
-            f"(Richardson, O(h^{2 * p}))"
-            + (f"; refine to h ≈ {suggested:.3g}" if suggested else " — within tolerance")
-        )
-        return err, suggested, why
     other = dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, order=1 if p == 2 else 2))
     a = known_omega[:n_modes] if known_omega is not None else modal_analysis(spec, n_modes)
     b = modal_analysis(other, n_modes)
     k = min(a.size, b.size)
     diff = float(np.max(np.abs(a[:k] - b[:k]) / np.maximum(a[:k], b[:k])))
-    why = (
-        f"mesh: P1 and P2 on the same mesh differ by {diff:.2e} in the kept frequencies "
-        f"(bounds the P1 error; {'P2 is used' if p == 2 else 'consider order = 2'})"
+    why = f"mesh: P1 and P2 on the same mesh differ by {diff:.2e} in the kept frequencies " + (
+        "(bounds the P1 error, not that of the P2 model used; the mesh is fixed by the "
+        "geometry script's parameters — compare two of their values to check it)"
+        if p == 2
+        else "(bounds the P1 error; consider order = 2)"
     )
     return (diff if p == 1 else None), None, why
+
+
+#: Relative response error per relative frequency error of the kept modes: the
+#: quasi-static deflection under the inertia loads scales as 1/ω², so δu/u ≈ 2 δω/ω.
+RESPONSE_PER_FREQUENCY = 2.0
+#: Safety factor on the estimated mesh error of the response (the estimate comes from
+#: two coarse, non-nested meshes and assumes the asymptotic rate; the 2× relation
+#: ignores the phase error of the oscillating part).
+MESH_SAFETY = 1.5
+_MIN_CELL_RATIO = 1.25  # probe meshes must differ this much in cell count (r³)
+_MAX_PROBE_DOUBLINGS = 4  # probes at 2h, 4h, … 16h
+_MAX_REFINE_STEPS = 8
+
+
+@dataclass
+class MeshLevel:
+    """One mesh of the adequacy study: gmsh size, cell count, frequencies (if solved)."""
+
+    size: float
+    n_cells: int
+    omega: np.ndarray | None = None
+
+
+@dataclass
+class MeshChoice:
+    """What :func:`choose_mesh` decided.
+
+    Attributes
+    ----------
+    mesh : preprocess.spec.MeshSpec
+        The mesh spec to build (the user's own when ``changed`` is False).
+    changed : bool
+    n_cells : int or None
+        Cells of the chosen mesh (None when not known before the build).
+    coefficient : float or None
+        Estimated relative frequency error of a mesh of N cells is
+        ``coefficient · N^(−2p/3)`` (None: no estimate).
+    levels : list of MeshLevel
+        Every mesh generated for the decision (probes solved, sizes only counted).
+    reasons : list of str
+    """
+
+    mesh: object
+    changed: bool
+    n_cells: int | None
+    coefficient: float | None
+    levels: list[MeshLevel]
+    reasons: list[str]
+
+    def error(self, n_cells: int) -> float | None:
+        """Estimated relative frequency error of the kept modes on a mesh of ``n_cells``."""
+        if self.coefficient is None:
+            return None
+        p = self.mesh.order
+        return float(self.coefficient * n_cells ** (-2.0 * p / 3.0))
+
+
+class _GmshSession:
+    """One gmsh session holding the spec's geometry, meshed at several sizes in turn.
+
+    The geometry (CAD import, physical groups, clamp selection) is built once; each
+    :meth:`level` clears the mesh and regenerates it with the same options
+    :func:`preprocess.mesh.mesh_body` uses, so a size gives the same mesh here as in
+    the build.
+    """
+
+    def __init__(self, spec: PreprocessSpec):
+        import gmsh
+
+        from . import mesh as meshing
+
+        self.spec = spec
+        gmsh.initialize(readConfigFiles=False)
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.option.setNumber("General.Verbosity", 1)
+        try:
+            gmsh.clear()
+            meshing.build_gmsh_model(spec.mesh, spec.clamp)
+            meshing._keep_only_clamp_surface_group(spec.clamp.group)
+            if spec.mesh.size is not None:
+                self.base_size = float(spec.mesh.size)
+            else:
+                self.base_size = meshing.smallest_feature() / spec.mesh.elements_per_feature
+        except BaseException:
+            gmsh.finalize()
+            raise
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        import gmsh
+
+        gmsh.finalize()
+
+    def level(self, size: float, cutoff: float | None = None, solve=None) -> MeshLevel:
+        """Mesh at ``size`` and count the cells; if ``cutoff`` is given (and
+        ``solve(n_cells)`` agrees), also solve the lowest modes below it on that mesh."""
+        import gmsh
+        from mpi4py import MPI
+
+        from . import fem
+        from . import mesh as meshing
+
+        mesh_spec = dataclasses.replace(self.spec.mesh, size=float(size), elements_per_feature=None)
+        gmsh.model.mesh.clear()
+        meshing._generate(mesh_spec)
+        _, etags, _ = gmsh.model.mesh.getElements(3)
+        n_cells = int(sum(len(t) for t in etags))
+        if cutoff is None or (solve is not None and not solve(n_cells)):
+            return MeshLevel(float(size), n_cells)
+        volumes, surfaces = meshing._physical_names(3), meshing._physical_names(2)
+        n_nodes = int(gmsh.model.mesh.getNodes()[0].size)
+        dmesh, cell_tags, facet_tags = fem.mesh_from_gmsh(gmsh.model, MPI.COMM_WORLD)
+        body = meshing.MeshedBody(dmesh, cell_tags, facet_tags, volumes, surfaces, n_nodes)
+        return MeshLevel(float(size), n_cells, _lowest_modes(self.spec, body, cutoff))
+
+
+def _lowest_modes(spec: PreprocessSpec, body, cutoff: float, count: int = 3) -> np.ndarray:
+    """Frequencies below ``cutoff`` (at least the first) of a meshed body [rad/time].
+
+    ``count`` modes are solved (cheaper than SLEPc's 12 for a frequency limit); only
+    if all of them lie below the cutoff are all modes below it solved."""
+    from . import fem, modes
+    from .pipeline import _stiffness_and_mass
+
+    disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
+    stiffness, mass, _ = _stiffness_and_mass(disc)
+    rows = np.zeros((3, 3 * disc.n_nodes))
+    omega = modes.compute_modes(stiffness, mass, ModesSpec(count=count), rows).omega
+    if omega[-1] < cutoff:
+        limit = ModesSpec(count=None, max_frequency_hz=cutoff / (2 * np.pi))
+        omega = modes.compute_modes(stiffness, mass, limit, rows).omega
+    return np.asarray(omega[: max(1, int(np.searchsorted(omega, cutoff)))], dtype=float)
+
+
+def richardson_coefficient(fine: MeshLevel, coarse: MeshLevel, order: int) -> float:
+    """c in ``|ω_N − ω_∞| / ω_∞ ≈ c · N^(−2p/3)`` from two meshes of N_f > N_c cells.
+
+    Lagrange degree p: frequency errors O(h^{2p}), and h ∝ N^{−1/3} for a fixed
+    geometry (the cell count measures the size gmsh really used, which the nominal
+    size does not where features limit it).  Per mode ω = ω_∞ + C N^{−2p/3};
+    the largest |C| / ω_∞ over the modes both meshes have is returned.
+    """
+    k = min(fine.omega.size, coarse.omega.size)
+    q = 2.0 * order / 3.0
+    xf, xc = fine.n_cells ** (-q), coarse.n_cells ** (-q)
+    c = (coarse.omega[:k] - fine.omega[:k]) / (xc - xf)
+    limit = fine.omega[:k] - c * xf
+    return float(np.max(np.abs(c) / np.abs(limit)))
+
+
+def choose_mesh(spec: PreprocessSpec, cutoff: float, tolerance: float) -> MeshChoice:
+    """Pick the coarsest mesh whose estimated error meets ``tolerance`` — before building.
+
+    For a spec with ``[mesh] size`` h (or ``elements_per_feature``, h = smallest
+    feature / n):
+
+    1. *probes*: the geometry is meshed at 2h, 4h, … (gmsh only, cheap) and the modes
+       below ω_c are solved on the finest probe and on the first coarser one with at
+       least 1.25× fewer cells (meshes that gmsh makes identical are skipped);
+    2. *estimate*: Richardson with the rate O(h^{2p}), h ∝ N^{−1/3}
+       (:func:`richardson_coefficient`) gives the relative frequency error e(N) of
+       the kept modes on any mesh of N cells;
+    3. *criterion*: the response error is ≈ 2 e (quasi-static deflection ∝ 1/ω²);
+       a mesh is adequate when ``MESH_SAFETY · 2 · e(N) ≤ tolerance``, i.e.
+       N ≥ N* = (c / e_allowed)^{3/(2p)};
+    4. *choice*: the coarsest of the probe meshes, the spec's own mesh and sizes
+       refined from h (by (N/N*)^{1/3}, at least ×0.8 a step), in that order, with
+       N ≥ N* — the model is then built once, on that mesh.
+
+    No estimate (the spec's mesh is kept) when gmsh gives fewer than two distinct
+    probe meshes.
+    """
+    with _GmshSession(spec) as session:
+        return _choose_mesh(session, spec, cutoff, tolerance)
+
+
+def _choose_mesh(session, spec, cutoff, tolerance) -> MeshChoice:
+    h = session.base_size
+    p = spec.mesh.order
+    allowed = tolerance / (RESPONSE_PER_FREQUENCY * MESH_SAFETY)
+    levels: list[MeshLevel] = []
+    fine = session.level(2 * h, cutoff)
+    levels.append(fine)
+    coarse = None
+    for j in range(2, _MAX_PROBE_DOUBLINGS + 1):
+        level = session.level(2**j * h, cutoff, solve=lambda n: fine.n_cells >= _MIN_CELL_RATIO * n)
+        levels.append(level)
+        if level.omega is not None:
+            coarse = level
+            break
+    if coarse is None:
+        return MeshChoice(
+            spec.mesh,
+            False,
+            None,
+            None,
+            levels,
+            [
+                f"mesh: not estimated — gmsh gives the same mesh ({fine.n_cells} cells) from "
+                f"size {2 * h:.3g} to {2**_MAX_PROBE_DOUBLINGS * h:.3g}; the spec's mesh is kept"
+            ],
+        )
+    coef = richardson_coefficient(fine, coarse, p)
+    needed = (coef / allowed) ** (3.0 / (2 * p))
+    reasons = [
+        f"mesh: modes below ω_c on probe meshes of {fine.n_cells} cells (size {fine.size:.3g}) "
+        f"and {coarse.n_cells} cells (size {coarse.size:.3g}) → estimated frequency error "
+        f"e(N) = {coef:.3g} N^(-{2 * p}/3) (Richardson, O(h^{2 * p}), h ∝ N^(-1/3)); "
+        f"adequate if {MESH_SAFETY:g} × {RESPONSE_PER_FREQUENCY:g} e ≤ {tolerance:.1%} "
+        f"(response ∝ 1/ω², safety {MESH_SAFETY:g}) → e ≤ {allowed:.2%}, N ≥ {needed:.0f} cells"
+    ]
+
+    def chosen(level: MeshLevel, why: str) -> MeshChoice:
+        own = level.size == h
+        mesh = (
+            spec.mesh
+            if own
+            else dataclasses.replace(spec.mesh, size=level.size, elements_per_feature=None)
+        )
+        e = coef * level.n_cells ** (-2.0 * p / 3.0)
+        reasons.append(
+            f"mesh: {why} — size {level.size:.3g}, {level.n_cells} cells, estimated frequency "
+            f"error {e:.2%} (response ≈ {RESPONSE_PER_FREQUENCY * e:.2%})"
+        )
+        return MeshChoice(mesh, not own, level.n_cells, coef, levels, reasons)
+
+    probes = sorted((lv for lv in levels if lv.size > h), key=lambda lv: -lv.size)
+    for level in probes:
+        if level.n_cells >= needed:
+            return chosen(level, f"coarser than the spec's size {h:.3g} and still adequate")
+    level = session.level(h)
+    levels.append(level)
+    if level.n_cells >= needed:
+        return chosen(level, "the spec's own size is adequate (the coarser probes are not)")
+    size = h
+    for _ in range(_MAX_REFINE_STEPS):
+        size *= min(0.8, (level.n_cells / needed) ** (1.0 / 3.0))
+        level = session.level(size)
+        levels.append(level)
+        if level.n_cells >= needed:
+            return chosen(level, f"refined from the spec's size {h:.3g} (too coarse)")
+    return chosen(level, "refined as far as allowed, still short of the criterion")
 
 
 def steps_per_period(tolerance: float) -> int:
@@ -244,8 +517,11 @@ def choose_fidelity(
 
     One model build does the work: the modes below ω_c (SLEPc asked for all of
     them), static solves only for the excited load sets, static correction for
-    those the modes miss by more than ``tolerance``.  The mesh check (optional)
-    costs extra modal analyses on a coarser discretization.
+    those the modes miss by more than ``tolerance``.  For a spec with ``[mesh] size``
+    (or ``elements_per_feature``) the mesh is chosen first (:func:`choose_mesh`: two
+    modal analyses on coarser probe meshes, gmsh-only cell counts) and the model is
+    built once on it; for a mesh fixed by a geometry script the P1/P2 comparison of
+    :func:`mesh_error_estimate` is reported after the build.
 
     Parameters
     ----------
@@ -256,7 +532,8 @@ def choose_fidelity(
     tolerance : float
         Target relative accuracy (static truncation, mesh frequencies, couple sets).
     check_mesh : bool
-        Estimate the discretization error of the kept modes (and suggest a size).
+        Estimate the discretization error of the kept modes and, where the spec gives
+        a size, choose the mesh by it (False: build on the spec's mesh unchecked).
 
     Returns
     -------
@@ -277,9 +554,15 @@ def choose_fidelity(
     below = ModesSpec(count=None, max_frequency_hz=cutoff / (2 * np.pi))
     structural = bool(spec.groups)
     load_sets_table = dict(spec.load_sets)
+    mesh_choice = None
+    resizable = spec.mesh.size is not None or spec.mesh.elements_per_feature is not None
+    if check_mesh and not structural and resizable:
+        mesh_choice = choose_mesh(spec, cutoff, tolerance)
+        reasons.extend(mesh_choice.reasons)
+    base = spec if mesh_choice is None else dataclasses.replace(spec, mesh=mesh_choice.mesh)
 
     def build(modes_spec, table):
-        trial_spec = dataclasses.replace(spec, modes=modes_spec, load_sets=table)
+        trial_spec = dataclasses.replace(base, modes=modes_spec, load_sets=table)
         return trial_spec, build_model(
             trial_spec,
             quiet=True,
@@ -348,20 +631,21 @@ def choose_fidelity(
         not in str(report.model.metadata.get("static_correction_modes", "")).split(",")
     ]
     mesh_error = None
-    mesh = spec.mesh
-    if check_mesh:
-        mesh_error, suggested, why = mesh_error_estimate(
+    if mesh_choice is not None:
+        mesh_error = mesh_choice.error(int(report.n_cells))
+        if mesh_choice.n_cells is not None and int(report.n_cells) != mesh_choice.n_cells:
+            reasons.append(
+                f"mesh: the build has {report.n_cells} cells (gmsh gave {mesh_choice.n_cells} "
+                "in the study); estimated frequency error there "
+                + (f"{mesh_error:.2%}" if mesh_error is not None else "unknown")
+            )
+    elif check_mesh:
+        mesh_error, _, why = mesh_error_estimate(
             spec, max(n_vibration, 1), tolerance, report.model.omega[vibration]
         )
         reasons.append(why)
-        if suggested is not None:
-            mesh = dataclasses.replace(mesh, size=suggested)
-            reasons.append(
-                "  (the model was built at the spec's size; rebuild at the suggested one)"
-            )
     chosen = dataclasses.replace(
         chosen_spec,
-        mesh=mesh,
         modes=ModesSpec(
             count=n_vibration,
             static_correction=tuple(LOAD_SET_NAMES.index(s) for s in sets),

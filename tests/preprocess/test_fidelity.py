@@ -9,6 +9,7 @@ accuracy-vs-speed benchmark's job.)
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -48,8 +49,6 @@ def _spec():
 
 
 def test_auto_fidelity_meets_tolerance_with_fewer_modes():
-    import dataclasses
-
     from dynamics.simulate import simulate_prescribed
     from preprocess.fidelity import choose_fidelity
     from preprocess.pipeline import build_model
@@ -74,3 +73,73 @@ def test_auto_fidelity_meets_tolerance_with_fewer_modes():
     peak = np.abs(u_ref).max()
     assert np.abs(u_auto - u_ref).max() < tolerance * peak
     assert dataclasses.is_dataclass(choice.spec)
+
+
+def test_richardson_coefficient_recovers_the_error_law():
+    """Two meshes of frequencies ω_∞ (1 + c N^(−4/3)) (P2: O(h⁴), h ∝ N^(−1/3)) give back c
+    and hence the exact error on any third mesh (to round-off, 1e-9)."""
+    from preprocess.fidelity import MeshLevel, richardson_coefficient
+
+    limit = np.array([100.0, 250.0])
+    c = np.array([30.0, 45.0])
+
+    def level(n):
+        return MeshLevel(0.0, n, limit * (1 + c * n ** (-4 / 3)))
+
+    coef = richardson_coefficient(level(900), level(300), order=2)
+    assert coef == pytest.approx(45.0, rel=1e-9)  # the worse mode
+    n = 5000
+    assert coef * n ** (-4 / 3) == pytest.approx(np.max(c * n ** (-4 / 3)), rel=1e-9)
+
+
+def _plate_spec(size):
+    from preprocess.spec import load_spec
+
+    spec = load_spec(REPO / "meshes" / "plate_with_hole.toml")
+    return dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, size=size))
+
+
+@pytest.fixture(scope="module")
+def plate_reference_omega1():
+    """First frequency of the STEP plate on a fine mesh (size 0.012, 1895 P2 tets)."""
+    from preprocess.pipeline import modal_analysis
+
+    return float(modal_analysis(_plate_spec(0.012), 1)[0])
+
+
+def test_auto_refines_a_too_coarse_cad_mesh_and_builds_once_on_it(plate_reference_omega1):
+    """Plate at size 0.05 (386 cells, ω₁ ≈ 1.2 % above the fine-mesh value): for a 3 %
+    tolerance the criterion 1.5 × 2 e ≤ 3 % asks e ≤ 1 %, so auto must refine; the model
+    it builds must then have ω₁ within 1 % of the fine mesh's, and its own error estimate
+    must agree with that observed error within a factor 2."""
+    from preprocess.fidelity import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_fidelity
+
+    omega1 = 356.8
+    period = 2 * np.pi / omega1
+    motion = SpinUp([0, 1, 0], 1.5 * omega1, 5 * period)
+    tolerance = 0.03
+    choice = choose_fidelity(_plate_spec(0.05), motion, 8 * period, tolerance)
+    allowed = tolerance / (RESPONSE_PER_FREQUENCY * MESH_SAFETY)
+    assert choice.spec.mesh.size < 0.05
+    assert choice.report.n_cells > 386
+    assert any("refined" in r for r in choice.reasons)
+    built = float(choice.report.model.omega[0])
+    observed = (built - plate_reference_omega1) / plate_reference_omega1
+    assert 0 < observed < allowed
+    assert 0.5 < choice.mesh_error / observed < 2.0
+
+
+def test_auto_coarsens_when_the_tolerance_allows(plate_reference_omega1):
+    """With a 15 % tolerance (e ≤ 5 %) the 0.2-size probe mesh (≈ 200 cells) suffices:
+    auto picks it over the spec's 0.05, and its ω₁ really is within 5 % of the fine mesh's."""
+    from preprocess.fidelity import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
+    from preprocess.pipeline import modal_analysis
+
+    tolerance = 0.15
+    spec = _plate_spec(0.05)
+    choice = choose_mesh(spec, 1000.0, tolerance)
+    assert choice.changed and choice.mesh.size > 0.05 and choice.n_cells < 386
+    omega = float(modal_analysis(dataclasses.replace(spec, mesh=choice.mesh), 1)[0])
+    observed = (omega - plate_reference_omega1) / plate_reference_omega1
+    assert 0 < observed < tolerance / (RESPONSE_PER_FREQUENCY * MESH_SAFETY)
+    assert choice.error(choice.n_cells) >= observed  # the estimate is not optimistic here
