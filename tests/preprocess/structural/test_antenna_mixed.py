@@ -116,3 +116,20 @@ def test_spin_up_present_bounded_conventional_unbounded(models):
     assert np.abs(present).max() < 10.0
     assert np.abs(conventional[-1]).max() > 1e3
     assert present[:, 1][np.abs(present[:, 1]).argmax()] == pytest.approx(SHIPPED_B2_PEAK, rel=0.05)
+
+
+def test_shipped_scene_is_the_papers_spin_up():
+    """scenes/antenna_mixed_spinup.toml: Eq. 1 about b1 to π rad/s in 30 s, run 60 s, on
+    this spec (issue 6's numbers, exactly)."""
+    from dynamics.scene import load_scene_motion
+
+    path = REPO / "scenes" / "antenna_mixed_spinup.toml"
+    motion, duration = load_scene_motion(path)
+    assert duration == 60.0
+    np.testing.assert_array_equal(motion.axis, [1.0, 0.0, 0.0])
+    assert motion.final_rate == pytest.approx(math.pi, rel=1e-15)
+    assert motion.rise_time == 30.0
+    scene = tomllib.loads(path.read_text())
+    spec = (path.parent / scene["scene"]["spec"]).resolve()
+    assert spec == REPO / "meshes" / "antenna_mixed.toml"
+    assert scene["output"]["points"][0]["position"] == [255.6, 0.0, -89.0]
