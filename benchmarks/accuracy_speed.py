@@ -18,7 +18,7 @@ meshing) and simulation, shown separately.  Writes ``accuracy-speed.png``,
 ``accuracy-speed.md`` and ``accuracy-speed.json`` to ``--out-dir`` (default
 ``docs/``).
 
-    .venv/bin/python benchmarks/accuracy_speed.py            # default, ~10 min on 2 cores
+    .venv/bin/python benchmarks/accuracy_speed.py            # default, ~6 min on 2 cores
     .venv/bin/python benchmarks/accuracy_speed.py --quick    # CI size, < 1 min
 """
 
@@ -225,6 +225,9 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
         "node": model.nodes[node].tolist(),
         "error": common.peak_relative_error(res.t, u, t_ref, u_ref),
         "reasons": choice.reasons,
+        "n_cells": int(choice.report.n_cells),
+        "built_size": choice.spec.mesh.size,
+        "mesh_error_estimate": choice.mesh_error,
     }
     if same_mesh_ref is not None:
         entry["error_same_mesh"] = common.peak_relative_error(
@@ -235,30 +238,55 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
 
 def auto_verdict(res: dict) -> list[str]:
     """Issue 7's check: auto meets the tolerance against the truth, within 1.5× the
-    total wall time of the cheapest manual reduced model that meets it too."""
+    total wall time of the cheapest manual reduced model that meets it too.
+
+    The bound is judged against the cheapest manual setting on *any* of the
+    benchmark's meshes (what a user who knew the answer would pick).  For
+    information each line also gives the ratio to the cheapest manual setting on the
+    mesh auto actually built (same DOF count), when the benchmark has one.
+    """
     runs = res["runs"]
     manual = [r for r in runs if r["kind"] == "present" and r["error"] <= AUTO_TOLERANCE]
     cheapest = min(manual, key=lambda r: r["total_s"], default=None)
+    level_of = {r["n_dofs"]: r["mesh"] for r in runs if r["kind"] == "present"}
     lines = []
     for a in (r for r in runs if r["kind"] == "auto"):
         ok_err = a["error"] <= AUTO_TOLERANCE
+        built = level_of.get(a["n_dofs"])
+        where = (
+            f"built on the {built} mesh" if built else f"built on its own mesh, {a['n_dofs']} DOFs"
+        ) + (f", size {a['built_size']:g}" if a.get("built_size") else "")
+        est = a.get("mesh_error_estimate")
+        if est is not None and a.get("built_size"):
+            where += f", estimated mesh error of the response ≈ {2 * est:.2%}"
         if cheapest is None:
             lines.append(
-                f"* auto ({a['mesh']} mesh): error {_fmt_err(a['error'])}; no manual "
-                f"setting meets {AUTO_TOLERANCE:.0%}"
+                f"* auto ({a['mesh']}-mesh spec, {where}): error {_fmt_err(a['error'])}; no "
+                f"manual setting meets {AUTO_TOLERANCE:.0%}"
             )
             continue
         ratio = a["total_s"] / cheapest["total_s"]
         verdict = "meets both" if ok_err and ratio <= 1.5 else "FAILS"
         sc = ", ".join(a["static_correction"])
+        same = [r for r in manual if r["n_dofs"] == a["n_dofs"]]
+        same_cheapest = min(same, key=lambda r: r["total_s"], default=None)
+        if same_cheapest is not None:
+            same_line = (
+                f"; on the mesh auto built: {a['total_s'] / same_cheapest['total_s']:.2f}× the "
+                f"cheapest manual setting there ({_label(same_cheapest)}, "
+                f"{same_cheapest['steps_per_period']} steps/P₁, {same_cheapest['total_s']:.2f} s)"
+            )
+        else:
+            same_line = "; the benchmark has no manual runs on the mesh auto built"
         lines.append(
-            f"* auto ({a['mesh']} mesh: ν = {a['n_vibration_modes']}"
+            f"* auto ({a['mesh']}-mesh spec, {where}: ν = {a['n_vibration_modes']}"
             f"{' + static corr. ' + sc if sc else ''}"
             f", {a['steps_per_period']} steps/P₁): error {_fmt_err(a['error'])} "
             f"(tolerance {AUTO_TOLERANCE:.0%}) in {a['total_s']:.2f} s = {ratio:.2f}× the cheapest "
-            f"manual setting within the tolerance ({_label(cheapest)}, {cheapest['mesh']} mesh, "
-            f"{cheapest['steps_per_period']} steps/P₁, {cheapest['total_s']:.2f} s) — {verdict} "
-            "(issue 7: within tolerance and ≤ 1.5×)"
+            f"manual setting within the tolerance on any mesh ({_label(cheapest)}, "
+            f"{cheapest['mesh']} mesh, {cheapest['steps_per_period']} steps/P₁, "
+            f"{cheapest['total_s']:.2f} s) — {verdict} (issue 7's bound, judged on this "
+            f"ratio: within tolerance and ≤ 1.5×){same_line}"
         )
     return lines
 
@@ -634,6 +662,19 @@ def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], 
         "full-order runs the meshing) and simulation (generalized-α ρ∞ = 0.9 of",
         "`dynamics.simulate.simulate_prescribed`; the full-order time stepping), measured in",
         "this run, one at a time.",
+        "",
+        f'**`fidelity = "auto"`** (issue 7, tolerance {AUTO_TOLERANCE:.0%}) is timed from the',
+        "spec to the finished simulation: its preprocessing is the whole `choose_fidelity` call",
+        "(motion sampling, the mesh study, the one model build). Where the spec gives",
+        "`[mesh] size` (the plate) auto chooses the mesh: modes on two coarser probe meshes give",
+        "a Richardson estimate e(N) of the frequency error relative to the *converged* solution,",
+        "and the coarsest mesh with 1.5 × 2e ≤ tolerance is built (response ∝ 1/ω², safety",
+        "factor 1.5). Where a geometry script fixes the mesh (the cantilever) auto builds on it",
+        "and only reports the P1/P2 difference. Issue 7's bound is judged against the cheapest",
+        "manual setting within the tolerance on *any* mesh of the benchmark; the ratio to the",
+        "cheapest manual setting on the mesh auto built is given too. Note that the truth is",
+        "itself a finite mesh: a mesh auto rejects by its converged-solution criterion can still",
+        "be within the tolerance of the truth.",
         "",
         f"![accuracy vs wall time]({png.name})",
         "",
