@@ -39,16 +39,17 @@ at every junction.  Mesh sizes: ``size_reflector`` on the reflector, rim and rib
 from __future__ import annotations
 
 import math
+import runpy
+from pathlib import Path
 
 import numpy as np
 
 __all__ = ["build", "paraboloid_vertex_x"]
 
-
-def paraboloid_vertex_x(node_point: tuple[float, float, float], focal_length: float) -> float:
-    """x of the paraboloid's vertex so that its surface passes through ``node_point`` [in]."""
-    x, y, z = node_point
-    return x - (y * y + z * z) / (4.0 * focal_length)
+# the reflector is placed exactly as in the solid model (one definition of it)
+paraboloid_vertex_x = runpy.run_path(str(Path(__file__).with_name("antenna.py")))[
+    "paraboloid_vertex_x"
+]
 
 
 def _reflector_surface(occ, vertex_x, focal_length, zc, ra, margin):
