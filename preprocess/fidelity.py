@@ -339,12 +339,10 @@ def _lowest_modes(spec: PreprocessSpec, body, cutoff: float, count: int = 3) -> 
 
     ``count`` modes are solved (cheaper than SLEPc's 12 for a frequency limit); only
     if all of them lie below the cutoff are all modes below it solved."""
-    from . import fem, modes
-    from .pipeline import _stiffness_and_mass
+    from . import modes
+    from .pipeline import solid_eigenproblem
 
-    disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
-    stiffness, mass, _ = _stiffness_and_mass(disc)
-    rows = np.zeros((3, 3 * disc.n_nodes))
+    stiffness, mass, rows = solid_eigenproblem(spec, body)
     omega = modes.compute_modes(stiffness, mass, ModesSpec(count=count), rows).omega
     if omega[-1] < cutoff:
         limit = ModesSpec(count=None, max_frequency_hz=cutoff / (2 * np.pi))

@@ -30,7 +30,7 @@ from .progress import StageTimer
 from .solver import matrix_times_columns
 from .spec import PreprocessSpec
 
-__all__ = ["PipelineReport", "build_model", "modal_analysis"]
+__all__ = ["PipelineReport", "build_model", "modal_analysis", "solid_eigenproblem"]
 
 
 @dataclass
@@ -244,6 +244,19 @@ def _stiffness_and_mass(disc):
     return stiffness, mass, m_form
 
 
+def solid_eigenproblem(spec: PreprocessSpec, body):
+    """K, M and (zero) momentum rows of a meshed solid body, for frequency-only solves.
+
+    Returns
+    -------
+    (stiffness, mass, rows)
+        PETSc matrices and a (3, n_dofs) array of zeros (no mode orientation wanted).
+    """
+    disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
+    stiffness, mass, _ = _stiffness_and_mass(disc)
+    return stiffness, mass, np.zeros((3, 3 * disc.n_nodes))
+
+
 def modal_analysis(
     spec: PreprocessSpec, n_modes: int, *, max_frequency: float | None = None
 ) -> np.ndarray:
@@ -270,10 +283,7 @@ def modal_analysis(
 
     if uses_structural_families(spec):
         return build_structural_model(spec, quiet=True).model.omega
-    body = mesh.mesh_body(spec.mesh, spec.clamp)
-    disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
-    stiffness, mass, _ = _stiffness_and_mass(disc)
-    rows = np.zeros((3, 3 * disc.n_nodes))
+    stiffness, mass, rows = solid_eigenproblem(spec, mesh.mesh_body(spec.mesh, spec.clamp))
     try:
         basis = modes.compute_modes(stiffness, mass, modes_spec, rows)
     except Exception:

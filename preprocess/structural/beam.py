@@ -257,7 +257,7 @@ def beam_block(group: BeamGroup, nodes: np.ndarray, lines: np.ndarray) -> Elemen
         axial = np.zeros(12)
         axial[0], axial[6] = -1.0 / L, 1.0 / L
         resultant[e, 0] = mat.youngs_modulus * sec.area * (axial @ t)
-        _, dtrans, _, drot = _interpolation(xi3, L)
+        _, dtrans, rot, drot = _interpolation(xi3, L)
         g_local = np.empty((n_res, 12, 12))
         g_local[0] = L * (
             np.einsum("q,qap,qak->pk", w3, dtrans, dtrans)
@@ -270,7 +270,6 @@ def beam_block(group: BeamGroup, nodes: np.ndarray, lines: np.ndarray) -> Elemen
             du, dth = dtrans[iq], drot[iq]
             g_local[1 + 2 * iq] = -w3[iq] * L * (du.T @ skew_z @ dth + dth.T @ skew_z.T @ du)
             g_local[2 + 2 * iq] = w3[iq] * L * (du.T @ skew_y @ dth + dth.T @ skew_y.T @ du)
-        _, dtrans, rot, _ = _interpolation(xi3, L)
         d3h = np.array([12.0 / L**3, 6.0 / L**2, -12.0 / L**3, 6.0 / L**2])
         v3, w3_row = np.zeros(12), np.zeros(12)
         v3[[1, 5, 7, 11]] = d3h
