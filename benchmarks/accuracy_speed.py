@@ -414,9 +414,9 @@ def run_scene(scene: Scene, log=print) -> dict:
 
     for level, kwargs in scene.meshes.items():
         log(f"  modal models, {level} mesh ...")
-        model, build_s, n_dofs = common.build_timed(scene.spec(kwargs, scene.n_modes))
         for nu in scene.mode_counts:
-            sub = model.truncated(nu) if nu < model.n_modes else model
+            # each ν built on its own, as a user choosing ν would, and charged its build
+            sub, build_s, n_dofs = common.build_timed(scene.spec(kwargs, nu))
             for theory in ("present", "conventional"):
                 for steps in scene.modal_steps:
                     runs.append(record(sub, build_s, n_dofs, level, nu, (), theory, steps))
@@ -782,7 +782,9 @@ def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], 
         "|u_model − u_truth| of the dominant component at the output point, divided by",
         "max |u_truth|. **Wall time**: preprocess (model",
         "build: mesh, modes, static solves, S⁽ᵏ⁾, invariants — FFCx forms compiled beforehand; the",
-        "ν-mode models are truncations of one N-mode build, which is charged to each; for the",
+        "each ν-mode model is built on its own with ν modes and charged that build, as a user",
+        "choosing ν would pay (charging a truncation of one N-mode build would make the cheap",
+        "settings 1.1–1.2× dearer, `docs/auto-overhead.md`); for the",
         "full-order runs the meshing) and simulation (generalized-α ρ∞ = 0.9 of",
         "`dynamics.simulate.simulate_prescribed`; the full-order time stepping), measured in",
         "this run, one at a time.",

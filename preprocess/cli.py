@@ -13,7 +13,7 @@ from dynamics.errors import FlexbodyError
 
 __all__ = ["main"]
 
-_SUBCOMMANDS = ("build", "inspect", "reference", "mesh-check")
+_SUBCOMMANDS = ("build", "inspect", "reference", "mesh-check", "mesh-convergence")
 
 
 def _build(args: argparse.Namespace) -> int:
@@ -67,24 +67,7 @@ def _mesh_check(args: argparse.Namespace) -> int:
             "(density_parameters, size_parameters), so there is nothing to scale; add e.g. "
             'size = 0.01 or density_parameters = ["n_length"]'
         )
-    if args.scene and args.max_frequency_hz is not None:
-        raise InputError("give either --scene or --max-frequency-hz, not both")
-    if args.scene:
-        from dynamics.scene import load_scene_motion
-
-        from .fidelity import mode_cutoff
-
-        motion, duration = load_scene_motion(args.scene)
-        cutoff, why = mode_cutoff(motion, duration)
-        print(why)
-    elif args.max_frequency_hz is not None:
-        if not args.max_frequency_hz > 0:
-            raise InputError(f"--max-frequency-hz {args.max_frequency_hz}: must be > 0")
-        cutoff = 2 * np.pi * args.max_frequency_hz
-        print(f"modes checked: those below {args.max_frequency_hz:g} Hz (at least the first)")
-    else:
-        cutoff = 0.0
-        print("modes checked: the first (give --scene or --max-frequency-hz for more)")
+    cutoff = _checked_cutoff(args)
     choice = choose_mesh(spec, cutoff, args.tolerance)
     for line in choice.reasons:
         print(line)
@@ -95,11 +78,70 @@ def _mesh_check(args: argparse.Namespace) -> int:
         suggestion = f"[geometry] parameters: {parameter_values(mesh)}"
     else:
         suggestion = f"[mesh] size = {mesh.size:.4g}" if mesh.size else "the spec's [mesh]"
+    if mesh.surface_algorithm != spec.mesh.surface_algorithm:
+        suggestion += f' and [mesh] surface_algorithm = "{mesh.surface_algorithm}"'
     verdict = "keep the spec's mesh" if not choice.changed else f"suggested: {suggestion}"
-    if not choice.adequate:
+    if not choice.reliable:
+        verdict = (
+            "no mesh suggested: the estimate is unreliable (see above); the study stopped "
+            f"at {suggestion}"
+        )
+    elif not choice.adequate:
         verdict = f"finest mesh tried, still short of the criterion: {suggestion}"
     print(f"{verdict} (tolerance {args.tolerance:g} on the response)")
     return 0
+
+
+def _mesh_convergence(args: argparse.Namespace) -> int:
+    from .mesh_study import convergence_table
+    from .spec import load_spec
+
+    spec = load_spec(args.spec)
+    cutoff = _checked_cutoff(args)
+    levels = convergence_table(spec, args.scales, cutoff)
+    print("| scale | mesh | cells | ω [rad/time] | change from previous |")
+    print("|---|---|---|---|---|")
+    previous = None
+    for level in levels:
+        k = level.omega.size if previous is None else min(level.omega.size, previous.size)
+        change = (
+            "—"
+            if previous is None
+            else ", ".join(
+                f"{(a - b) / b:+.2%}" for a, b in zip(level.omega[:k], previous[:k], strict=True)
+            )
+        )
+        omega = ", ".join(f"{w:.6g}" for w in level.omega)
+        print(f"| {level.scale:g} | {level.describe()} | {level.n_cells} | {omega} | {change} |")
+        previous = level.omega
+    for level in levels:
+        if level.note:
+            print(f"scale {level.scale:g}: {level.note}")
+    return 0
+
+
+def _checked_cutoff(args: argparse.Namespace) -> float:
+    """ω_c from --scene or --max-frequency-hz (0: the first mode only); prints why."""
+    from dynamics.errors import InputError
+
+    if args.scene and args.max_frequency_hz is not None:
+        raise InputError("give either --scene or --max-frequency-hz, not both")
+    if args.scene:
+        from dynamics.scene import load_scene_motion
+
+        from .fidelity import mode_cutoff
+
+        motion, duration = load_scene_motion(args.scene)
+        cutoff, why = mode_cutoff(motion, duration)
+        print(why)
+        return cutoff
+    if args.max_frequency_hz is not None:
+        if not args.max_frequency_hz > 0:
+            raise InputError(f"--max-frequency-hz {args.max_frequency_hz}: must be > 0")
+        print(f"modes checked: those below {args.max_frequency_hz:g} Hz (at least the first)")
+        return 2 * np.pi * args.max_frequency_hz
+    print("modes checked: the first (give --scene or --max-frequency-hz for more)")
+    return 0.0
 
 
 def _reference(args: argparse.Namespace) -> int:
@@ -168,6 +210,24 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--scene", help="check the modes this scene's motion needs (ω_c)")
     m.add_argument("--max-frequency-hz", type=float, help="check the modes below this")
     m.set_defaults(handler=_mesh_check)
+    c = sub.add_parser(
+        "mesh-convergence",
+        help="solve the lowest modes on the spec's mesh scaled by each --scales value",
+        description="The by-hand mesh convergence check: the spec's mesh family (as "
+        "mesh-check scales it) at element size h / s for each s, and the modes below the "
+        "cutoff on each. Nothing is built.",
+    )
+    c.add_argument("spec", help="spec TOML that mesh-check accepts")
+    c.add_argument(
+        "--scales",
+        type=float,
+        nargs="+",
+        default=[0.5, 1.0, 2.0],
+        help="refinement factors s (element size h / s; default 0.5 1 2)",
+    )
+    c.add_argument("--scene", help="the modes this scene's motion needs (ω_c)")
+    c.add_argument("--max-frequency-hz", type=float, help="the modes below this")
+    c.set_defaults(handler=_mesh_convergence)
     r = sub.add_parser(
         "reference", help="full-order geometrically nonlinear FE run of a scene (the truth)"
     )

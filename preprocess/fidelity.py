@@ -265,6 +265,11 @@ def choose_fidelity(
     if check_mesh and resizable(spec):
         mesh_choice = choose_mesh(spec, cutoff, tolerance)
         reasons.extend(mesh_choice.reasons)
+        if not mesh_choice.reliable:
+            reasons.append(
+                "mesh: WARNING — the mesh error estimate is unreliable for this body (see "
+                f"above), so the {tolerance:.1%} tolerance is not guaranteed"
+            )
     base = spec if mesh_choice is None else dataclasses.replace(spec, mesh=mesh_choice.mesh)
 
     def build(modes_spec, table):

@@ -17,9 +17,10 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from .spec import ClampSelector, MeshSpec
+from .spec import SURFACE_ALGORITHMS, ClampSelector, MeshSpec
 
 __all__ = [
+    "MeshGenerationError",
     "MeshedBody",
     "load_geometry_source",
     "build_gmsh_model",
@@ -195,6 +196,29 @@ def build_gmsh_model(spec: MeshSpec, clamp: ClampSelector) -> None:
             )
 
 
+class MeshGenerationError(InputError):
+    """gmsh could not mesh the geometry with the spec's settings."""
+
+    def __init__(self, spec: MeshSpec, exc: Exception):
+        self.gmsh_message = str(exc)
+        how = f"size {spec.size:.4g}" if spec.size is not None else "its settings"
+        if spec.density_parameters or spec.size_parameters:
+            how = ", ".join(
+                f"{n} = {spec.parameters[n]}"
+                for n in (*spec.density_parameters, *spec.size_parameters)
+            )
+        algorithm = spec.surface_algorithm or "frontal-delaunay (gmsh's default)"
+        hint = (
+            'try [mesh] surface_algorithm = "meshadapt", or a slightly different element size'
+            if spec.surface_algorithm != "meshadapt"
+            else "try a slightly different element size"
+        )
+        super().__init__(
+            f"{spec.source}: gmsh could not mesh the geometry at {how} with the "
+            f"{algorithm} surface algorithm: {exc}; {hint}"
+        )
+
+
 def _keep_only_clamp_surface_group(clamp_group: str) -> None:
     """Drop surface groups other than the clamp: DOLFINx 0.5 facet tags cannot hold
     overlapping groups, and the solid pipeline needs only the clamp."""
@@ -236,16 +260,24 @@ def _generate(spec: MeshSpec) -> None:
     if size is not None:
         gmsh.option.setNumber("Mesh.MeshSizeMax", size)
         gmsh.option.setNumber("Mesh.MeshSizeMin", size / 4)
-    gmsh.model.mesh.generate(3)
-    if spec.element == "hex":
-        etypes, _, _ = gmsh.model.mesh.getElements(3)
-        names = {gmsh.model.mesh.getElementProperties(t)[0].split()[0] for t in etypes}
-        if names != {"Hexahedron"}:
-            gmsh.model.mesh.clear()
-            gmsh.option.setNumber("Mesh.RecombineAll", 1)
-            gmsh.option.setNumber("Mesh.Recombine3DAll", 1)
-            gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
-            gmsh.model.mesh.generate(3)
+    algorithm = gmsh.option.getNumber("Mesh.Algorithm")  # the script's or gmsh's default
+    if spec.surface_algorithm is not None:
+        gmsh.option.setNumber("Mesh.Algorithm", SURFACE_ALGORITHMS[spec.surface_algorithm])
+    try:
+        gmsh.model.mesh.generate(3)
+        if spec.element == "hex":
+            etypes, _, _ = gmsh.model.mesh.getElements(3)
+            names = {gmsh.model.mesh.getElementProperties(t)[0].split()[0] for t in etypes}
+            if names != {"Hexahedron"}:
+                gmsh.model.mesh.clear()
+                gmsh.option.setNumber("Mesh.RecombineAll", 1)
+                gmsh.option.setNumber("Mesh.Recombine3DAll", 1)
+                gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+                gmsh.model.mesh.generate(3)
+    except Exception as exc:  # gmsh raises plain Exceptions ("PLC Error: …")
+        raise MeshGenerationError(spec, exc) from exc
+    finally:
+        gmsh.option.setNumber("Mesh.Algorithm", algorithm)
 
 
 def mesh_body(spec: MeshSpec, clamp: ClampSelector, *, comm=None) -> MeshedBody:

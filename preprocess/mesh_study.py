@@ -45,6 +45,7 @@ __all__ = [
     "MeshLevel",
     "MeshingFailed",
     "choose_mesh",
+    "convergence_table",
     "mesh_error_estimate",
     "parameter_values",
     "resizable",
@@ -64,6 +65,10 @@ MESH_SAFETY = 2.0
 _MIN_CELL_RATIO = 1.25  # probe meshes must differ this much in cell count (r³)
 _MAX_PROBE_DOUBLINGS = 4  # probes at 2h, 4h, … 16h
 _MAX_REFINE_STEPS = 8
+#: The surface algorithm tried where gmsh's default fails on a mesh of the study
+#: (MeshAdapt: slower, but meshes the surfaces on which Frontal-Delaunay leaves
+#: degenerate triangles — the solid antenna at 1.25× finer sizes, docs/mesh-adequacy.md).
+FALLBACK_SURFACE_ALGORITHM = "meshadapt"
 
 
 def parameter_values(mesh: MeshSpec) -> str:
@@ -103,6 +108,9 @@ class MeshLevel:
         The mesh spec that makes this mesh.
     body : preprocess.mesh.MeshedBody or None
         The DOLFINx mesh, where the study made one (solved levels, the chosen one).
+    note : str
+        Why the mesh spec differs from the one asked for (a fallback surface
+        algorithm), or "".
     """
 
     size: float | None
@@ -111,13 +119,19 @@ class MeshLevel:
     scale: float = 1.0
     mesh: MeshSpec | None = None
     body: object = None
+    note: str = ""
 
     def describe(self) -> str:
+        algorithm = (
+            f", surface_algorithm {self.mesh.surface_algorithm}"
+            if self.mesh is not None and self.mesh.surface_algorithm
+            else ""
+        )
         if self.size is not None:
-            return f"size {self.size:.3g}"
+            return f"size {self.size:.3g}{algorithm}"
         if self.mesh is None:
             return ""
-        return parameter_values(self.mesh)
+        return parameter_values(self.mesh) + algorithm
 
 
 @dataclass
@@ -141,7 +155,11 @@ class MeshChoice:
         The chosen mesh as the study made it, for the build to reuse (None: mesh again).
     adequate : bool
         Whether the chosen mesh meets the criterion (False: the finest mesh the study
-        could make or was allowed to, still short of it; or no estimate).
+        could make or was allowed to, still short of it; no estimate; or an estimate
+        that a finer mesh showed to be unreliable).
+    reliable : bool
+        False where a mesh finer than the spec's contradicted the estimate (see
+        :func:`_check_on_finer_mesh`).
     exponent : float or None
         q of the error law ``e(N) = c N^(−q)``: rate / dimension (solids 2p/3, shells 1,
         beams 4).
@@ -156,6 +174,7 @@ class MeshChoice:
     body: object = None
     exponent: float | None = None
     adequate: bool = False
+    reliable: bool = True
 
     def error(self, n_cells: int) -> float | None:
         """Estimated relative frequency error of the kept modes on a mesh of ``n_cells``."""
@@ -175,7 +194,6 @@ class _MeshFamily:
     """
 
     def __init__(self, spec: PreprocessSpec):
-        import gmsh
 
         from . import mesh as meshing
 
@@ -191,21 +209,38 @@ class _MeshFamily:
 
             self.groups = parse_groups(spec.groups, spec.materials, spec.spec_path)
             return  # each level meshes in its own gmsh session (read_structural_mesh)
+        self._start_session()
+        if not self.by_parameters:
+            if spec.mesh.size is not None:
+                self.base_size = float(spec.mesh.size)
+            else:
+                self.base_size = meshing.smallest_feature() / spec.mesh.elements_per_feature
+
+    def _start_session(self) -> None:
+        """A fresh gmsh session; for a size-controlled spec with its geometry built."""
+        import gmsh
+
+        from . import mesh as meshing
+
         gmsh.initialize(readConfigFiles=False)
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.option.setNumber("General.Verbosity", 1)
         try:
             if not self.by_parameters:
                 gmsh.clear()
-                meshing.build_gmsh_model(spec.mesh, spec.clamp)
-                meshing._keep_only_clamp_surface_group(spec.clamp.group)
-                if spec.mesh.size is not None:
-                    self.base_size = float(spec.mesh.size)
-                else:
-                    self.base_size = meshing.smallest_feature() / spec.mesh.elements_per_feature
+                meshing.build_gmsh_model(self.spec.mesh, self.spec.clamp)
+                meshing._keep_only_clamp_surface_group(self.spec.clamp.group)
         except BaseException:
             gmsh.finalize()
             raise
+
+    def _restart_session(self) -> None:
+        """After a failed generation gmsh's later ``generate`` calls silently make no
+        cells (gmsh 4.8): finalize and start again."""
+        import gmsh
+
+        gmsh.finalize()
+        self._start_session()
 
     def __enter__(self):
         return self
@@ -246,31 +281,66 @@ class _MeshFamily:
         if self.structural:
             return self._structural_level(mesh_spec, scale, cutoff, solve)
         self.current = None  # gmsh's mesh is cleared below; set again once remade
+        note = ""
         try:
-            if self.by_parameters:
-                gmsh.clear()
-                meshing.build_gmsh_model(mesh_spec, self.spec.clamp)
-                meshing._keep_only_clamp_surface_group(self.spec.clamp.group)
-            else:
-                gmsh.model.mesh.clear()
-            meshing._generate(mesh_spec)
-        except InputError:
-            raise
-        except Exception as exc:  # gmsh raises plain Exceptions (e.g. "PLC Error")
-            raise MeshingFailed(
-                f"gmsh could not mesh {self.spec.mesh.source} at scale {scale:.3g} of the "
-                f"spec's mesh ({_mesh_words(mesh_spec)}): {exc}"
-            ) from exc
+            self._generate(mesh_spec)
+        except meshing.MeshGenerationError as exc:
+            self._restart_session()  # so that the study can go on with other meshes
+            if mesh_spec.surface_algorithm == FALLBACK_SURFACE_ALGORITHM:
+                raise MeshingFailed(self._failure(mesh_spec, scale, exc.gmsh_message)) from exc
+            # gmsh's surface algorithms fail on different sizes ("PLC Error: Two facets
+            # intersect" where a surface triangle degenerates): try the robust one, and
+            # record it in the mesh spec so that the build and the chosen spec remake
+            # this very mesh
+            retry = dataclasses.replace(mesh_spec, surface_algorithm=FALLBACK_SURFACE_ALGORITHM)
+            try:
+                self._generate(retry)
+            except meshing.MeshGenerationError as again:
+                self._restart_session()
+                raise MeshingFailed(
+                    self._failure(mesh_spec, scale, exc.gmsh_message)
+                    + f"; with surface_algorithm = {FALLBACK_SURFACE_ALGORITHM!r}: "
+                    + again.gmsh_message
+                ) from again
+            note = (
+                f"gmsh's {mesh_spec.surface_algorithm or 'default'} surface algorithm failed "
+                f"there ({exc.gmsh_message}); meshed with surface_algorithm = "
+                f"{FALLBACK_SURFACE_ALGORITHM!r}"
+            )
+            mesh_spec = retry
         _, etags, _ = gmsh.model.mesh.getElements(3)
         n_cells = int(sum(len(t) for t in etags))
+        if n_cells == 0:
+            self._restart_session()
+            raise MeshingFailed(self._failure(mesh_spec, scale, "gmsh made no 3-D cells"))
         size = None if self.by_parameters else float(mesh_spec.size or self.base_size)
-        result = MeshLevel(size, n_cells, None, float(scale), mesh_spec)
+        result = MeshLevel(size, n_cells, None, float(scale), mesh_spec, note=note)
         self.current = result
         if cutoff is None or (solve is not None and not solve(n_cells)):
             return result
         result.body = self.current_body()
         result.omega = _lowest_modes(self.spec, result.body, cutoff)
         return result
+
+    def _generate(self, mesh_spec: MeshSpec) -> None:
+        """Make gmsh hold the mesh of ``mesh_spec`` (raises MeshGenerationError)."""
+        import gmsh
+
+        from . import mesh as meshing
+
+        if self.by_parameters:
+            gmsh.clear()
+            meshing.build_gmsh_model(mesh_spec, self.spec.clamp)
+            meshing._keep_only_clamp_surface_group(self.spec.clamp.group)
+        else:
+            gmsh.model.mesh.clear()
+        meshing._generate(mesh_spec)
+
+    def _failure(self, mesh_spec: MeshSpec, scale: float, message: str) -> str:
+        return (
+            f"gmsh could not mesh {self.spec.mesh.source} at scale {scale:.3g} of the "
+            f"spec's mesh ({_mesh_words(mesh_spec)}): {message}"
+        )
 
     def _structural_level(self, mesh_spec, scale, cutoff, solve) -> MeshLevel:
         from .structural.mesh import read_structural_mesh
@@ -383,7 +453,10 @@ def choose_mesh(spec: PreprocessSpec, cutoff: float, tolerance: float) -> MeshCh
        are skipped); with a single probe the spec's own mesh is the finer one, with
        none (counts that do not halve) the spec's mesh and one twice as fine; if the
        finer probe's estimated error exceeds the whole tolerance (probes outside the
-       asymptotic range) the spec's mesh and the finer probe are used instead;
+       asymptotic range) the spec's mesh and the finer probe are used instead, and that
+       estimate is checked on a mesh about twice as fine
+       (:func:`_check_on_finer_mesh`: kept, re-estimated from the finer pair, or
+       declared unreliable);
     2. *estimate*: Richardson with the elements' smooth rate r and h ∝ N^(−1/d)
        (:func:`_error_law`: d = 3, 2, 1 for solids, shells, beams) gives the relative
        frequency error e(N) = c N^(−r/d) of the kept modes on any mesh of N cells
@@ -470,6 +543,7 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
     q = family.rate / d
     coef = richardson_coefficient(fine, coarse, spec.mesh.order, q)
     reasons = []
+    trusted = True
     if fine.scale < 1.0 and coef * fine.n_cells ** (-q) > tolerance:
         # the probes are outside the asymptotic range (their estimated frequency error
         # exceeds the whole response tolerance): estimate again from the spec's mesh and
@@ -487,6 +561,15 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
             reasons.append(f"{doubt}: estimating from the spec's mesh and the finer probe")
             fine, coarse = own, fine
             coef = richardson_coefficient(fine, coarse, spec.mesh.order, q)
+            # one of the two meshes was just shown to be pre-asymptotic: check the
+            # estimate's prediction on a mesh finer than the spec's before relying on it
+            coef, status, why, checked = _check_on_finer_mesh(family, fine, coarse, coef, cutoff)
+            reasons.append(why)
+            trusted = status != "unreliable"
+            if checked is not None:
+                levels.append(checked)
+            if status == "re-estimated":
+                fine, coarse = checked, fine
         else:
             reasons.append(
                 f"{doubt}, but the spec's mesh ({own.n_cells} cells) is no finer: the "
@@ -504,6 +587,8 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
 
     def chosen(level: MeshLevel, why: str) -> MeshChoice:
         e = coef * level.n_cells ** (-q)
+        if level.note:
+            reasons.append(f"mesh: {level.describe()}: {level.note}")
         reasons.append(
             f"mesh: {why} — {level.describe()}, {level.n_cells} cells, estimated frequency "
             f"error {e:.2%} (response ≈ {RESPONSE_PER_FREQUENCY * e:.2%})"
@@ -519,7 +604,8 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
             reasons,
             level.body,
             q,
-            adequate=level.n_cells >= needed,
+            adequate=trusted and level.n_cells >= needed,
+            reliable=trusted,
         )
 
     own = next((lv for lv in levels if lv.scale == 1.0), None)
@@ -535,6 +621,10 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
     if own.n_cells >= needed:
         return chosen(own, "the spec's own mesh is adequate (the coarser probes are not)")
     level, scale = own, 1.0
+    for finer in sorted((lv for lv in levels if lv.scale > 1.0), key=lambda lv: lv.scale):
+        if finer.n_cells >= needed:  # the mesh the estimate was checked on
+            return chosen(finer, f"refined from {spec_mesh}, which is too coarse")
+        level, scale = finer, finer.scale
     for _ in range(_MAX_REFINE_STEPS):
         scale *= max(1.25, (needed / level.n_cells) ** (1.0 / d))
         try:
@@ -547,6 +637,96 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
         if level.n_cells >= needed:
             return chosen(level, f"refined from {spec_mesh}, which is too coarse")
     return chosen(level, "refined as far as allowed, still short of the criterion")
+
+
+def _check_on_finer_mesh(family, own: MeshLevel, probe: MeshLevel, coef: float, cutoff: float):
+    """Check an estimate from the spec's mesh and a pre-asymptotic probe on a mesh about
+    twice as fine (scale 2^(1/d)).
+
+    Consistent: the frequencies keep moving in the direction they moved from the probe
+    to the spec's mesh, by at most twice the estimate's prediction
+    ``coef · (N_spec^(−q) − N^(−q))``.  Moving further: re-estimated from this mesh and
+    the spec's.  Moving back (or a mode crossing ω_c): convergence is not asymptotic at
+    these sizes, and no two-mesh estimate is to be trusted.
+
+    Returns
+    -------
+    (coefficient, status, reason, level or None)
+        status: "consistent", "re-estimated", "unreliable" or "unchecked" (no finer
+        mesh could be made or solved).
+    """
+    q = family.rate / family.dimension
+    scale = 2.0 ** (1.0 / family.dimension)
+    try:
+        finer = family.level(
+            family.mesh_spec(scale), scale, cutoff, lambda n: n >= _MIN_CELL_RATIO * own.n_cells
+        )
+    except MeshingFailed as exc:
+        why = f"mesh: the estimate could not be checked on a finer mesh: {exc}"
+        return coef, "unchecked", why, None
+    if finer.omega is None:
+        why = "mesh: no finer mesh to check the estimate on (gmsh gave the same cell count)"
+        return coef, "unchecked", why, finer
+    k = min(finer.omega.size, own.omega.size, probe.omega.size)
+    trend = own.omega[:k] - probe.omega[:k]
+    change = finer.omega[:k] - own.omega[:k]
+    observed = float(np.max(np.abs(change) / finer.omega[:k]))
+    predicted = coef * (own.n_cells ** (-q) - finer.n_cells ** (-q))
+    where = f"on {finer.n_cells} cells ({finer.describe()})"
+    numbers = f"the kept frequencies changed by {observed:.2%} where the estimate predicted "
+    numbers += f"{predicted:.2%}"
+    significant = np.abs(change) > 0.1 * predicted * finer.omega[:k]
+    if finer.omega.size != own.omega.size or np.any(
+        significant & (np.sign(change) != np.sign(trend))
+    ):
+        return (
+            coef,
+            "unreliable",
+            f"mesh: checked {where}: {numbers}, moving against the trend of the coarser "
+            "meshes — convergence is not asymptotic at these sizes (thin walls meshed "
+            "with elements much larger than their thickness do this), so the estimate is "
+            "unreliable: check the kept frequencies on much finer meshes by hand "
+            "(python -m preprocess mesh-check, or two builds)",
+            finer,
+        )
+    if observed <= 2.0 * predicted:
+        return coef, "consistent", f"mesh: checked {where}: {numbers} — consistent", finer
+    new = richardson_coefficient(finer, own, family.spec.mesh.order, q)
+    return (
+        new,
+        "re-estimated",
+        f"mesh: checked {where}: {numbers}, more than twice as much — re-estimating from "
+        "the spec's mesh and this one",
+        finer,
+    )
+
+
+def convergence_table(spec: PreprocessSpec, scales, cutoff: float) -> list[MeshLevel]:
+    """The modes below ``cutoff`` (at least the first) on the spec's mesh family at each
+    of ``scales`` (element size h / scale) — the by-hand convergence check.
+
+    Each mesh is made as the mesh study makes it (a failing gmsh surface algorithm falls
+    back to MeshAdapt, recorded in the level's mesh spec and note).
+
+    Returns
+    -------
+    list of MeshLevel
+        One per scale, in the order given (``omega`` set; a mesh gmsh could not make
+        raises :class:`MeshingFailed`).
+    """
+    if not resizable(spec):
+        raise InputError(
+            f"{spec.spec_path or 'spec'}: [mesh] gives no size, elements_per_feature, "
+            "density_parameters or size_parameters, so there is nothing to scale"
+        )
+    levels = []
+    with _MeshFamily(spec) as family:
+        for scale in scales:
+            scale = float(scale)
+            if not scale > 0:
+                raise InputError(f"mesh scale {scale}: must be > 0 (element size h / scale)")
+            levels.append(family.level(family.mesh_spec(scale), scale, cutoff))
+    return levels
 
 
 def mesh_error_estimate(

@@ -21,6 +21,9 @@ Example (``meshes/cantilever.toml``)::
     #                             # structured mesh): fidelity = "auto" scales them together
     # size_parameters = ["size_shell", "size_beam"]
     #                             # and/or: script parameters that are element sizes
+    # surface_algorithm = "meshadapt"
+    #                             # gmsh's 2-D algorithm (default "frontal-delaunay");
+    #                             # "meshadapt" where the default fails ("PLC Error")
 
     [materials.steel]             # one table per physical volume group ("body" if none)
     E = 2.1e11
@@ -61,6 +64,7 @@ __all__ = [
     "ClampSelector",
     "ModesSpec",
     "PreprocessSpec",
+    "SURFACE_ALGORITHMS",
     "load_spec",
     "spec_from_dict",
     "finite_number",
@@ -95,6 +99,9 @@ class MeshSpec:
     #: Likewise the names of script ``parameters`` that are element sizes (scaled by 1/s
     #: where the counts are scaled by s), e.g. a beam/shell script's per-part sizes.
     size_parameters: tuple[str, ...] = ()
+    #: gmsh's surface (2-D) meshing algorithm, a key of ``SURFACE_ALGORITHMS``; None:
+    #: gmsh's default (Frontal-Delaunay).
+    surface_algorithm: str | None = None
 
 
 @dataclass(frozen=True)
@@ -159,6 +166,9 @@ class PreprocessSpec:
     load_sets: dict = field(default_factory=dict)
 
 
+#: gmsh's surface meshing algorithms by name → its ``Mesh.Algorithm`` number.
+SURFACE_ALGORITHMS = {"meshadapt": 1, "automatic": 2, "delaunay": 5, "frontal-delaunay": 6}
+
 _ALLOWED = {
     "model": {"name", "units"},
     "geometry": {"source", "parameters"},
@@ -169,6 +179,7 @@ _ALLOWED = {
         "elements_per_feature",
         "density_parameters",
         "size_parameters",
+        "surface_algorithm",
     },
     "materials": None,
     "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance"},
@@ -347,6 +358,12 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
     resized = size is not None or per_feature is not None
     density = _scaled_parameters(mesh, "density_parameters", params, p, resized, integer=True)
     sizes = _scaled_parameters(mesh, "size_parameters", params, p, resized, integer=False)
+    algorithm = mesh.get("surface_algorithm")
+    if algorithm is not None and algorithm not in SURFACE_ALGORITHMS:
+        raise InputError(
+            f"{_where(p, 'mesh')} surface_algorithm = {algorithm!r}; use one of "
+            f"{sorted(SURFACE_ALGORITHMS)} (gmsh's default is 'frontal-delaunay')"
+        )
     if set(density) & set(sizes):
         raise InputError(
             f"{_where(p, 'mesh')}: {sorted(set(density) & set(sizes))} named both as element "
@@ -434,7 +451,9 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
     return PreprocessSpec(
         name=name,
         units=units,
-        mesh=MeshSpec(source, dict(params), int(order), element, size, per_feature, density, sizes),
+        mesh=MeshSpec(
+            source, dict(params), int(order), element, size, per_feature, density, sizes, algorithm
+        ),
         materials=materials,
         clamp=clamp,
         modes=modes,

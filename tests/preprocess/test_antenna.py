@@ -80,6 +80,7 @@ def _spec_on_mesh(msh: Path, modulus_factor: float = 1.0, n_modes: int = 4):
 
     data = tomllib.loads((REPO / "meshes" / "antenna.toml").read_text())
     data["geometry"] = {"source": str(msh)}
+    data["mesh"].pop("size_parameters")  # a .msh has no script parameters to scale
     for material in data["materials"].values():
         material["E"] = material["E"] * modulus_factor
     data["modes"] = {"count": n_modes}

@@ -271,12 +271,19 @@ def test_mesh_check_cli_suggests_a_mesh_that_meets_the_tolerance(
     assert observed < 0.03 / (RESPONSE_PER_FREQUENCY * MESH_SAFETY)  # the allowance itself
 
 
-def test_mesh_check_cli_refuses_a_mesh_it_cannot_resize(capsys):
+def test_mesh_check_cli_refuses_a_mesh_it_cannot_resize(capsys, tmp_path):
     """A spec with neither a size nor density parameters, or a tolerance that is not a
     fraction: exit 2 and say what to fix."""
     from preprocess.cli import main
 
-    assert main(["mesh-check", str(REPO / "meshes" / "antenna.toml")]) == 2
+    fixed = tmp_path / "fixed.toml"  # the plate with no size: gmsh's own sizing
+    fixed.write_text(
+        (REPO / "meshes" / "plate_with_hole.toml")
+        .read_text()
+        .replace("size = 0.012", "")
+        .replace('"plate_with_hole.step"', f'"{REPO / "meshes" / "plate_with_hole.step"}"')
+    )
+    assert main(["mesh-check", str(fixed)]) == 2
     err = capsys.readouterr().err
     assert "nothing to scale" in err and "density_parameters" in err
     cantilever = str(REPO / "meshes" / "cantilever.toml")
@@ -369,6 +376,7 @@ def test_mesh_check_distrusts_pre_asymptotic_probes_of_the_mixed_antenna(capsys)
     assert main(["mesh-check", str(spec_path), "--scene", str(scene)]) == 0
     out = capsys.readouterr().out
     assert "too coarse to trust" in out and "keep the spec's mesh" in out, out
+    assert "— consistent" in out, out  # checked on a mesh about twice as fine
     spec = load_spec(spec_path)
     sizes = {k: spec.mesh.parameters[k] / 2 for k in ("size_reflector", "size_beam")}
     finer = dataclasses.replace(
@@ -440,3 +448,202 @@ def test_untrusted_probes_that_cannot_be_replaced_are_reported(plate_reference_o
     coarse = float(modal_analysis(spec, 1)[0])
     built = float(modal_analysis(dataclasses.replace(spec, mesh=choice.mesh), 1)[0])
     assert abs(built - plate_reference_omega1) < abs(coarse - plate_reference_omega1)
+
+
+def test_surface_algorithm_is_checked():
+    """[mesh] surface_algorithm must be one of gmsh's named 2-D algorithms."""
+    import tomllib
+
+    from dynamics.errors import InputError
+    from preprocess.spec import spec_from_dict
+
+    data = tomllib.loads((REPO / "meshes" / "plate_with_hole.toml").read_text())
+    data["mesh"]["surface_algorithm"] = "meshadpt"
+    with pytest.raises(InputError, match=r"surface_algorithm = 'meshadpt'; use one of .*meshadapt"):
+        spec_from_dict(data, REPO / "meshes")
+    data["mesh"]["surface_algorithm"] = "meshadapt"
+    assert spec_from_dict(data, REPO / "meshes").mesh.surface_algorithm == "meshadapt"
+
+
+def _failing_default_algorithm(monkeypatch, below_size):
+    """Make gmsh's default surface algorithm fail (as it does on the solid antenna at
+    1.25× finer sizes) for element sizes below ``below_size``; MeshAdapt still works."""
+    import gmsh
+
+    real_generate = gmsh.model.mesh.generate
+
+    def generate(dim=3):
+        if (
+            gmsh.option.getNumber("Mesh.Algorithm") != 1
+            and gmsh.option.getNumber("Mesh.MeshSizeMax") < below_size
+        ):
+            raise Exception("PLC Error:  Two facets intersect at point (test)")
+        return real_generate(dim)
+
+    monkeypatch.setattr(gmsh.model.mesh, "generate", generate)
+
+
+def test_a_build_that_gmsh_cannot_mesh_says_how_to_fix_it(monkeypatch):
+    """A gmsh failure in a plain build is an InputError naming the file, the size, the
+    algorithm and the fix — not gmsh's bare exception."""
+    from preprocess.mesh import MeshGenerationError, mesh_body
+
+    _failing_default_algorithm(monkeypatch, below_size=0.03)
+    spec = _plate_spec(0.02)
+    with pytest.raises(MeshGenerationError) as info:
+        mesh_body(spec.mesh, spec.clamp)
+    message = str(info.value)
+    assert "plate_with_hole.step" in message and "size 0.02" in message
+    assert "PLC Error" in message and 'surface_algorithm = "meshadapt"' in message
+    meshadapt = dataclasses.replace(spec.mesh, surface_algorithm="meshadapt")
+    assert mesh_body(meshadapt, spec.clamp).mesh.topology.index_map(3).size_local > 386
+
+
+def test_mesh_study_falls_back_to_meshadapt_and_the_chosen_spec_remakes_the_mesh(monkeypatch):
+    """Refining the 0.05 plate for a 3 % tolerance needs a size below 0.03, where gmsh's
+    default algorithm is made to fail: the study meshes it with MeshAdapt instead, says
+    so, and records it in the chosen mesh spec — so that a plain build of that spec makes
+    the very mesh the study measured (same cell count), with gmsh's options restored."""
+    import gmsh
+
+    from preprocess.mesh import mesh_body
+    from preprocess.mesh_study import choose_mesh
+
+    _failing_default_algorithm(monkeypatch, below_size=0.03)
+    spec = _plate_spec(0.05)
+    choice = choose_mesh(spec, 1000.0, 0.03)
+    assert choice.changed and choice.mesh.size < 0.03
+    assert choice.mesh.surface_algorithm == "meshadapt"
+    assert any("failed there (PLC Error" in r and "meshadapt" in r for r in choice.reasons)
+    assert choice.body is not None
+    assert choice.body.mesh.topology.index_map(3).size_local == choice.n_cells
+    rebuilt = mesh_body(choice.mesh, spec.clamp)
+    assert rebuilt.mesh.topology.index_map(3).size_local == choice.n_cells
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        assert gmsh.option.getNumber("Mesh.Algorithm") == 6  # nothing leaked
+    finally:
+        gmsh.finalize()
+
+
+def test_mesh_study_meshes_the_solid_antenna_where_the_default_algorithm_fails():
+    """The real failure: the solid antenna with its three sizes named, at 1.25× finer
+    (reflector 7.2 in), makes gmsh 4.8's Frontal-Delaunay stop with "PLC Error: Two
+    facets intersect"; the study's level falls back to MeshAdapt and gets a finer mesh
+    (more cells than the shipped 5135) — after a gmsh session restart, without which
+    gmsh silently makes no cells once a generation has failed."""
+    import tomllib
+
+    from preprocess.mesh_study import _MeshFamily
+    from preprocess.spec import spec_from_dict
+
+    data = tomllib.loads((REPO / "meshes" / "antenna.toml").read_text())
+    assert data["mesh"]["size_parameters"] == ["size_reflector", "size_boom", "size_hub"]
+    # coarse boom and hub keep the mesh small; the reflector size is the failing one
+    # (1.25× finer than this: reflector 7.2, boom 32, hub 24 in)
+    data["geometry"]["parameters"].update(size_boom=40.0, size_hub=30.0)
+    spec = spec_from_dict(data, REPO / "meshes")
+    with _MeshFamily(spec) as family:
+        scale = 1.25
+        level = family.level(family.mesh_spec(scale), scale)
+    assert level.mesh.parameters["size_reflector"] == pytest.approx(7.2)
+    assert level.mesh.surface_algorithm == "meshadapt"
+    assert "PLC Error" in level.note
+    assert level.n_cells > 1000
+
+
+class _SyntheticFamily:
+    """A mesh family whose frequencies follow a known law ω(N) = ω∞ (1 + c N^(−r/3)),
+    for the decision logic of the check on a finer mesh (P2 solids: q = 4/3)."""
+
+    rate, dimension = 4.0, 3.0
+
+    def __init__(self, law):
+        from preprocess.spec import MeshSpec
+
+        self.law = law
+        self.spec = type("Spec", (), {"mesh": MeshSpec(Path("synthetic.py"), order=2)})()
+
+    def mesh_spec(self, scale):
+        return self.spec.mesh
+
+    def level(self, mesh_spec, scale, cutoff=None, solve=None):
+        from preprocess.mesh_study import MeshLevel
+
+        n = int(round(1000 * scale**3))
+        return MeshLevel(None, n, np.array([self.law(n)]), scale, mesh_spec)
+
+
+def _synthetic_levels(law):
+    from preprocess.mesh_study import MeshLevel, richardson_coefficient
+
+    own = MeshLevel(None, 1000, np.array([law(1000)]), 1.0)
+    probe = MeshLevel(None, 125, np.array([law(125)]), 0.5)
+    return own, probe, richardson_coefficient(own, probe, 2, 4.0 / 3.0)
+
+
+def test_check_on_a_finer_mesh_keeps_a_consistent_estimate():
+    """Frequencies that follow the assumed law exactly: the finer mesh changes them by
+    the predicted amount — consistent, coefficient unchanged (= the law's c)."""
+    from preprocess.mesh_study import _check_on_finer_mesh
+
+    law = lambda n: 10.0 * (1 + 2.0 * n ** (-4 / 3))  # noqa: E731
+    own, probe, coef = _synthetic_levels(law)
+    assert coef == pytest.approx(2.0 / (1 + 2.0 * 1000 ** (-4 / 3)), rel=1e-3)
+    new, status, why, level = _check_on_finer_mesh(_SyntheticFamily(law), own, probe, coef, 1e9)
+    assert status == "consistent" and new == coef and level.n_cells == 2000, why
+
+
+def test_check_on_a_finer_mesh_re_estimates_a_slower_convergence():
+    """Frequencies converging as N^(−1/3) (h¹) where h⁴ is assumed: the finer mesh moves
+    them more than twice the prediction, and the estimate is redone from the spec's mesh
+    and the finer one — a larger coefficient, which at the finer mesh equals the error
+    that the same two-mesh formula gives for those two meshes."""
+    from preprocess.mesh_study import _check_on_finer_mesh, richardson_coefficient
+
+    law = lambda n: 10.0 * (1 + 0.5 * n ** (-1 / 3))  # noqa: E731
+    own, probe, coef = _synthetic_levels(law)
+    family = _SyntheticFamily(law)
+    new, status, why, level = _check_on_finer_mesh(family, own, probe, coef, 1e9)
+    assert status == "re-estimated", why
+    assert new > coef
+    assert new == pytest.approx(richardson_coefficient(level, own, 2, 4.0 / 3.0))
+    true_error = 0.5 * 2000 ** (-1 / 3) / (1 + 0.5 * 2000 ** (-1 / 3))
+    assert new * 2000 ** (-4 / 3) > coef * 2000 ** (-4 / 3)  # nearer the true error ...
+    assert new * 2000 ** (-4 / 3) < true_error  # ... from below, as a rate-4 fit must be
+
+
+def test_check_on_a_finer_mesh_distrusts_a_reversal():
+    """Frequencies that fall from the probe to the spec's mesh but rise again on the
+    finer one (mesh noise, as on the solid antenna): unreliable."""
+    from preprocess.mesh_study import _check_on_finer_mesh
+
+    values = {125: 10.5, 1000: 10.1, 2000: 10.2}
+    own, probe, coef = _synthetic_levels(values.__getitem__)
+    new, status, why, _ = _check_on_finer_mesh(
+        _SyntheticFamily(values.__getitem__), own, probe, coef, 1e9
+    )
+    assert status == "unreliable" and "against the trend" in why
+
+
+def test_mesh_convergence_table_matches_separate_modal_analyses(capsys):
+    """`mesh-convergence` solves the spec's mesh family at each scale: its frequencies
+    equal those of separate modal analyses of specs written out by hand with the scaled
+    counts (a different path: mesh stage, full eigen-solve to 1e-10; the table's
+    values-only solve converges to 1e-8, hence 1e-6 on ω)."""
+    from preprocess.cli import main
+    from preprocess.mesh_study import convergence_table
+    from preprocess.pipeline import modal_analysis
+
+    levels = convergence_table(_cantilever_spec(10, 1, 1), [1.0, 2.0], _CANTILEVER_CUTOFF)
+    assert [lv.n_cells for lv in levels] == [10, 80]
+    for level, counts in zip(levels, [(10, 1, 1), (20, 2, 2)], strict=True):
+        expected = modal_analysis(_cantilever_spec(*counts), 2)
+        assert level.omega.size == 2  # both bending modes lie below ω_c
+        np.testing.assert_allclose(level.omega, expected, rtol=1e-6)
+    assert (
+        main(["mesh-convergence", str(REPO / "meshes" / "cantilever.toml"), "--scales", "0.25"])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "| 0.25 | n_length = 20, n_width = 1, n_height = 1 | 20 |" in out, out

@@ -1,0 +1,256 @@
+"""Where ``fidelity = "auto"`` spends its time, against the cheapest manual setting.
+
+Issue 7 asks auto to cost at most 1.5× the wall time of the cheapest manual setting
+that meets the same tolerance.  ``benchmarks/accuracy_speed.py`` finds that setting
+(its JSON, ``docs/accuracy-speed.json``, is read here) and times each run once.  This
+script times, in one run and on the same machine, each configuration ``--repeat``
+times (the minimum is reported, so the sub-second runs are not judged on noise):
+
+* the cheapest manual setting within the tolerance, built as a user would build it
+  (only the modes it keeps), and as the accuracy benchmark charges it (a truncation of
+  its N-mode build);
+* auto as shipped, split into its mesh study (``preprocess.mesh_study.choose_mesh``),
+  the rest of its preprocessing and the simulation;
+* auto with no safety factor on the mesh estimate (``MESH_SAFETY = 1``) — a
+  counterfactual, to show how much of the gap the safety factor explains;
+* auto without a mesh study (``check_mesh=False``: built on the spec's mesh as is).
+
+With ``--truth`` the full-order truth of the accuracy benchmark is run again (a few
+minutes per scene) and every configuration's error against it is reported.
+
+    .venv/bin/python benchmarks/auto_overhead.py [--truth] [--repeat 3]
+
+Writes ``auto-overhead.md`` and ``auto-overhead.json`` to ``--out-dir`` (``docs/``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import accuracy_speed as bench  # noqa: E402
+import common  # noqa: E402
+from common import REPO  # noqa: E402
+
+COMMAND = ".venv/bin/python benchmarks/auto_overhead.py"
+
+
+def cheapest_manual(scene_record: dict, tolerance: float) -> dict:
+    """The cheapest present-theory run of the accuracy benchmark within ``tolerance``."""
+    runs = [
+        r for r in scene_record["runs"] if r["kind"] == "present" and float(r["error"]) <= tolerance
+    ]
+    if not runs:
+        raise SystemExit(f"{scene_record['key']}: no manual run within {tolerance:.0%}")
+    return min(runs, key=lambda r: r["preprocess_s"] + r["simulate_s"])
+
+
+def _simulate(scene, model, dt):
+    from dynamics.simulate import simulate_prescribed
+
+    res = simulate_prescribed(model, scene.motion(), scene.t_end, dt=dt, rho_inf=0.9)
+    node = common.nearest_node(model.nodes, scene.point)
+    return res.t, res.q @ model.phi[node, scene.component], float(res.info["wall_time_s"])
+
+
+def _manual(scene, run: dict, n_build_modes: int) -> dict:
+    """Build the manual setting with ``n_build_modes`` modes, keep ``ν``, simulate."""
+    spec = scene.spec(scene.meshes[run["mesh"]], n_build_modes, run["static_correction"])
+    model, build_s, _ = common.build_timed(spec)
+    nu = int(run["n_vibration_modes"])
+    if nu < model.n_modes and not run["static_correction"]:
+        model = model.truncated(nu)
+    t, u, sim_s = _simulate(scene, model, scene.period / run["steps_per_period"])
+    return {"preprocess_s": build_s, "study_s": 0.0, "simulate_s": sim_s, "t": t, "u": u}
+
+
+def _auto(scene, level: str, *, safety: float | None = None, check_mesh: bool = True) -> dict:
+    """``choose_fidelity`` with the mesh study timed on its own, then the simulation."""
+    from preprocess import fidelity, mesh_study
+
+    study = {"s": 0.0}
+    original_choose, original_safety = fidelity.choose_mesh, mesh_study.MESH_SAFETY
+
+    def timed_choose(*args, **kwargs):
+        start = time.perf_counter()
+        try:
+            return original_choose(*args, **kwargs)
+        finally:
+            study["s"] += time.perf_counter() - start
+
+    fidelity.choose_mesh = timed_choose
+    if safety is not None:
+        mesh_study.MESH_SAFETY = safety
+    try:
+        start = time.perf_counter()
+        choice = fidelity.choose_fidelity(
+            scene.spec(scene.meshes[level], scene.n_modes),
+            scene.motion(),
+            scene.t_end,
+            bench.AUTO_TOLERANCE,
+            check_mesh=check_mesh,
+        )
+        preprocess_s = time.perf_counter() - start
+    finally:
+        fidelity.choose_mesh, mesh_study.MESH_SAFETY = original_choose, original_safety
+    t, u, sim_s = _simulate(scene, choice.report.model, choice.time_step)
+    return {
+        "preprocess_s": preprocess_s,
+        "study_s": study["s"],
+        "simulate_s": sim_s,
+        "n_cells": int(choice.report.n_cells),
+        "n_dofs": int(choice.report.n_dofs),
+        "mesh_error_estimate": choice.mesh_error,
+        "t": t,
+        "u": u,
+    }
+
+
+def _best_of(repeat: int, run) -> dict:
+    """``run()`` ``repeat`` times; the one with the least total wall time."""
+    results = [run() for _ in range(repeat)]
+    return min(results, key=lambda r: r["preprocess_s"] + r["simulate_s"])
+
+
+def run_scene(scene, record: dict, repeat: int, log=print) -> dict:
+    """Every configuration of one scene (both spec meshes for auto), timed."""
+    bench._warm_up(scene)
+    manual = cheapest_manual(record, bench.AUTO_TOLERANCE)
+    rows = []
+    nu = int(manual["n_vibration_modes"])
+    log(f"  manual: {manual['mesh']} mesh, ν = {nu}, {manual['steps_per_period']} steps/P₁")
+    rows.append(
+        {"config": "manual, built with only its modes", "spec": manual["mesh"]}
+        | _best_of(repeat, lambda: _manual(scene, manual, nu))
+    )
+    if not manual["static_correction"] and nu < scene.n_modes:
+        rows.append(
+            {
+                "config": f"manual, truncated from a {scene.n_modes}-mode build",
+                "spec": manual["mesh"],
+            }
+            | _best_of(repeat, lambda: _manual(scene, manual, scene.n_modes))
+        )
+    for level in scene.meshes:
+        log(f"  auto, {level}-mesh spec ...")
+        rows.append(
+            {"config": "auto (shipped, safety 2)", "spec": level}
+            | _best_of(repeat, lambda lv=level: _auto(scene, lv))
+        )
+        rows.append(
+            {"config": "auto, safety 1 (counterfactual)", "spec": level}
+            | _best_of(repeat, lambda lv=level: _auto(scene, lv, safety=1.0))
+        )
+        rows.append(
+            {"config": "auto, no mesh study (spec's mesh)", "spec": level}
+            | _best_of(repeat, lambda lv=level: _auto(scene, lv, check_mesh=False))
+        )
+    base = rows[0]["preprocess_s"] + rows[0]["simulate_s"]
+    for row in rows:
+        row["total_s"] = row["preprocess_s"] + row["simulate_s"]
+        row["ratio"] = row["total_s"] / base
+    return {
+        "key": scene.key,
+        "title": scene.title,
+        "manual": {
+            k: manual[k]
+            for k in ("mesh", "n_vibration_modes", "static_correction", "steps_per_period", "error")
+        },
+        "benchmark_manual_total_s": manual["preprocess_s"] + manual["simulate_s"],
+        "rows": rows,
+    }
+
+
+def add_truth_errors(scene, result: dict, log=print) -> None:
+    """Run the accuracy benchmark's full-order truth; every row's error against it."""
+    log(f"  {scene.key}: full-order truth ...")
+    ref = bench._reference(scene, "truth", scene.reference_steps[0][1])
+    for row in result["rows"]:
+        row["error"] = common.peak_relative_error(row["t"], row["u"], ref["t"], ref["u"])
+
+
+def write_markdown(results: list[dict], path: Path, argv: list[str], wall: float) -> Path:
+    lines = [
+        "# Where auto's wall time goes (issue 7)",
+        "",
+        "Generated by `benchmarks/auto_overhead.py`; every number below comes from the run",
+        "recorded here. Command:",
+        "",
+        "```bash",
+        " ".join([COMMAND, *argv]),
+        "```",
+        "",
+        f"Machine: {common.machine_line()}. Whole run: {wall / 60:.1f} min. Each row is the",
+        "fastest of its repeats (preprocessing + simulation, FFCx forms compiled beforehand).",
+        "The ratio is to the first row: the cheapest manual setting within the 3 % tolerance",
+        "in `docs/accuracy-speed.md`, built with only the modes it keeps (as a user would).",
+        "",
+    ]
+    for res in results:
+        m = res["manual"]
+        lines += [
+            f"## {res['title']}",
+            "",
+            f"Cheapest manual setting within 3 % in the accuracy benchmark: {m['mesh']} mesh, "
+            f"ν = {m['n_vibration_modes']}"
+            + (
+                f" + static corr. {', '.join(m['static_correction'])}"
+                if m["static_correction"]
+                else ""
+            )
+            + f", {m['steps_per_period']} steps/P₁ (error "
+            f"{float(m['error']):.2%} there; {res['benchmark_manual_total_s']:.2f} s in that "
+            "single-shot run).",
+            "",
+            "| configuration | spec mesh | cells | mesh study [s] | preprocess [s] | "
+            "simulation [s] | total [s] | × manual | error vs truth |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for r in res["rows"]:
+            err = f"{r['error']:.2%}" if "error" in r else "—"
+            cells = r.get("n_cells", "—")
+            lines.append(
+                f"| {r['config']} | {r['spec']} | {cells} | {r['study_s']:.2f} | "
+                f"{r['preprocess_s']:.2f} | {r['simulate_s']:.2f} | {r['total_s']:.2f} | "
+                f"{r['ratio']:.2f}× | {err} |"
+            )
+        lines.append("")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--truth", action="store_true", help="run the full-order truth too")
+    parser.add_argument("--scenes", nargs="+", default=["cantilever", "plate"])
+    parser.add_argument("--accuracy-json", type=Path, default=REPO / "docs" / "accuracy-speed.json")
+    parser.add_argument("--out-dir", type=Path, default=REPO / "docs")
+    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    records = {r["key"]: r for r in common.read_json(args.accuracy_json)["scenes"]}
+    scenes = bench.scenes(False)
+    start = time.perf_counter()
+    results = []
+    for key in args.scenes:
+        print(f"{key}:")
+        results.append(run_scene(scenes[key], records[key], args.repeat))
+    if args.truth:  # after every timing, so the long solves do not disturb them
+        for key, result in zip(args.scenes, results, strict=True):
+            add_truth_errors(scenes[key], result)
+    for result in results:
+        for row in result["rows"]:
+            del row["t"], row["u"]
+    wall = time.perf_counter() - start
+    args.out_dir.mkdir(parents=True, exist_ok=True)
+    common.write_json(args.out_dir / "auto-overhead.json", {"argv": argv, "scenes": results})
+    print(write_markdown(results, args.out_dir / "auto-overhead.md", argv, wall))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
