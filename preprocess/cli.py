@@ -83,8 +83,9 @@ def _mesh_check(args: argparse.Namespace) -> int:
     verdict = "keep the spec's mesh" if not choice.changed else f"suggested: {suggestion}"
     if not choice.reliable:
         verdict = (
-            "no mesh suggested: the estimate is unreliable (see above); the study stopped "
-            f"at {suggestion}"
+            f"suggested, but the estimate is unreliable (see above): {suggestion}"
+            if choice.changed
+            else "no mesh suggested: the estimate is unreliable (see above)"
         )
     elif not choice.adequate:
         verdict = f"finest mesh tried, still short of the criterion: {suggestion}"
@@ -103,6 +104,9 @@ def _mesh_convergence(args: argparse.Namespace) -> int:
     print("|---|---|---|---|---|")
     previous = None
     for level in levels:
+        if level.omega is None:
+            print(f"| {level.scale:g} | not made (see below) | — | — | — |")
+            continue
         k = level.omega.size if previous is None else min(level.omega.size, previous.size)
         change = (
             "—"
@@ -117,7 +121,7 @@ def _mesh_convergence(args: argparse.Namespace) -> int:
     for level in levels:
         if level.note:
             print(f"scale {level.scale:g}: {level.note}")
-    return 0
+    return 1 if any(level.omega is None for level in levels) else 0
 
 
 def _checked_cutoff(args: argparse.Namespace) -> float:

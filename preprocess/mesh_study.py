@@ -158,8 +158,9 @@ class MeshChoice:
         could make or was allowed to, still short of it; no estimate; or an estimate
         that a finer mesh showed to be unreliable).
     reliable : bool
-        False where a mesh finer than the spec's contradicted the estimate (see
-        :func:`_check_on_finer_mesh`).
+        False where the estimate rests on pre-asymptotic probes that could not be
+        checked, or a mesh finer than the spec's contradicted it (the spec's mesh is
+        then kept; :func:`_check_on_finer_mesh`).
     exponent : float or None
         q of the error law ``e(N) = c N^(−q)``: rate / dimension (solids 2p/3, shells 1,
         beams 4).
@@ -194,7 +195,6 @@ class _MeshFamily:
     """
 
     def __init__(self, spec: PreprocessSpec):
-
         from . import mesh as meshing
 
         self.spec = spec
@@ -209,12 +209,18 @@ class _MeshFamily:
 
             self.groups = parse_groups(spec.groups, spec.materials, spec.spec_path)
             return  # each level meshes in its own gmsh session (read_structural_mesh)
+        self.active = False  # whether this family holds an initialized gmsh session
         self._start_session()
         if not self.by_parameters:
             if spec.mesh.size is not None:
                 self.base_size = float(spec.mesh.size)
             else:
-                self.base_size = meshing.smallest_feature() / spec.mesh.elements_per_feature
+                try:
+                    feature = meshing.smallest_feature()
+                except BaseException:
+                    self._end_session()
+                    raise
+                self.base_size = feature / spec.mesh.elements_per_feature
 
     def _start_session(self) -> None:
         """A fresh gmsh session; for a size-controlled spec with its geometry built."""
@@ -223,6 +229,7 @@ class _MeshFamily:
         from . import mesh as meshing
 
         gmsh.initialize(readConfigFiles=False)
+        self.active = True
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.option.setNumber("General.Verbosity", 1)
         try:
@@ -231,25 +238,28 @@ class _MeshFamily:
                 meshing.build_gmsh_model(self.spec.mesh, self.spec.clamp)
                 meshing._keep_only_clamp_surface_group(self.spec.clamp.group)
         except BaseException:
-            gmsh.finalize()
+            self._end_session()
             raise
+
+    def _end_session(self) -> None:
+        import gmsh
+
+        if self.active:
+            self.active = False
+            gmsh.finalize()
 
     def _restart_session(self) -> None:
         """After a failed generation gmsh's later ``generate`` calls silently make no
         cells (gmsh 4.8): finalize and start again."""
-        import gmsh
-
-        gmsh.finalize()
+        self._end_session()
         self._start_session()
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
-        import gmsh
-
         if not self.structural:
-            gmsh.finalize()
+            self._end_session()
 
     def mesh_spec(self, scale: float, *, exact: bool = False) -> MeshSpec | None:
         """The mesh spec of ``scale`` (None where ``exact`` counts cannot be had)."""
@@ -323,15 +333,25 @@ class _MeshFamily:
         return result
 
     def _generate(self, mesh_spec: MeshSpec) -> None:
-        """Make gmsh hold the mesh of ``mesh_spec`` (raises MeshGenerationError)."""
+        """Make gmsh hold the mesh of ``mesh_spec`` (raises MeshGenerationError where gmsh
+        cannot mesh it, MeshingFailed where a script cannot build its geometry)."""
         import gmsh
 
         from . import mesh as meshing
 
         if self.by_parameters:
-            gmsh.clear()
-            meshing.build_gmsh_model(mesh_spec, self.spec.clamp)
-            meshing._keep_only_clamp_surface_group(self.spec.clamp.group)
+            try:
+                gmsh.clear()
+                meshing.build_gmsh_model(mesh_spec, self.spec.clamp)
+                meshing._keep_only_clamp_surface_group(self.spec.clamp.group)
+            except InputError:
+                raise
+            except Exception as exc:  # the script's geometry at these parameters (OCC)
+                self._restart_session()
+                raise MeshingFailed(
+                    f"{self.spec.mesh.source} could not build its geometry at "
+                    f"{_mesh_words(mesh_spec)}: {exc}"
+                ) from exc
         else:
             gmsh.model.mesh.clear()
         meshing._generate(mesh_spec)
@@ -453,8 +473,9 @@ def choose_mesh(spec: PreprocessSpec, cutoff: float, tolerance: float) -> MeshCh
        are skipped); with a single probe the spec's own mesh is the finer one, with
        none (counts that do not halve) the spec's mesh and one twice as fine; if the
        finer probe's estimated error exceeds the whole tolerance (probes outside the
-       asymptotic range) the spec's mesh and the finer probe are used instead, and that
-       estimate is checked on a mesh about twice as fine
+       asymptotic range) the spec's mesh and the finer probe are used instead (the
+       probes are then no candidates), and that estimate is checked on a mesh with
+       about twice the cells
        (:func:`_check_on_finer_mesh`: kept, re-estimated from the finer pair, or
        declared unreliable);
     2. *estimate*: Richardson with the elements' smooth rate r and h ∝ N^(−1/d)
@@ -543,8 +564,10 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
     q = family.rate / d
     coef = richardson_coefficient(fine, coarse, spec.mesh.order, q)
     reasons = []
-    trusted = True
-    if fine.scale < 1.0 and coef * fine.n_cells ** (-q) > tolerance:
+    reliable = True  # False: the estimate could not be checked, or a finer mesh refuted it
+    refuted = False
+    probes_distrusted = fine.scale < 1.0 and coef * fine.n_cells ** (-q) > tolerance
+    if probes_distrusted:
         # the probes are outside the asymptotic range (their estimated frequency error
         # exceeds the whole response tolerance): estimate again from the spec's mesh and
         # the finer probe, on the modes below ω_c on the spec's mesh
@@ -565,12 +588,14 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
             # estimate's prediction on a mesh finer than the spec's before relying on it
             coef, status, why, checked = _check_on_finer_mesh(family, fine, coarse, coef, cutoff)
             reasons.append(why)
-            trusted = status != "unreliable"
+            reliable = status in ("consistent", "re-estimated")
+            refuted = status == "unreliable"
             if checked is not None:
                 levels.append(checked)
             if status == "re-estimated":
                 fine, coarse = checked, fine
         else:
+            reliable = False
             reasons.append(
                 f"{doubt}, but the spec's mesh ({own.n_cells} cells) is no finer: the "
                 "estimate below is unreliable — refine the spec's mesh and check again"
@@ -597,22 +622,25 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
             level.body = family.current_body()
         return MeshChoice(
             level.mesh,
-            level.scale != 1.0,
+            level.mesh != spec.mesh,  # also where the spec's sizes needed MeshAdapt
             level.n_cells,
             coef,
             levels,
             reasons,
             level.body,
             q,
-            adequate=trusted and level.n_cells >= needed,
-            reliable=trusted,
+            adequate=reliable and level.n_cells >= needed,
+            reliable=reliable,
         )
 
     own = next((lv for lv in levels if lv.scale == 1.0), None)
     spec_mesh = "the spec's mesh" + (
         f" (size {family.base_size:.3g})" if not family.by_parameters else ""
     )
-    for level in sorted((lv for lv in levels if lv.scale < 1.0), key=lambda lv: lv.scale):
+    if refuted:  # no estimate to choose by: the user's mesh, with the warning above
+        return chosen(own, "the spec's own mesh is kept, since the estimate is unreliable")
+    coarser = [] if probes_distrusted else [lv for lv in levels if lv.scale < 1.0]
+    for level in sorted(coarser, key=lambda lv: lv.scale):
         if level.n_cells >= needed:
             return chosen(level, f"coarser than {spec_mesh} and still adequate")
     if own is None:
@@ -640,14 +668,14 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
 
 
 def _check_on_finer_mesh(family, own: MeshLevel, probe: MeshLevel, coef: float, cutoff: float):
-    """Check an estimate from the spec's mesh and a pre-asymptotic probe on a mesh about
-    twice as fine (scale 2^(1/d)).
+    """Check an estimate from the spec's mesh and a pre-asymptotic probe on a mesh with
+    about twice the cells (scale 2^(1/d)).
 
     Consistent: the frequencies keep moving in the direction they moved from the probe
     to the spec's mesh, by at most twice the estimate's prediction
     ``coef · (N_spec^(−q) − N^(−q))``.  Moving further: re-estimated from this mesh and
-    the spec's.  Moving back (or a mode crossing ω_c): convergence is not asymptotic at
-    these sizes, and no two-mesh estimate is to be trusted.
+    the spec's.  Moving back (by more than a tenth of the prediction): convergence is
+    not asymptotic at these sizes, and no two-mesh estimate is to be trusted.
 
     Returns
     -------
@@ -667,6 +695,8 @@ def _check_on_finer_mesh(family, own: MeshLevel, probe: MeshLevel, coef: float, 
     if finer.omega is None:
         why = "mesh: no finer mesh to check the estimate on (gmsh gave the same cell count)"
         return coef, "unchecked", why, finer
+    # the modes all three meshes have below ω_c (a mode that drops below ω_c on the finer
+    # mesh is convergence from above, not a contradiction)
     k = min(finer.omega.size, own.omega.size, probe.omega.size)
     trend = own.omega[:k] - probe.omega[:k]
     change = finer.omega[:k] - own.omega[:k]
@@ -676,9 +706,7 @@ def _check_on_finer_mesh(family, own: MeshLevel, probe: MeshLevel, coef: float, 
     numbers = f"the kept frequencies changed by {observed:.2%} where the estimate predicted "
     numbers += f"{predicted:.2%}"
     significant = np.abs(change) > 0.1 * predicted * finer.omega[:k]
-    if finer.omega.size != own.omega.size or np.any(
-        significant & (np.sign(change) != np.sign(trend))
-    ):
+    if np.any(significant & (np.sign(change) != np.sign(trend))):
         return (
             coef,
             "unreliable",
@@ -711,21 +739,25 @@ def convergence_table(spec: PreprocessSpec, scales, cutoff: float) -> list[MeshL
     Returns
     -------
     list of MeshLevel
-        One per scale, in the order given (``omega`` set; a mesh gmsh could not make
-        raises :class:`MeshingFailed`).
+        One per scale, in the order given: ``omega`` set, or None with the reason in
+        ``note`` where gmsh could not make that mesh (the other scales still run).
     """
     if not resizable(spec):
         raise InputError(
             f"{spec.spec_path or 'spec'}: [mesh] gives no size, elements_per_feature, "
             "density_parameters or size_parameters, so there is nothing to scale"
         )
+    scales = [float(s) for s in scales]
+    bad = [s for s in scales if not (math.isfinite(s) and s > 0)]
+    if bad:
+        raise InputError(f"mesh scales {bad}: each must be > 0 (element size h / scale)")
     levels = []
     with _MeshFamily(spec) as family:
         for scale in scales:
-            scale = float(scale)
-            if not scale > 0:
-                raise InputError(f"mesh scale {scale}: must be > 0 (element size h / scale)")
-            levels.append(family.level(family.mesh_spec(scale), scale, cutoff))
+            try:
+                levels.append(family.level(family.mesh_spec(scale), scale, cutoff))
+            except MeshingFailed as exc:
+                levels.append(MeshLevel(None, 0, None, scale, None, note=str(exc)))
     return levels
 
 

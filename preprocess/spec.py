@@ -359,10 +359,17 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
     density = _scaled_parameters(mesh, "density_parameters", params, p, resized, integer=True)
     sizes = _scaled_parameters(mesh, "size_parameters", params, p, resized, integer=False)
     algorithm = mesh.get("surface_algorithm")
-    if algorithm is not None and algorithm not in SURFACE_ALGORITHMS:
+    if algorithm is not None and (
+        not isinstance(algorithm, str) or algorithm not in SURFACE_ALGORITHMS
+    ):
         raise InputError(
             f"{_where(p, 'mesh')} surface_algorithm = {algorithm!r}; use one of "
             f"{sorted(SURFACE_ALGORITHMS)} (gmsh's default is 'frontal-delaunay')"
+        )
+    if algorithm is not None and data.get("groups"):
+        raise InputError(
+            f"{_where(p, 'mesh')} surface_algorithm: applies to solid (tetrahedral) meshes "
+            "only; a beam/shell spec ([groups]) meshes its curves and surfaces itself"
         )
     if set(density) & set(sizes):
         raise InputError(

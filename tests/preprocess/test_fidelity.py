@@ -461,8 +461,15 @@ def test_surface_algorithm_is_checked():
     data["mesh"]["surface_algorithm"] = "meshadpt"
     with pytest.raises(InputError, match=r"surface_algorithm = 'meshadpt'; use one of .*meshadapt"):
         spec_from_dict(data, REPO / "meshes")
+    data["mesh"]["surface_algorithm"] = ["meshadapt"]
+    with pytest.raises(InputError, match="use one of"):
+        spec_from_dict(data, REPO / "meshes")
     data["mesh"]["surface_algorithm"] = "meshadapt"
     assert spec_from_dict(data, REPO / "meshes").mesh.surface_algorithm == "meshadapt"
+    shells = tomllib.loads((REPO / "meshes" / "fig7_plate.toml").read_text())
+    shells.setdefault("mesh", {})["surface_algorithm"] = "meshadapt"
+    with pytest.raises(InputError, match="solid .* meshes only"):
+        spec_from_dict(shells, REPO / "meshes")
 
 
 def _failing_default_algorithm(monkeypatch, below_size):
@@ -503,9 +510,7 @@ def test_mesh_study_falls_back_to_meshadapt_and_the_chosen_spec_remakes_the_mesh
     """Refining the 0.05 plate for a 3 % tolerance needs a size below 0.03, where gmsh's
     default algorithm is made to fail: the study meshes it with MeshAdapt instead, says
     so, and records it in the chosen mesh spec — so that a plain build of that spec makes
-    the very mesh the study measured (same cell count), with gmsh's options restored."""
-    import gmsh
-
+    the very mesh the study measured (same cell count)."""
     from preprocess.mesh import mesh_body
     from preprocess.mesh_study import choose_mesh
 
@@ -519,9 +524,24 @@ def test_mesh_study_falls_back_to_meshadapt_and_the_chosen_spec_remakes_the_mesh
     assert choice.body.mesh.topology.index_map(3).size_local == choice.n_cells
     rebuilt = mesh_body(choice.mesh, spec.clamp)
     assert rebuilt.mesh.topology.index_map(3).size_local == choice.n_cells
+
+
+def test_surface_algorithm_applies_to_one_generation_only():
+    """`_generate` sets gmsh's Mesh.Algorithm for its own mesh and restores the value it
+    found (a script's own choice, or the study's next mesh, is not overridden)."""
+    import gmsh
+
+    from preprocess import mesh as meshing
+
+    spec = _plate_spec(0.05)
     gmsh.initialize(readConfigFiles=False)
     try:
-        assert gmsh.option.getNumber("Mesh.Algorithm") == 6  # nothing leaked
+        gmsh.option.setNumber("General.Terminal", 0)
+        meshing.build_gmsh_model(spec.mesh, spec.clamp)
+        gmsh.option.setNumber("Mesh.Algorithm", 5)  # as a script might
+        meshing._generate(dataclasses.replace(spec.mesh, surface_algorithm="meshadapt"))
+        assert gmsh.option.getNumber("Mesh.Algorithm") == 5
+        assert sum(len(t) for t in gmsh.model.mesh.getElements(3)[1]) > 0
     finally:
         gmsh.finalize()
 
@@ -529,9 +549,9 @@ def test_mesh_study_falls_back_to_meshadapt_and_the_chosen_spec_remakes_the_mesh
 def test_mesh_study_meshes_the_solid_antenna_where_the_default_algorithm_fails():
     """The real failure: the solid antenna with its three sizes named, at 1.25× finer
     (reflector 7.2 in), makes gmsh 4.8's Frontal-Delaunay stop with "PLC Error: Two
-    facets intersect"; the study's level falls back to MeshAdapt and gets a finer mesh
-    (more cells than the shipped 5135) — after a gmsh session restart, without which
-    gmsh silently makes no cells once a generation has failed."""
+    facets intersect"; the study's level falls back to MeshAdapt and makes the mesh —
+    after a gmsh session restart, without which gmsh silently makes no cells once a
+    generation has failed (the study would then refuse the level as empty)."""
     import tomllib
 
     from preprocess.mesh_study import _MeshFamily
@@ -580,6 +600,25 @@ def _synthetic_levels(law):
     own = MeshLevel(None, 1000, np.array([law(1000)]), 1.0)
     probe = MeshLevel(None, 125, np.array([law(125)]), 0.5)
     return own, probe, richardson_coefficient(own, probe, 2, 4.0 / 3.0)
+
+
+@pytest.mark.parametrize(
+    "factor, status", [(0.6, "consistent"), (1.8, "consistent"), (2.3, "re-estimated")]
+)
+def test_check_on_a_finer_mesh_threshold(factor, status):
+    """The finer mesh moves the frequency by ``factor`` × the estimate's prediction, in
+    the direction of the trend: consistent up to 2×, re-estimated beyond."""
+    from preprocess.mesh_study import _check_on_finer_mesh
+
+    q = 4.0 / 3.0
+    values = {125: 10.5, 1000: 10.1}
+    own, probe, coef = _synthetic_levels(values.__getitem__)
+    predicted = coef * (1000 ** (-q) - 2000 ** (-q))
+    values[2000] = 10.1 / (1 + factor * predicted)  # change / ω_finer = factor × predicted
+    _, got, why, _ = _check_on_finer_mesh(
+        _SyntheticFamily(values.__getitem__), own, probe, coef, 1e9
+    )
+    assert got == status, why
 
 
 def test_check_on_a_finer_mesh_keeps_a_consistent_estimate():
@@ -647,3 +686,63 @@ def test_mesh_convergence_table_matches_separate_modal_analyses(capsys):
     )
     out = capsys.readouterr().out
     assert "| 0.25 | n_length = 20, n_width = 1, n_height = 1 | 20 |" in out, out
+
+
+class _SyntheticStudy(_SyntheticFamily):
+    """The whole study on synthetic frequencies: probes at 1/2 and 1/4 (N = 125, 15.6…),
+    the spec's mesh (N = 1000) and its refinements, for `_choose_mesh`'s decisions."""
+
+    by_parameters, base_size, current, elements = True, None, None, "P2 solids"
+
+    def mesh_spec(self, scale, *, exact=False):
+        return dataclasses.replace(self.spec.mesh, parameters={"scale": scale})
+
+    def level(self, mesh_spec, scale, cutoff=None, solve=None):
+        from preprocess.mesh_study import MeshLevel
+
+        n = int(round(1000 * scale**3))
+        solved = cutoff is not None and (solve is None or solve(n))
+        return MeshLevel(None, n, np.array([self.law(n)]) if solved else None, scale, mesh_spec)
+
+
+def test_a_refuted_estimate_keeps_the_spec_mesh_and_says_it_is_unreliable():
+    """Pre-asymptotic probes (the finer one's estimate far above the tolerance), then a
+    finer mesh that moves back against the trend: the study must not pick a distrusted
+    probe or refine by the refuted estimate — it keeps the spec's mesh, unreliable and
+    not adequate."""
+    from preprocess.mesh_study import _choose_mesh
+
+    values = {16: 30.0, 125: 12.0, 1000: 10.1, 2000: 10.2}  # e(125) ≈ 11 % estimated
+    family = _SyntheticStudy(lambda n: values[min(values, key=lambda k: abs(k - n))])
+    choice = _choose_mesh(family, family.spec, 1e9, 0.03)
+    assert any("too coarse to trust" in r for r in choice.reasons), choice.reasons
+    assert not choice.reliable and not choice.adequate and not choice.changed
+    assert choice.n_cells == 1000
+
+
+def test_a_re_estimate_from_the_finer_pair_drives_the_choice():
+    """Pre-asymptotic probes; the finer mesh moves on in the trend's direction but far
+    more than predicted: the estimate is redone from the spec's mesh and the finer one
+    (the reasons name that pair), stays reliable, and the chosen mesh is refined to the
+    new estimate's N* — finer than the first estimate alone would have asked."""
+    from preprocess.mesh_study import (
+        MESH_SAFETY,
+        RESPONSE_PER_FREQUENCY,
+        _choose_mesh,
+        richardson_coefficient,
+    )
+
+    probes = {16: 30.0, 125: 18.0}  # e(125) ≈ 5 % estimated: distrusted
+    law = lambda n: 10.0 * (1 + 3.0 * n ** (-1 / 3)) if n > 500 else probes[n]  # noqa: E731
+    family = _SyntheticStudy(law)
+    choice = _choose_mesh(family, family.spec, 1e9, 0.03)
+    assert choice.reliable, choice.reasons
+    assert any("re-estimating" in r for r in choice.reasons), choice.reasons
+    assert any("probe meshes of 2000 cells" in r for r in choice.reasons), choice.reasons
+    from preprocess.mesh_study import MeshLevel
+
+    pair = [MeshLevel(None, n, np.array([law(n)]), 1.0) for n in (2000, 1000)]
+    expected = richardson_coefficient(*pair, 2, 4.0 / 3.0)
+    assert choice.coefficient == pytest.approx(expected)
+    allowed = 0.03 / (RESPONSE_PER_FREQUENCY * MESH_SAFETY)
+    assert choice.n_cells >= (expected / allowed) ** 0.75
