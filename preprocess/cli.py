@@ -176,6 +176,12 @@ def _reference(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_cutoff_arguments(parser: argparse.ArgumentParser) -> None:
+    """--scene / --max-frequency-hz: which modes a mesh command checks (see _checked_cutoff)."""
+    parser.add_argument("--scene", help="check the modes this scene's motion needs (ω_c)")
+    parser.add_argument("--max-frequency-hz", type=float, help="check the modes below this")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m preprocess",
@@ -211,8 +217,7 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument(
         "--tolerance", type=float, default=0.03, help="response tolerance (fraction, default 0.03)"
     )
-    m.add_argument("--scene", help="check the modes this scene's motion needs (ω_c)")
-    m.add_argument("--max-frequency-hz", type=float, help="check the modes below this")
+    _add_cutoff_arguments(m)
     m.set_defaults(handler=_mesh_check)
     c = sub.add_parser(
         "mesh-convergence",
@@ -229,8 +234,7 @@ def _parser() -> argparse.ArgumentParser:
         default=[0.5, 1.0, 2.0],
         help="refinement factors s (element size h / s; default 0.5 1 2)",
     )
-    c.add_argument("--scene", help="the modes this scene's motion needs (ω_c)")
-    c.add_argument("--max-frequency-hz", type=float, help="the modes below this")
+    _add_cutoff_arguments(c)
     c.set_defaults(handler=_mesh_convergence)
     r = sub.add_parser(
         "reference", help="full-order geometrically nonlinear FE run of a scene (the truth)"
