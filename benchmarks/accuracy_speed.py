@@ -259,6 +259,13 @@ def _mesh_label(mesh) -> str:
     return f"size {mesh.size:g}" if mesh.size is not None else ""
 
 
+def cheapest_manual(runs: list[dict], tolerance: float = AUTO_TOLERANCE) -> dict | None:
+    """The present-theory run of least total wall time whose error meets ``tolerance``
+    (None: none does) — the baseline of issue 7's cost bound."""
+    manual = [r for r in runs if r["kind"] == "present" and r["error"] <= tolerance]
+    return min(manual, key=lambda r: r["preprocess_s"] + r["simulate_s"], default=None)
+
+
 def auto_verdict(res: dict) -> list[str]:
     """Issue 7's check: auto meets the tolerance against the truth, within 1.5× the
     total wall time of the cheapest manual reduced model that meets it too.
@@ -270,7 +277,7 @@ def auto_verdict(res: dict) -> list[str]:
     """
     runs = res["runs"]
     manual = [r for r in runs if r["kind"] == "present" and r["error"] <= AUTO_TOLERANCE]
-    cheapest = min(manual, key=lambda r: r["total_s"], default=None)
+    cheapest = cheapest_manual(runs)
     level_of = {r["n_dofs"]: r["mesh"] for r in runs if r["kind"] == "present"}
     lines = []
     for a in (r for r in runs if r["kind"] == "auto"):

@@ -39,16 +39,6 @@ from common import REPO  # noqa: E402
 COMMAND = ".venv/bin/python benchmarks/auto_overhead.py"
 
 
-def cheapest_manual(scene_record: dict, tolerance: float) -> dict:
-    """The cheapest present-theory run of the accuracy benchmark within ``tolerance``."""
-    runs = [
-        r for r in scene_record["runs"] if r["kind"] == "present" and float(r["error"]) <= tolerance
-    ]
-    if not runs:
-        raise SystemExit(f"{scene_record['key']}: no manual run within {tolerance:.0%}")
-    return min(runs, key=lambda r: r["preprocess_s"] + r["simulate_s"])
-
-
 def _simulate(scene, model, dt):
     from dynamics.simulate import simulate_prescribed
 
@@ -119,7 +109,9 @@ def _best_of(repeat: int, run) -> dict:
 def run_scene(scene, record: dict, repeat: int, log=print) -> dict:
     """Every configuration of one scene (both spec meshes for auto), timed."""
     bench._warm_up(scene)
-    manual = cheapest_manual(record, bench.AUTO_TOLERANCE)
+    manual = bench.cheapest_manual(record["runs"])
+    if manual is None:
+        raise SystemExit(f"{record['key']}: no manual run within {bench.AUTO_TOLERANCE:.0%}")
     rows = []
     nu = int(manual["n_vibration_modes"])
     log(f"  manual: {manual['mesh']} mesh, ν = {nu}, {manual['steps_per_period']} steps/P₁")

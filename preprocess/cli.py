@@ -54,8 +54,8 @@ def _inspect(args: argparse.Namespace) -> int:
 def _mesh_check(args: argparse.Namespace) -> int:
     from dynamics.errors import InputError
 
-    from .mesh_study import choose_mesh, parameter_values, resizable
-    from .spec import load_spec
+    from .mesh_study import choose_mesh, resizable
+    from .spec import load_spec, parameter_values
 
     if not 0 < args.tolerance < 1:
         raise InputError(f"--tolerance {args.tolerance}: use a fraction in (0, 1), e.g. 0.03")

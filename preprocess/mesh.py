@@ -17,7 +17,7 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from .spec import SURFACE_ALGORITHMS, ClampSelector, MeshSpec
+from .spec import SURFACE_ALGORITHMS, ClampSelector, MeshSpec, mesh_resolution
 
 __all__ = [
     "MeshGenerationError",
@@ -201,12 +201,7 @@ class MeshGenerationError(InputError):
 
     def __init__(self, spec: MeshSpec, exc: Exception):
         self.gmsh_message = str(exc)
-        how = f"size {spec.size:.4g}" if spec.size is not None else "its settings"
-        if spec.density_parameters or spec.size_parameters:
-            how = ", ".join(
-                f"{n} = {spec.parameters[n]}"
-                for n in (*spec.density_parameters, *spec.size_parameters)
-            )
+        how = mesh_resolution(spec)
         algorithm = spec.surface_algorithm or "frontal-delaunay (gmsh's default)"
         hint = (
             'try [mesh] surface_algorithm = "meshadapt", or a slightly different element size'

@@ -36,7 +36,7 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from .spec import MeshSpec, PreprocessSpec
+from .spec import MeshSpec, PreprocessSpec, mesh_resolution, parameter_values
 
 __all__ = [
     "MESH_SAFETY",
@@ -47,7 +47,6 @@ __all__ = [
     "choose_mesh",
     "convergence_table",
     "mesh_error_estimate",
-    "parameter_values",
     "resizable",
     "richardson_coefficient",
 ]
@@ -69,17 +68,6 @@ _MAX_REFINE_STEPS = 8
 #: (MeshAdapt: slower, but meshes the surfaces on which Frontal-Delaunay leaves
 #: degenerate triangles — the solid antenna at 1.25× finer sizes, docs/mesh-adequacy.md).
 FALLBACK_SURFACE_ALGORITHM = "meshadapt"
-
-
-def parameter_values(mesh: MeshSpec) -> str:
-    """ "n_length = 10, size_beam = 4.6" for a mesh spec's density and size parameters."""
-    names = (*mesh.density_parameters, *mesh.size_parameters)
-    return ", ".join(
-        f"{n} = {mesh.parameters[n]}"
-        if isinstance(mesh.parameters[n], int)
-        else f"{n} = {mesh.parameters[n]:.4g}"
-        for n in names
-    )
 
 
 def resizable(spec: PreprocessSpec) -> bool:
@@ -350,7 +338,7 @@ class _MeshFamily:
                 self._restart_session()
                 raise MeshingFailed(
                     f"{self.spec.mesh.source} could not build its geometry at "
-                    f"{_mesh_words(mesh_spec)}: {exc}"
+                    f"{mesh_resolution(mesh_spec)}: {exc}"
                 ) from exc
         else:
             gmsh.model.mesh.clear()
@@ -359,7 +347,7 @@ class _MeshFamily:
     def _failure(self, mesh_spec: MeshSpec, scale: float, message: str) -> str:
         return (
             f"gmsh could not mesh {self.spec.mesh.source} at scale {scale:.3g} of the "
-            f"spec's mesh ({_mesh_words(mesh_spec)}): {message}"
+            f"spec's mesh ({mesh_resolution(mesh_spec)}): {message}"
         )
 
     def _structural_level(self, mesh_spec, scale, cutoff, solve) -> MeshLevel:
@@ -391,12 +379,6 @@ class _MeshFamily:
 
 class MeshingFailed(InputError):
     """gmsh failed on one mesh of the study (the geometry meshes at other sizes)."""
-
-
-def _mesh_words(mesh: MeshSpec) -> str:
-    if mesh.density_parameters or mesh.size_parameters:
-        return parameter_values(mesh)
-    return f"size {mesh.size:.4g}" if mesh.size is not None else "its own settings"
 
 
 def _lowest_modes(spec: PreprocessSpec, body, cutoff: float, count: int = 3) -> np.ndarray:

@@ -66,6 +66,8 @@ __all__ = [
     "PreprocessSpec",
     "SURFACE_ALGORITHMS",
     "load_spec",
+    "mesh_resolution",
+    "parameter_values",
     "spec_from_dict",
     "finite_number",
 ]
@@ -102,6 +104,25 @@ class MeshSpec:
     #: gmsh's surface (2-D) meshing algorithm, a key of ``SURFACE_ALGORITHMS``; None:
     #: gmsh's default (Frontal-Delaunay).
     surface_algorithm: str | None = None
+
+
+def parameter_values(mesh: MeshSpec) -> str:
+    """ "n_length = 10, size_beam = 4.6" for a mesh spec's density and size parameters."""
+    names = (*mesh.density_parameters, *mesh.size_parameters)
+    return ", ".join(
+        f"{n} = {mesh.parameters[n]}"
+        if isinstance(mesh.parameters[n], int)
+        else f"{n} = {mesh.parameters[n]:.4g}"
+        for n in names
+    )
+
+
+def mesh_resolution(mesh: MeshSpec) -> str:
+    """What sets a mesh spec's resolution, in words: its named script parameters, its
+    gmsh size, or "its own settings"."""
+    if mesh.density_parameters or mesh.size_parameters:
+        return parameter_values(mesh)
+    return f"size {mesh.size:.4g}" if mesh.size is not None else "its own settings"
 
 
 @dataclass(frozen=True)
