@@ -214,7 +214,7 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
     import time
 
     from dynamics.simulate import simulate_prescribed
-    from preprocess.fidelity import choose_fidelity
+    from preprocess.auto.fidelity import choose_fidelity
 
     start = time.perf_counter()
     choice = choose_fidelity(
@@ -230,7 +230,7 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
         "mesh": level,
         "n_dofs": int(choice.report.n_dofs),
         "n_modes": int(model.n_modes),
-        "n_vibration_modes": int(model.metadata.get("n_vibration_modes", model.n_modes)),
+        "n_vibration_modes": model.n_vibration_modes,
         "static_correction": [
             x for x in str(model.metadata.get("static_correction_sets", "")).split(",") if x
         ],
@@ -350,17 +350,16 @@ def _warm_up(scene: Scene) -> None:
 
 def _frequency_convergence(scene: Scene) -> list[dict]:
     """ω₁, ω₂ and the cell count on each of ``scene.convergence_meshes`` (meshed once each)."""
+    from preprocess.family import discretize
     from preprocess.mesh import mesh_body
-    from preprocess.modes import compute_modes
-    from preprocess.pipeline import solid_eigenproblem
+    from preprocess.modal import compute_modes
     from preprocess.spec import ModesSpec
 
     rows = []
     for kwargs in scene.convergence_meshes:
         spec = scene.spec(kwargs, 2)
         body = mesh_body(spec.mesh, spec.clamp)
-        stiffness, mass, momentum_rows = solid_eigenproblem(spec, body)
-        omega = compute_modes(stiffness, mass, ModesSpec(count=2), momentum_rows).omega
+        omega = compute_modes(discretize(spec, body), ModesSpec(count=2)).omega
         rows.append(
             {
                 "mesh": kwargs,

@@ -60,7 +60,7 @@ def _manual(scene, run: dict, n_build_modes: int) -> dict:
 
 def _auto(scene, level: str, *, safety: float | None = None, check_mesh: bool = True) -> dict:
     """``choose_fidelity`` with the mesh study timed on its own, then the simulation."""
-    from preprocess import fidelity, mesh_study
+    from preprocess.auto import fidelity, mesh_study
 
     study = {"s": 0.0}
     original_choose, original_safety = fidelity.choose_mesh, mesh_study.MESH_SAFETY

@@ -37,6 +37,9 @@ __all__ = [
     "angular_momentum_from_first_moment",
     "STATUS_COMPUTED",
     "STATUS_NO_ROTARY",
+    "STATUS_ROTARY_NEGLECTED",
+    "INVARIANT_FIELDS",
+    "status_is_exact_zero",
 ]
 
 FORMAT_NAME = "flexbody-model"
@@ -53,6 +56,32 @@ LOAD_SET_NAMES: tuple[str, ...] = (
 
 STATUS_COMPUTED = "computed"
 STATUS_NO_ROTARY = "not computed (no rotational inertia)"
+#: Couple sets of a body whose rotatory inertia the model neglects (paper Eq. 42,
+#: ``[load_sets] count = 12``): S⁽ᵏ⁾ and the forcing are stored as zero.
+STATUS_ROTARY_NEGLECTED = (
+    "not computed: zero by paper Eq. 42 (rotatory inertia neglected, [load_sets] count = 12)"
+)
+
+#: The eight rigid and modal inertia invariants of DESIGN.md §4, as attribute names of
+#: :class:`FlexibleBodyModel` (the one list: builders pass exactly these).
+INVARIANT_FIELDS: tuple[str, ...] = (
+    "mass",
+    "first_moment",
+    "inertia",
+    "modal_momentum",
+    "modal_angular_momentum",
+    "modal_first_moment",
+    "modal_second_moment",
+    "modal_cross_moment",
+)
+
+
+def status_is_exact_zero(status: str) -> bool:
+    """True for a load-set status whose S⁽ᵏ⁾ and forcing are zero by the theory
+    (no rotational inertia, or rotatory inertia neglected by Eq. 42), so a scene
+    exciting that set is still simulated exactly by the model."""
+    return status in (STATUS_NO_ROTARY, STATUS_ROTARY_NEGLECTED)
+
 
 _UNIT_SYSTEMS = {
     "SI": {"length": "m", "mass": "kg", "time": "s", "force": "N"},
@@ -191,6 +220,9 @@ class FlexibleBodyModel:
     units : Units
     metadata : mapping of str to str, int or float
         Provenance (source mesh, material, timings, ...).
+    static_correction_modes : (r,) int
+        0-based indices of the basis vectors that are static-correction vectors (static
+        responses to unit load sets, not vibration modes); empty when none.
     """
 
     nodes: np.ndarray
@@ -210,6 +242,7 @@ class FlexibleBodyModel:
     modal_forcing: np.ndarray
     units: Units = field(default_factory=Units)
     metadata: Mapping[str, str | int | float] = field(default_factory=dict)
+    static_correction_modes: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     def __post_init__(self) -> None:
         n = np.asarray(self.nodes).shape[0] if np.ndim(self.nodes) == 2 else None
@@ -242,8 +275,16 @@ class FlexibleBodyModel:
         if np.any(self.omega < 0) or np.any(np.diff(self.omega) < 0):
             raise ModelFileError("model frequencies 'omega' must be non-negative and ascending")
         object.__setattr__(self, "metadata", dict(self.metadata))
+        object.__setattr__(
+            self, "static_correction_modes", _as_mode_indices(self.static_correction_modes, nu)
+        )
 
     # ------------------------------------------------------------------ views
+    @property
+    def n_vibration_modes(self) -> int:
+        """Number of basis vectors that are vibration modes (ν − static-correction vectors)."""
+        return self.n_modes - int(self.static_correction_modes.size)
+
     @property
     def n_modes(self) -> int:
         """Number of modes ν."""
@@ -357,6 +398,7 @@ class FlexibleBodyModel:
             modal_cross_moment=self.modal_cross_moment[ix],
             motion_stiffness=self.motion_stiffness[:, idx][:, :, idx],
             modal_forcing=self.modal_forcing[idx],
+            static_correction_modes=np.flatnonzero(np.isin(idx, self.static_correction_modes)),
         )
 
     def truncated(self, n_modes: int, *, cluster_tol: float = 1e-3) -> FlexibleBodyModel:
@@ -407,6 +449,22 @@ _DATASETS: dict[str, str] = {
 _REQUIRED = (*_DATASETS, "/inertia/m", "/motion_stiffness/status")
 
 
+def _as_mode_indices(value, nu: int | None) -> np.ndarray:
+    """Sorted unique 0-based mode indices as int64, refusing non-integers and out-of-range."""
+    arr = np.asarray(value)
+    if arr.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    if arr.ndim != 1 or not np.issubdtype(arr.dtype, np.integer):
+        raise ModelFileError(
+            f"static_correction_modes must be a 1-D integer array, got {arr.dtype} {arr.shape}"
+        )
+    if nu is not None and (arr.min() < 0 or arr.max() >= nu):
+        raise ModelFileError(
+            f"static_correction_modes {arr.tolist()} out of range: the model has {nu} modes"
+        )
+    return np.unique(arr.astype(np.int64))
+
+
 def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
     """Write ``model`` to ``path`` atomically (temporary file, then rename).
 
@@ -432,6 +490,7 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             for dset, attr in _DATASETS.items():
                 f.create_dataset(dset, data=getattr(model, attr))
             f.create_dataset("/inertia/m", data=model.mass)
+            f.create_dataset("/modes/static_correction", data=model.static_correction_modes)
             f.create_dataset(
                 "/motion_stiffness/status",
                 data=np.array(model.load_set_status, dtype=h5py.string_dtype()),
@@ -510,6 +569,11 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
         if isinstance(system, bytes):
             system = system.decode()
         mass = float(f["/inertia/m"][()])
+        static_correction = (
+            f["/modes/static_correction"][()]
+            if "/modes/static_correction" in f
+            else np.zeros(0, dtype=np.int64)
+        )
     try:
         return FlexibleBodyModel(
             **values,
@@ -517,6 +581,7 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
             load_set_status=status,
             units=Units(str(system)),
             metadata=metadata,
+            static_correction_modes=static_correction,
         )
     except ModelFileError as exc:
         raise ModelFileError(f"{path}: {exc}") from exc

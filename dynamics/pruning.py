@@ -12,7 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from .kinematics import load_coefficients
-from .model import LOAD_SET_NAMES, N_LOAD_SETS, STATUS_COMPUTED, FlexibleBodyModel
+from .model import (
+    LOAD_SET_NAMES,
+    N_LOAD_SETS,
+    STATUS_COMPUTED,
+    FlexibleBodyModel,
+    status_is_exact_zero,
+)
 from .motion import PrescribedMotion
 
 __all__ = [
@@ -73,12 +79,12 @@ def active_from_coefficients(coefficients: np.ndarray, *, rel_tol: float = 1e-12
 def missing_load_sets(model: FlexibleBodyModel, active: np.ndarray) -> list[str]:
     """Names of sets the motion excites but the model does not hold.
 
-    Sets flagged "not computed (no rotational inertia)" are exactly zero for
-    the body and are not missing.
+    Sets whose status says they are exactly zero by the theory (no rotational
+    inertia, or rotatory inertia neglected by Eq. 42) are not missing.
     """
     missing = []
     for k in np.nonzero(active)[0]:
         status = model.load_set_status[k]
-        if status != STATUS_COMPUTED and "no rotational inertia" not in status:
+        if status != STATUS_COMPUTED and not status_is_exact_zero(status):
             missing.append(f"{LOAD_SET_NAMES[k]} ({status})")
     return missing

@@ -1,10 +1,15 @@
-"""flexbody.preprocess — FE preprocessing (gmsh + DOLFINx + SLEPc) of flexible bodies.
+"""flexbody.preprocess — FE preprocessing of flexible bodies.
 
-Pipeline stages, one module each: :mod:`~preprocess.mesh` → :mod:`~preprocess.modes` →
-:mod:`~preprocess.loads` → :mod:`~preprocess.geometric_stiffness` →
-:mod:`~preprocess.invariants` → :mod:`~preprocess.export`, composed in
-:func:`preprocess.pipeline.build_model`.  The model file is written through
-``dynamics.model`` (the one schema module).
+One build (:func:`preprocess.pipeline.build_model`) runs the stages — mesh →
+:mod:`~preprocess.modal` → unit loads and static solves → :mod:`~preprocess.static_correction`
+→ S⁽ᵏ⁾ → invariants → :mod:`~preprocess.export` — over the
+:class:`~preprocess.discretization.Discretization` interface, implemented by the solid
+family (:mod:`preprocess.solid`: gmsh + DOLFINx + SLEPc) and the structural family
+(:mod:`preprocess.structural`: beams, shells, membranes, masses).
+:mod:`preprocess.auto` chooses the fidelity, :mod:`preprocess.reference` is the
+full-order truth.  The model file is written through ``dynamics.model`` (the one schema
+module).  The layering is written down in ``docs/architecture.md`` and checked by
+import contracts (``pyproject.toml``, ``[tool.importlinter]``).
 """
 
 __all__ = ["build_model", "load_spec"]

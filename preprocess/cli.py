@@ -54,7 +54,7 @@ def _inspect(args: argparse.Namespace) -> int:
 def _mesh_check(args: argparse.Namespace) -> int:
     from dynamics.errors import InputError
 
-    from .mesh_study import choose_mesh, resizable
+    from .auto.mesh_study import choose_mesh, resizable
     from .spec import load_spec, parameter_values
 
     if not 0 < args.tolerance < 1:
@@ -94,7 +94,7 @@ def _mesh_check(args: argparse.Namespace) -> int:
 
 
 def _mesh_convergence(args: argparse.Namespace) -> int:
-    from .mesh_study import convergence_table
+    from .auto.mesh_study import convergence_table
     from .spec import load_spec
 
     spec = load_spec(args.spec)
@@ -133,7 +133,7 @@ def _checked_cutoff(args: argparse.Namespace) -> float:
     if args.scene:
         from dynamics.scene import load_scene_motion
 
-        from .fidelity import mode_cutoff
+        from .auto.fidelity import mode_cutoff
 
         motion, duration = load_scene_motion(args.scene)
         cutoff, why = mode_cutoff(motion, duration)
@@ -149,7 +149,7 @@ def _checked_cutoff(args: argparse.Namespace) -> float:
 
 
 def _reference(args: argparse.Namespace) -> int:
-    from .reference_scene import load_reference_scene, run_reference_scene, write_reference
+    from .reference.scene import load_reference_scene, run_reference_scene, write_reference
 
     scene = load_reference_scene(args.scene, dt=args.dt)
     print(

@@ -285,7 +285,7 @@ def mesh_body(spec: MeshSpec, clamp: ClampSelector, *, comm=None) -> MeshedBody:
     """
     from mpi4py import MPI
 
-    from . import fem
+    from .solid import fem
 
     comm = comm or MPI.COMM_WORLD
     gmsh.initialize(readConfigFiles=False)

@@ -1,36 +1,38 @@
-"""The preprocess pipeline: mesh → modes → loads → geometric stiffness → invariants → export.
+"""The one preprocess build: mesh → K, M → modes → unit loads → static solves → static
+correction → S⁽ᵏ⁾ → invariants → model, over any :class:`~preprocess.discretization.Discretization`.
 
-:func:`build_model` composes the stage modules; it is what ``python -m preprocess``
-runs.  One factorization of K serves the eigen-solve and all static solves.
+:func:`build_model` is what ``python -m preprocess`` runs, for solids and structures
+alike; :func:`build_discretization` runs the stages on a discretization already made
+(programmatic meshes, tests).  One factorization of K serves the eigen-solve and every
+static solve, in each family.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from dynamics.model import LOAD_SET_NAMES, FlexibleBodyModel
+from dynamics.model import LOAD_SET_NAMES, N_LOAD_SETS, STATUS_COMPUTED, FlexibleBodyModel
 
-from . import (
-    fem,
-    forms,
-    geometric_stiffness,
-    invariants,
-    loads,
-    mesh,
-    modes,
-    static_correction,
-    truncation,
-)
+from . import family, modal, static_correction, truncation
+from .discretization import Discretization, uses_structural_families
 from .export import assemble_model, export_model
 from .progress import StageTimer
-from .solver import matrix_times_columns
-from .spec import PreprocessSpec
+from .spec import ModesSpec, PreprocessSpec
 
-__all__ = ["PipelineReport", "build_model", "modal_analysis", "solid_eigenproblem"]
+__all__ = [
+    "PipelineReport",
+    "build_model",
+    "build_discretization",
+    "build_from_mesh",
+    "build_structural_model",
+    "modal_analysis",
+    "uses_structural_families",
+]
 
 
 @dataclass
@@ -44,10 +46,10 @@ class PipelineReport:
     timings : dict of str to float
         Wall time per stage [s].
     n_dofs : int
-        Displacement DOFs (3 × nodes).
+        DOFs of the discretization (3 × nodes for solids, free DOFs for structures).
     n_cells : int
     checks : dict of str to float
-        Self-checks (orthonormality error, S asymmetry, ...).
+        Self-checks (orthonormality error, rotary-inertia share, largest |S|).
     truncation_errors : dict of str to float
         Relative energy-norm error of the modal representation of each solved
         load set's static response (:mod:`preprocess.truncation`).
@@ -73,7 +75,7 @@ def build_model(
     static_correction_tolerance: float | None = None,
     body=None,
 ) -> PipelineReport:
-    """Run the whole pipeline for a solid body and (optionally) write the model file.
+    """Run the whole pipeline for a spec of any family and (optionally) write the model.
 
     Parameters
     ----------
@@ -83,182 +85,217 @@ def build_model(
     quiet : bool
         Suppress the progress display.
     geometric_stiffness_method : {"quadrature", "assembly"}
-        Project Eq. 22 on the modes at the quadrature points (fast, default) or by
-        assembling each K_G⁽ᵏ⁾ (reference).
+        Solids: project Eq. 22 on the modes at the quadrature points (fast, default)
+        or by assembling each K_G⁽ᵏ⁾ (reference).
     load_sets : (21,) bool array, optional
         Only these unit load sets get static solves and S⁽ᵏ⁾ (pruning from a
         scene, :func:`dynamics.pruning.active_load_sets`); the others are flagged
-        ``"pruned (<load_set_reason>)"``.  Default: all 12 force sets.
+        ``"pruned (<load_set_reason>)"``.  Default: every set the body has.
     static_correction_tolerance : float, optional
         Also add the static response of every computed force set whose
         energy-norm truncation error on the vibration modes exceeds this
         (:mod:`preprocess.truncation`) — static correction chosen by the model.
-    body : preprocess.mesh.MeshedBody, optional
-        The mesh of ``spec.mesh`` already made (by a mesh study); not meshed again.
+    body : optional
+        The family's mesh of ``spec.mesh`` already made (by a mesh study); not meshed again.
     """
-    from mpi4py import MPI
-
-    if MPI.COMM_WORLD.size > 1:
-        from dynamics.errors import InputError
-
-        raise InputError(
-            f"preprocess runs on one MPI rank for now (this run has {MPI.COMM_WORLD.size}); "
-            "the invariants and static-correction stages gather dense arrays serially. "
-            "Run it without mpirun"
-        )
-    from .structural.pipeline import build_structural_model, uses_structural_families
-
-    if uses_structural_families(spec):
-        report = build_structural_model(spec, output=None, quiet=quiet)
-        if load_sets is not None:
-            report.model = _prune_statuses(report.model, load_sets, load_set_reason)
-        if output is not None:
-            report.output = export_model(output, report.model)
-        return report
-    project = {
-        "quadrature": geometric_stiffness.modal_geometric_stiffness,
-        "assembly": geometric_stiffness.modal_geometric_stiffness_by_assembly,
-    }[geometric_stiffness_method]
     timer = StageTimer(quiet=quiet)
     t0 = time.perf_counter()
     with timer.stage("mesh"):
         if body is None:
-            body = mesh.mesh_body(spec.mesh, spec.clamp)
-        disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
-    n_nodes = disc.n_nodes
-    n_cells = body.mesh.topology.index_map(3).size_local
+            body = family.mesh_of(spec)
     with timer.stage("assemble K, M"):
-        stiffness, mass, m_form = _stiffness_and_mass(disc)
-        mass_unconstrained = fem.assemble(m_form)
-        import ufl
-
-        us, vs = ufl.TrialFunction(disc.scalar_space), ufl.TestFunction(disc.scalar_space)
-        scalar_mass = invariants.petsc_to_scipy(
-            fem.assemble(fem.compile_form(forms.mass_form(us, vs, disc.density, disc.dx)))
+        disc = family.discretize(
+            spec,
+            body,
+            **(
+                {}
+                if uses_structural_families(spec)
+                else {"geometric_stiffness_method": geometric_stiffness_method}
+            ),
         )
-    fields = loads.unit_kinematic_fields(disc.node_coordinates)
-    with timer.stage("modes (SLEPc)"):
-        load_vectors = loads.unit_load_vectors(mass_unconstrained, fields, disc.clamped_nodes)
-        momentum_rows = -load_vectors[:, :3].T  # X_aᵀ M (clamp rows zero; φ is zero there)
-        basis = modes.compute_modes(stiffness, mass, spec.modes, momentum_rows)
-    nu = basis.omega.size
-    wanted = np.ones(12, dtype=bool) if load_sets is None else np.asarray(load_sets)[:12].copy()
-    needed = wanted.copy()
-    needed[list(spec.modes.static_correction)] = True  # static correction needs its responses
-    solve_sets = np.nonzero(needed)[0]
-    with timer.stage(f"static solves ({solve_sets.size} sets)"):
-        static = np.zeros_like(load_vectors)
-        static[:, solve_sets] = loads.solve_unit_loads(
-            basis.static_solver,
-            load_vectors[:, solve_sets],
-            lambda i, n: timer.item("static solves", i, n),
-        )
-    correction_modes: list[int] = []
-    correction_sets = set(spec.modes.static_correction)
-    if static_correction_tolerance is not None:
-        kept_sets = np.nonzero(wanted)[0]
-        errs = truncation.static_truncation_errors(
-            stiffness, mass, basis.vectors, static[:, kept_sets]
-        )
-        correction_sets |= {
-            int(k) for k, e in zip(kept_sets, errs, strict=True) if e > static_correction_tolerance
-        }
-    if correction_sets:
-        with timer.stage("static correction"):
-            sets = sorted(correction_sets)
-            omega_aug, vectors_aug, flags = static_correction.augment_with_static_responses(
-                stiffness, mass, basis.vectors, basis.omega, static[:, sets]
-            )
-            basis = modes.ModalBasis(omega_aug, vectors_aug, basis.static_solver, basis.n_converged)
-            correction_modes = [int(i) + 1 for i in np.nonzero(flags)[0]]
-        nu = basis.omega.size
-    with timer.stage("geometric stiffness"):
-        kept = np.nonzero(wanted)[0]
-        stiffness_sets = np.zeros((12, nu, nu))
-        if kept.size:
-            stiffness_sets[kept] = project(
-                disc,
-                static[:, kept],
-                basis.vectors,
-                lambda i, n: timer.item("geometric stiffness", i, n),
-            )
-    errors = truncation.static_truncation_errors(
-        stiffness, mass, basis.vectors, static[:, solve_sets]
-    )
-    truncation_errors = {
-        LOAD_SET_NAMES[k]: float(e) for k, e in zip(solve_sets, errors, strict=True)
-    }
-    with timer.stage("invariants"):
-        shapes = basis.vectors.reshape(n_nodes, 3, nu)
-        inv = invariants.body_invariants(scalar_mass, disc.node_coordinates, shapes)
-        modal_forcing = basis.vectors.T @ load_vectors  # Φᵀ f⁽ᵏ⁾, (ν, 12)
-        gram = basis.vectors.T @ matrix_times_columns(mass, basis.vectors)
-    checks = {
-        "orthonormality_error": float(np.abs(gram - np.eye(nu)).max()),
-    }
     metadata = {
         "name": spec.name,
         "source": str(spec.mesh.source),
-        "element": f"{spec.mesh.element} P{spec.mesh.order}",
-        "n_cells": int(n_cells),
-        "n_dofs": int(3 * n_nodes),
         "materials": "; ".join(
             f"{g}: E={m.youngs_modulus:g} nu={m.poisson_ratio:g} rho={m.density:g}"
             for g, m in spec.materials.items()
         ),
-        "preprocess_wall_time_s": 0.0,
-        "static_correction_modes": ",".join(map(str, correction_modes)),
-        "static_correction_sets": ",".join(LOAD_SET_NAMES[k] for k in sorted(correction_sets)),
-        "n_vibration_modes": int(nu - len(correction_modes)),
     }
-    model = assemble_model(
-        node_coordinates=disc.node_coordinates,
-        omega=basis.omega,
-        mode_shapes=shapes,
-        invariants=inv,
-        force_set_stiffness=stiffness_sets,
-        force_set_modal_forcing=modal_forcing,
+    return build_discretization(
+        disc,
+        spec.modes,
+        output,
         units=spec.units,
         metadata=metadata,
-        force_sets_computed=wanted,
-        pruned_reason=load_set_reason,
+        timer=timer,
+        load_sets=load_sets,
+        load_set_reason=load_set_reason,
+        static_correction_tolerance=static_correction_tolerance,
+        started=t0,
+    )
+
+
+def build_discretization(
+    disc: Discretization,
+    modes_spec: ModesSpec,
+    output: str | Path | None = None,
+    *,
+    units: str = "SI",
+    metadata: dict | None = None,
+    timer: StageTimer | None = None,
+    load_sets=None,
+    load_set_reason: str = "not needed by the scene",
+    static_correction_tolerance: float | None = None,
+    started: float | None = None,
+) -> PipelineReport:
+    """The stages after the mesh, over the discretization interface only.
+
+    Parameters as :func:`build_model`; ``metadata`` is provenance merged into the
+    model's (name, source, materials).
+    """
+    timer = timer or StageTimer(quiet=True)
+    t0 = time.perf_counter() if started is None else started
+    unit_loads = disc.unit_loads()  # (N, 21)
+    with timer.stage("modes"):
+        basis = modal.compute_modes(disc, modes_spec)
+    zero_sets = dict(disc.exact_zero_sets)
+    possible = np.array([k not in zero_sets for k in range(N_LOAD_SETS)])
+    wanted = possible.copy()
+    if load_sets is not None:
+        wanted &= np.asarray(load_sets, dtype=bool)
+    needed = wanted.copy()
+    needed[list(modes_spec.static_correction)] = True  # static correction needs its responses
+    solve_sets = np.nonzero(needed)[0]
+    with timer.stage(f"static solves ({solve_sets.size} sets)"):
+        static = np.zeros_like(unit_loads)
+        if solve_sets.size:
+            static[:, solve_sets] = disc.static_solve(
+                unit_loads[:, solve_sets], lambda i, n: timer.item("static solves", i, n)
+            )
+    vectors, omega = basis.vectors, basis.omega
+    correction_sets = set(modes_spec.static_correction)
+    if static_correction_tolerance is not None:
+        force_sets = [k for k in np.nonzero(wanted)[0] if k < 12]
+        errs = truncation.static_truncation_errors(disc, vectors, static[:, force_sets])
+        correction_sets |= {
+            int(k) for k, e in zip(force_sets, errs, strict=True) if e > static_correction_tolerance
+        }
+    correction_modes = np.zeros(0, dtype=np.int64)
+    if correction_sets:
+        with timer.stage("static correction"):
+            sets = sorted(correction_sets)
+            omega, vectors, flags = static_correction.augment_with_static_responses(
+                disc, vectors, omega, static[:, sets]
+            )
+            correction_modes = np.flatnonzero(flags)
+    nu = omega.size
+    with timer.stage("geometric stiffness"):
+        kept = np.nonzero(wanted)[0]
+        stiffness_sets = np.zeros((N_LOAD_SETS, nu, nu))
+        stiffness_sets[kept] = disc.motion_stiffness(
+            static[:, kept], vectors, lambda i, n: timer.item("geometric stiffness", i, n)
+        )
+    errors = truncation.static_truncation_errors(disc, vectors, static[:, solve_sets])
+    truncation_errors = {
+        LOAD_SET_NAMES[k]: float(e) for k, e in zip(solve_sets, errors, strict=True)
+    }
+    with timer.stage("invariants"):
+        inv = disc.invariants(vectors)
+        phi, psi = disc.mode_shapes(vectors)
+        modal_forcing = vectors.T @ unit_loads  # Φᵀ f⁽ᵏ⁾, (ν, 21)
+        gram = vectors.T @ disc.mass_times(vectors)
+    checks = {
+        "orthonormality_error": float(np.abs(gram - np.eye(nu)).max()),
+        "rotary_modal_mass_max": float(disc.rotary_inertia_share(basis.vectors)),
+        "max_abs_S": float(max(np.abs(stiffness_sets).max(), 1e-300)),
+    }
+    status = tuple(
+        STATUS_COMPUTED if wanted[k] else zero_sets.get(k, f"pruned ({load_set_reason})")
+        for k in range(N_LOAD_SETS)
+    )
+    meta = {"name": "structure", **(metadata or {}), **disc.metadata}
+    meta.update(
+        {
+            "preprocess_wall_time_s": 0.0,
+            "static_correction_sets": ",".join(LOAD_SET_NAMES[k] for k in sorted(correction_sets)),
+            "n_vibration_modes": int(nu - correction_modes.size),
+        }
     )
     for name, err in truncation_errors.items():
-        model.metadata[f"truncation_error_{name}"] = err
+        meta[f"truncation_error_{name}"] = err
     for name, seconds in timer.timings.items():
-        model.metadata[f"time_{name.split(' ')[0].replace(',', '')}_s"] = round(seconds, 4)
+        meta[f"time_{name.split(' ')[0].replace(',', '')}_s"] = round(seconds, 4)
+    model = assemble_model(
+        node_coordinates=disc.node_coordinates,
+        omega=omega,
+        mode_shapes=phi,
+        rotation_shapes=psi,
+        invariants=inv,
+        motion_stiffness=stiffness_sets,
+        modal_forcing=modal_forcing,
+        load_set_status=status,
+        static_correction_modes=correction_modes,
+        units=units,
+        metadata=meta,
+    )
     out_path = None
     if output is not None:
         with timer.stage("write model"):
             model.metadata["preprocess_wall_time_s"] = round(time.perf_counter() - t0, 3)
             out_path = export_model(output, model)
     return PipelineReport(
-        model, out_path, dict(timer.timings), 3 * n_nodes, n_cells, checks, truncation_errors
+        model,
+        out_path,
+        dict(timer.timings),
+        int(disc.n_dofs),
+        int(disc.n_cells),
+        checks,
+        truncation_errors,
     )
 
 
-def _stiffness_and_mass(disc):
-    """Constrained K (unit diagonal at the clamp), M (zero there) and the compiled mass form."""
-    k_form = fem.compile_form(
-        forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
-    )
-    m_form = fem.compile_form(forms.mass_form(disc.trial, disc.test, disc.density, disc.dx))
-    stiffness = fem.assemble(k_form, [disc.clamp_bc], diagonal=1.0)
-    mass = fem.assemble(m_form, [disc.clamp_bc], diagonal=0.0)
-    return stiffness, mass, m_form
-
-
-def solid_eigenproblem(spec: PreprocessSpec, body):
-    """K, M and (zero) momentum rows of a meshed solid body, for frequency-only solves.
+def build_from_mesh(
+    mesh,
+    groups: dict,
+    clamp,
+    modes_spec: ModesSpec,
+    *,
+    load_set_count: int = 21,
+    units: str = "SI",
+    name: str = "structure",
+    timer: StageTimer | None = None,
+) -> tuple[FlexibleBodyModel, dict[str, float], int, int]:
+    """The build of a programmatic structural mesh (parsed groups, a clamp selector).
 
     Returns
     -------
-    (stiffness, mass, rows)
-        PETSc matrices and a (3, n_dofs) array of zeros (no mode orientation wanted).
+    model, checks, n_dofs (free), n_cells
     """
-    disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
-    stiffness, mass, _ = _stiffness_and_mass(disc)
-    return stiffness, mass, np.zeros((3, 3 * disc.n_nodes))
+    from .structural.discretization import StructuralFamily
+
+    timer = timer or StageTimer(quiet=True)
+    with timer.stage("assemble K, M"):
+        disc = StructuralFamily(mesh, groups, clamp, load_set_count=load_set_count)
+    report = build_discretization(
+        disc, modes_spec, units=units, metadata={"name": name}, timer=timer
+    )
+    return report.model, report.checks, report.n_dofs, report.n_cells
+
+
+def build_structural_model(
+    spec: PreprocessSpec,
+    output: str | Path | None = None,
+    *,
+    quiet: bool = False,
+    load_set_count: int | None = None,
+) -> PipelineReport:
+    """:func:`build_model` of a beam/shell/mass spec, optionally overriding
+    ``[load_sets] count`` (12 or 21)."""
+    if load_set_count is not None:
+        spec = dataclasses.replace(
+            spec, load_sets={**dict(spec.load_sets), "count": load_set_count}
+        )
+    return build_model(spec, output, quiet=quiet)
 
 
 def modal_analysis(
@@ -274,38 +311,15 @@ def modal_analysis(
         Instead, all modes below this ω [rad/time] (at least one; ``n_modes``
         is then the starting guess of the solver).
     """
-    import dataclasses
-
-    from .spec import ModesSpec
-
     if max_frequency is not None:
         modes_spec = ModesSpec(count=None, max_frequency_hz=max(max_frequency, 0) / (2 * np.pi))
     else:
         modes_spec = ModesSpec(count=n_modes)
-    spec = dataclasses.replace(spec, modes=modes_spec)
-    from .structural.pipeline import build_structural_model, uses_structural_families
-
-    if uses_structural_families(spec):
-        return build_structural_model(spec, quiet=True).model.omega
-    stiffness, mass, rows = solid_eigenproblem(spec, mesh.mesh_body(spec.mesh, spec.clamp))
+    disc = family.discretize(spec)
     try:
-        basis = modes.compute_modes(stiffness, mass, modes_spec, rows)
+        basis = modal.compute_modes(disc, modes_spec)
     except Exception:
         if max_frequency is None:
             raise
-        basis = modes.compute_modes(stiffness, mass, ModesSpec(count=1), rows)
+        basis = modal.compute_modes(disc, ModesSpec(count=1))
     return basis.omega
-
-
-def _prune_statuses(model: FlexibleBodyModel, load_sets, reason: str) -> FlexibleBodyModel:
-    """Flag (and zero) the computed sets outside ``load_sets`` as pruned."""
-    import dataclasses
-
-    mask = np.asarray(load_sets, dtype=bool)
-    status = list(model.load_set_status)
-    s = model.motion_stiffness.copy()
-    for k in range(len(status)):
-        if not mask[k] and status[k] == "computed":
-            status[k] = f"pruned ({reason})"
-            s[k] = 0.0
-    return dataclasses.replace(model, motion_stiffness=s, load_set_status=tuple(status))

@@ -17,14 +17,13 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from . import solver
+from .discretization import Discretization
 
 __all__ = ["augment_with_static_responses"]
 
 
 def augment_with_static_responses(
-    stiffness,
-    mass,
+    disc: Discretization,
     modes: np.ndarray,
     omega: np.ndarray,
     static_responses: np.ndarray,
@@ -35,8 +34,8 @@ def augment_with_static_responses(
 
     Parameters
     ----------
-    stiffness, mass : PETSc.Mat
-        Constrained K and M.
+    disc : Discretization
+        Its constrained K and M (``stiffness_times``, ``mass_times``).
     modes : (N, ν)
         Mass-normalized modes.
     omega : (ν,)
@@ -53,13 +52,13 @@ def augment_with_static_responses(
     vectors : (N, ν + r)
     is_static_correction : (ν + r,) bool
     """
-    m_modes = solver.matrix_times_columns(mass, modes)
+    m_modes = disc.mass_times(modes)
     residual = static_responses - modes @ (m_modes.T @ static_responses)
     # second pass for round-off (classical Gram–Schmidt twice is enough)
     residual -= modes @ (m_modes.T @ residual)
     # normalize each direction first, so a small but independent response (a load
     # set that barely loads this body) is not mistaken for a dependent one
-    m_res = solver.matrix_times_columns(mass, residual)
+    m_res = disc.mass_times(residual)
     norms = np.sqrt(np.clip(np.einsum("ij,ij->j", residual, m_res), 0.0, None))
     scale = np.where(norms > 1e-14 * max(norms.max(), 1e-300), norms, np.inf)
     residual = residual / scale
@@ -71,8 +70,8 @@ def augment_with_static_responses(
     if not keep.any():
         return omega, modes, np.zeros(omega.size, dtype=bool)
     orthonormal = residual @ (evecs[:, keep] / np.sqrt(evals[keep]))
-    k_small = orthonormal.T @ solver.matrix_times_columns(stiffness, orthonormal)
-    m_small = orthonormal.T @ solver.matrix_times_columns(mass, orthonormal)
+    k_small = orthonormal.T @ disc.stiffness_times(orthonormal)
+    m_small = orthonormal.T @ disc.mass_times(orthonormal)
     lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
     added = orthonormal @ z
     all_omega = np.concatenate([omega, np.sqrt(np.clip(lam, 0.0, None))])

@@ -14,20 +14,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import solver
+from .discretization import Discretization
 
 __all__ = ["static_truncation_errors"]
 
 
 def static_truncation_errors(
-    stiffness, mass, modes: np.ndarray, static_responses: np.ndarray
+    disc: Discretization, modes: np.ndarray, static_responses: np.ndarray
 ) -> np.ndarray:
     """``e_k`` for every column of ``static_responses``.
 
     Parameters
     ----------
-    stiffness, mass : PETSc.Mat
-        Constrained K and M.
+    disc : Discretization
+        Its constrained K and M (``stiffness_times``, ``mass_times``).
     modes : (N, ν)
         Mass-normalized basis.
     static_responses : (N, m)
@@ -37,10 +37,10 @@ def static_truncation_errors(
     (m,) array
         In [0, 1]; NaN for a zero response (set with no load on this body).
     """
-    projected = modes @ (solver.matrix_times_columns(mass, modes).T @ static_responses)
+    projected = modes @ (disc.mass_times(modes).T @ static_responses)
     residual = static_responses - projected
-    k_res = solver.matrix_times_columns(stiffness, residual)
-    k_full = solver.matrix_times_columns(stiffness, static_responses)
+    k_res = disc.stiffness_times(residual)
+    k_full = disc.stiffness_times(static_responses)
     num = np.einsum("ij,ij->j", residual, k_res)
     den = np.einsum("ij,ij->j", static_responses, k_full)
     with np.errstate(invalid="ignore", divide="ignore"):

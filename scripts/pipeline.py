@@ -90,7 +90,7 @@ def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: 
     """``fidelity = "auto"``: choose, report why, build the chosen model."""
     from dynamics.errors import FlexbodyError
     from dynamics.scene import load_scene_motion
-    from preprocess.fidelity import choose_fidelity
+    from preprocess.auto.fidelity import choose_fidelity
     from preprocess.report import summary_table
     from preprocess.spec import load_spec
 

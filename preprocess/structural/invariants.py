@@ -19,7 +19,7 @@ import numpy as np
 
 from dynamics.model import cross_moment_from_second_moment
 
-from ..invariants import BodyInvariants
+from ..discretization import BodyInvariants
 from .assembly import StructuralSystem
 
 __all__ = ["structural_invariants", "rotary_modal_mass"]

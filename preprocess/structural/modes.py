@@ -1,11 +1,9 @@
-"""Modes and static solves of the structural model on ONE sparse LU factorization of K.
+"""Eigen back-end of the structural family on ONE sparse LU factorization of K.
 
 ``K φ = ω² M φ`` on the free DOFs by ARPACK shift-invert about σ = 0, whose
 operator ``K⁻¹`` is the SuperLU factorization also used for every unit-load
-static solve.  The converged vectors are Rayleigh–Ritz refined (exactly
-M-orthonormal, rotary inertia included), clusters of (near-)repeated
-frequencies are kept or dropped whole (DESIGN.md §7) and rotated so each mode's
-modal momentum points along one body axis.
+static solve.  The modal loop (counts, clusters, doubling) is
+:func:`preprocess.modal.compute_modes`, shared with the solid family.
 """
 
 from __future__ import annotations
@@ -19,14 +17,11 @@ import scipy.sparse.linalg as spla
 
 from dynamics.errors import InputError
 
-from ..modes import cluster_slices, orient_modes
-from ..spec import ModesSpec
-
 __all__ = [
+    "DENSE_LIMIT",
     "StiffnessFactorization",
-    "StructuralModes",
     "factorize",
-    "compute_modes",
+    "shift_invert",
     "lowest_frequencies",
 ]
 
@@ -65,23 +60,7 @@ def factorize(stiffness: sp.csc_matrix) -> StiffnessFactorization:
     return StiffnessFactorization(stiffness.tocsc(), lu)
 
 
-@dataclass
-class StructuralModes:
-    """Mass-normalized modes on the free DOFs.
-
-    Attributes
-    ----------
-    omega : (ν,)  [rad/time]
-    vectors : (N_f, ν)
-    n_converged : int
-    """
-
-    omega: np.ndarray
-    vectors: np.ndarray
-    n_converged: int
-
-
-def _shift_invert(factor: StiffnessFactorization, mass, count: int, tol: float, vectors: bool):
+def shift_invert(factor: StiffnessFactorization, mass, count: int, tol: float, vectors: bool):
     """scipy's shift-invert Lanczos at σ = 0 on the factored K: ``count`` pairs (or values)."""
     k_mat = factor.stiffness
     n_free = k_mat.shape[0]
@@ -112,7 +91,7 @@ def _check_positive(lam: np.ndarray) -> None:
 
 #: Below this many free DOFs the probe frequencies come from a dense solve (ARPACK fails on
 #: tiny systems whose mass matrix is singular, e.g. beams without rotary inertia).
-_DENSE_LIMIT = 600
+DENSE_LIMIT = 600
 
 
 def lowest_frequencies(factor: StiffnessFactorization, mass: sp.csc_matrix, count: int):
@@ -125,7 +104,7 @@ def lowest_frequencies(factor: StiffnessFactorization, mass: sp.csc_matrix, coun
     count = min(count, n_free - 2)
     if count < 1:
         raise InputError(f"the model has only {n_free} free DOFs: too few for a modal basis")
-    if n_free <= _DENSE_LIMIT:
+    if n_free <= DENSE_LIMIT:
         k_dense = factor.stiffness.toarray()
         mu = scipy.linalg.eigh(
             mass.toarray(), k_dense, eigvals_only=True, subset_by_index=[n_free - count, n_free - 1]
@@ -137,61 +116,6 @@ def lowest_frequencies(factor: StiffnessFactorization, mass: sp.csc_matrix, coun
             )
         lam = np.sort(1.0 / mu)
     else:
-        lam = np.sort(_shift_invert(factor, mass, count, 1e-8, False))
+        lam = np.sort(shift_invert(factor, mass, count, 1e-8, False))
     _check_positive(lam)
     return np.sqrt(lam)
-
-
-def compute_modes(
-    factor: StiffnessFactorization,
-    mass: sp.csc_matrix,
-    spec: ModesSpec,
-    momentum_rows: np.ndarray,
-) -> StructuralModes:
-    """Lowest modes as the spec asks (a count, or all below ``max_frequency_hz``).
-
-    Parameters
-    ----------
-    factor : StiffnessFactorization
-        Of the reduced K (the shift-invert operator at σ = 0).
-    mass : (N_f, N_f) sparse
-        Reduced consistent mass.
-    spec : ModesSpec
-    momentum_rows : (3, N_f)
-        ``∫ φ dm = momentum_rows @ φ`` (to align modes inside clusters).
-    """
-    k_mat = factor.stiffness
-    n_free = k_mat.shape[0]
-    n_request = (spec.count + 4) if spec.count is not None else 12
-    omega_max = None if spec.max_frequency_hz is None else 2 * np.pi * spec.max_frequency_hz
-    while True:
-        n_ask = min(n_request, n_free - 2)
-        _, vecs = _shift_invert(factor, mass, n_ask, 1e-12, True)
-        k_small = vecs.T @ (k_mat @ vecs)
-        m_small = vecs.T @ (mass @ vecs)
-        lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
-        vecs = vecs @ z
-        _check_positive(lam)
-        omega_all = np.sqrt(lam)
-        if spec.count is not None:
-            n_keep = min(spec.count, omega_all.size)
-        else:
-            n_keep = int(np.searchsorted(omega_all, omega_max, side="right"))
-            if n_keep == 0:
-                raise InputError(
-                    f"no mode lies below max_frequency_hz = {spec.max_frequency_hz} Hz "
-                    f"(the first is {omega_all[0] / (2 * np.pi):.4g} Hz)"
-                )
-        for g in cluster_slices(omega_all):
-            if g.start < n_keep < g.stop:
-                n_keep = g.stop
-        short = n_keep >= omega_all.size and (spec.count is not None or omega_all[-1] <= omega_max)
-        if not short or n_ask >= n_free - 2:
-            break
-        if n_request >= 500:
-            raise InputError("more than 500 modes would be needed; lower max_frequency_hz")
-        n_request = min(2 * n_request, 500)
-    vecs = vecs[:, :n_keep]
-    omega = omega_all[:n_keep]
-    vecs = orient_modes(omega, vecs, momentum_rows)
-    return StructuralModes(omega, vecs, omega_all.size)

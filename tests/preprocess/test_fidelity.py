@@ -23,7 +23,7 @@ REPO = Path(__file__).resolve().parents[2]
 def test_excitation_bandwidth_of_eq1_spin_up():
     """Eq. 1's α(t) = (Ω/T)(1 − cos 2πt/T) is a raised-cosine pulse of length T: its
     energy lies within a few multiples of 2π/T (99.9 % below ≈ 3.3 · 2π/T)."""
-    from preprocess.fidelity import excitation_bandwidth
+    from preprocess.auto.fidelity import excitation_bandwidth
 
     for rise in (2.0, 30.0):
         omega_exc, omega_max = excitation_bandwidth(SpinUp([0, 0, 1], 5.0, rise), 2 * rise)
@@ -50,7 +50,7 @@ def _spec():
 
 def test_auto_fidelity_meets_tolerance_with_fewer_modes():
     from dynamics.simulate import simulate_prescribed
-    from preprocess.fidelity import choose_fidelity
+    from preprocess.auto.fidelity import choose_fidelity
     from preprocess.pipeline import build_model
 
     spec = _spec()
@@ -78,7 +78,7 @@ def test_auto_fidelity_meets_tolerance_with_fewer_modes():
 def test_richardson_coefficient_recovers_the_error_law():
     """Two meshes of frequencies ω_∞ (1 + c N^(−4/3)) (P2: O(h⁴), h ∝ N^(−1/3)) give back c
     and hence the exact error on any third mesh (to round-off, 1e-9)."""
-    from preprocess.mesh_study import MeshLevel, richardson_coefficient
+    from preprocess.auto.mesh_study import MeshLevel, richardson_coefficient
 
     limit = np.array([100.0, 250.0])
     c = np.array([30.0, 45.0])
@@ -112,8 +112,8 @@ def test_auto_refines_a_too_coarse_cad_mesh_and_builds_once_on_it(plate_referenc
     tolerance the criterion 2 × 2 e ≤ 3 % asks e ≤ 0.75 %, so auto must refine; the model
     it builds must then have ω₁ within 0.75 % of the fine mesh's, and its own error
     estimate must agree with that observed error within a factor 2."""
-    from preprocess.fidelity import choose_fidelity
-    from preprocess.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY
+    from preprocess.auto.fidelity import choose_fidelity
+    from preprocess.auto.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY
 
     omega1 = 356.8
     period = 2 * np.pi / omega1
@@ -134,7 +134,7 @@ def test_auto_refines_a_too_coarse_cad_mesh_and_builds_once_on_it(plate_referenc
 def test_auto_coarsens_when_the_tolerance_allows(plate_reference_omega1):
     """With a 15 % tolerance (e ≤ 3.75 %) a coarse probe mesh suffices: auto picks it over
     the spec's 0.05, and its ω₁ really is within 3.75 % of the fine mesh's."""
-    from preprocess.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
+    from preprocess.auto.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
     from preprocess.pipeline import modal_analysis
 
     tolerance = 0.15
@@ -177,7 +177,7 @@ def test_auto_coarsens_a_structured_script_mesh_by_its_density_parameters(
     20 × 2 × 2 the only uniform coarsening is 10 × 1 × 1; at a 3 % tolerance (frequency
     error ≤ 0.75 %) auto must take it, and the two kept frequencies there must really be
     within 0.75 % of the 40 × 2 × 2 mesh's — with the estimate within 2× of the truth."""
-    from preprocess.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
+    from preprocess.auto.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
     from preprocess.pipeline import modal_analysis
 
     tolerance = 0.03
@@ -201,7 +201,7 @@ def test_auto_refines_a_structured_mesh_that_cannot_be_coarsened(cantilever_refe
     clamp edges the observed rate is ≈ h^1.4 (docs/accuracy-speed.md), not the h⁴ the
     estimate assumes, so far from the finer probe its estimate (0.12 % on 7 × 2 × 2) is
     8× optimistic (1.0 % observed); the safety factor 2 absorbs it."""
-    from preprocess.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
+    from preprocess.auto.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
     from preprocess.pipeline import modal_analysis
 
     tolerance = 0.03
@@ -251,8 +251,8 @@ def test_mesh_check_cli_suggests_a_mesh_that_meets_the_tolerance(
     40 × 2 × 2 mesh's."""
     import re
 
+    from preprocess.auto.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY
     from preprocess.cli import main
-    from preprocess.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY
     from preprocess.pipeline import modal_analysis
 
     spec_path = REPO / "meshes" / "cantilever.toml"
@@ -310,10 +310,10 @@ def test_auto_studies_a_shell_mesh_by_its_density_parameters():
     below that limit are within the tolerance's frequency share (e ≤ 1.5 %, response
     2e ≤ 3 %) of the 36 × 24 mesh's; and its cell count must be the one the build
     reports (quads count as two triangles)."""
-    from preprocess.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
-    from preprocess.pipeline import modal_analysis
+    from preprocess.auto.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
+    from preprocess.pipeline import build_structural_model, modal_analysis
+    from preprocess.structural.discretization import count_cells
     from preprocess.structural.mesh import read_structural_mesh
-    from preprocess.structural.pipeline import build_structural_model, count_cells
     from preprocess.structural.spec import parse_groups
 
     cutoff = 2 * np.pi * 3.0
@@ -404,7 +404,7 @@ def test_mesh_study_of_a_beam_with_tiny_probes():
     matrix (no rotary inertia) defeats ARPACK; the dense probe solve must handle them, and
     the mesh chosen for the first three bending frequencies at 3 % must be within the
     0.75 % allowance of an 80-element beam."""
-    from preprocess.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
+    from preprocess.auto.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
     from preprocess.pipeline import modal_analysis
 
     reference = modal_analysis(_fig6_beam_spec(80), 4)
@@ -422,7 +422,7 @@ def test_mesh_study_names_a_structural_group_missing_from_the_mesh():
     import tomllib
 
     from dynamics.errors import InputError
-    from preprocess.mesh_study import choose_mesh
+    from preprocess.auto.mesh_study import choose_mesh
     from preprocess.spec import spec_from_dict
 
     data = tomllib.loads((REPO / "meshes" / "fig6_beam.toml").read_text())
@@ -438,7 +438,7 @@ def test_untrusted_probes_that_cannot_be_replaced_are_reported(plate_reference_o
     the plate's features), so no finer pair exists — the study must say its estimate is
     unreliable rather than use it silently; and the mesh it picks must still be finer
     than the spec's (ω₁ nearer the 0.012 mesh's)."""
-    from preprocess.mesh_study import choose_mesh
+    from preprocess.auto.mesh_study import choose_mesh
     from preprocess.pipeline import modal_analysis
 
     spec = _plate_spec(0.05)
@@ -511,8 +511,8 @@ def test_mesh_study_falls_back_to_meshadapt_and_the_chosen_spec_remakes_the_mesh
     default algorithm is made to fail: the study meshes it with MeshAdapt instead, says
     so, and records it in the chosen mesh spec — so that a plain build of that spec makes
     the very mesh the study measured (same cell count)."""
+    from preprocess.auto.mesh_study import choose_mesh
     from preprocess.mesh import mesh_body
-    from preprocess.mesh_study import choose_mesh
 
     _failing_default_algorithm(monkeypatch, below_size=0.03)
     spec = _plate_spec(0.05)
@@ -554,7 +554,7 @@ def test_mesh_study_meshes_the_solid_antenna_where_the_default_algorithm_fails()
     generation has failed (the study would then refuse the level as empty)."""
     import tomllib
 
-    from preprocess.mesh_study import _MeshFamily
+    from preprocess.auto.mesh_study import _MeshFamily
     from preprocess.spec import spec_from_dict
 
     data = tomllib.loads((REPO / "meshes" / "antenna.toml").read_text())
@@ -588,14 +588,14 @@ class _SyntheticFamily:
         return self.spec.mesh
 
     def level(self, mesh_spec, scale, cutoff=None, solve=None):
-        from preprocess.mesh_study import MeshLevel
+        from preprocess.auto.mesh_study import MeshLevel
 
         n = int(round(1000 * scale**3))
         return MeshLevel(None, n, np.array([self.law(n)]), scale, mesh_spec)
 
 
 def _synthetic_levels(law):
-    from preprocess.mesh_study import MeshLevel, richardson_coefficient
+    from preprocess.auto.mesh_study import MeshLevel, richardson_coefficient
 
     own = MeshLevel(None, 1000, np.array([law(1000)]), 1.0)
     probe = MeshLevel(None, 125, np.array([law(125)]), 0.5)
@@ -608,7 +608,7 @@ def _synthetic_levels(law):
 def test_check_on_a_finer_mesh_threshold(factor, status):
     """The finer mesh moves the frequency by ``factor`` × the estimate's prediction, in
     the direction of the trend: consistent up to 2×, re-estimated beyond."""
-    from preprocess.mesh_study import _check_on_finer_mesh
+    from preprocess.auto.mesh_study import _check_on_finer_mesh
 
     q = 4.0 / 3.0
     values = {125: 10.5, 1000: 10.1}
@@ -624,7 +624,7 @@ def test_check_on_a_finer_mesh_threshold(factor, status):
 def test_check_on_a_finer_mesh_keeps_a_consistent_estimate():
     """Frequencies that follow the assumed law exactly: the finer mesh changes them by
     the predicted amount — consistent, coefficient unchanged (= the law's c)."""
-    from preprocess.mesh_study import _check_on_finer_mesh
+    from preprocess.auto.mesh_study import _check_on_finer_mesh
 
     law = lambda n: 10.0 * (1 + 2.0 * n ** (-4 / 3))  # noqa: E731
     own, probe, coef = _synthetic_levels(law)
@@ -638,7 +638,7 @@ def test_check_on_a_finer_mesh_re_estimates_a_slower_convergence():
     them more than twice the prediction, and the estimate is redone from the spec's mesh
     and the finer one — a larger coefficient, which at the finer mesh equals the error
     that the same two-mesh formula gives for those two meshes."""
-    from preprocess.mesh_study import _check_on_finer_mesh, richardson_coefficient
+    from preprocess.auto.mesh_study import _check_on_finer_mesh, richardson_coefficient
 
     law = lambda n: 10.0 * (1 + 0.5 * n ** (-1 / 3))  # noqa: E731
     own, probe, coef = _synthetic_levels(law)
@@ -655,7 +655,7 @@ def test_check_on_a_finer_mesh_re_estimates_a_slower_convergence():
 def test_check_on_a_finer_mesh_distrusts_a_reversal():
     """Frequencies that fall from the probe to the spec's mesh but rise again on the
     finer one (mesh noise, as on the solid antenna): unreliable."""
-    from preprocess.mesh_study import _check_on_finer_mesh
+    from preprocess.auto.mesh_study import _check_on_finer_mesh
 
     values = {125: 10.5, 1000: 10.1, 2000: 10.2}
     own, probe, coef = _synthetic_levels(values.__getitem__)
@@ -670,8 +670,8 @@ def test_mesh_convergence_table_matches_separate_modal_analyses(capsys):
     equal those of separate modal analyses of specs written out by hand with the scaled
     counts (a different path: mesh stage, full eigen-solve to 1e-10; the table's
     values-only solve converges to 1e-8, hence 1e-6 on ω)."""
+    from preprocess.auto.mesh_study import convergence_table
     from preprocess.cli import main
-    from preprocess.mesh_study import convergence_table
     from preprocess.pipeline import modal_analysis
 
     levels = convergence_table(_cantilever_spec(10, 1, 1), [1.0, 2.0], _CANTILEVER_CUTOFF)
@@ -698,7 +698,7 @@ class _SyntheticStudy(_SyntheticFamily):
         return dataclasses.replace(self.spec.mesh, parameters={"scale": scale})
 
     def level(self, mesh_spec, scale, cutoff=None, solve=None):
-        from preprocess.mesh_study import MeshLevel
+        from preprocess.auto.mesh_study import MeshLevel
 
         n = int(round(1000 * scale**3))
         solved = cutoff is not None and (solve is None or solve(n))
@@ -710,7 +710,7 @@ def test_a_refuted_estimate_keeps_the_spec_mesh_and_says_it_is_unreliable():
     finer mesh that moves back against the trend: the study must not pick a distrusted
     probe or refine by the refuted estimate — it keeps the spec's mesh, unreliable and
     not adequate."""
-    from preprocess.mesh_study import _choose_mesh
+    from preprocess.auto.mesh_study import _choose_mesh
 
     values = {16: 30.0, 125: 12.0, 1000: 10.1, 2000: 10.2}  # e(125) ≈ 11 % estimated
     family = _SyntheticStudy(lambda n: values[min(values, key=lambda k: abs(k - n))])
@@ -725,7 +725,7 @@ def test_a_re_estimate_from_the_finer_pair_drives_the_choice():
     more than predicted: the estimate is redone from the spec's mesh and the finer one
     (the reasons name that pair), stays reliable, and the chosen mesh is refined to the
     new estimate's N* — finer than the first estimate alone would have asked."""
-    from preprocess.mesh_study import (
+    from preprocess.auto.mesh_study import (
         MESH_SAFETY,
         RESPONSE_PER_FREQUENCY,
         _choose_mesh,
@@ -739,7 +739,7 @@ def test_a_re_estimate_from_the_finer_pair_drives_the_choice():
     assert choice.reliable, choice.reasons
     assert any("re-estimating" in r for r in choice.reasons), choice.reasons
     assert any("probe meshes of 2000 cells" in r for r in choice.reasons), choice.reasons
-    from preprocess.mesh_study import MeshLevel
+    from preprocess.auto.mesh_study import MeshLevel
 
     pair = [MeshLevel(None, n, np.array([law(n)]), 1.0) for n in (2000, 1000)]
     expected = richardson_coefficient(*pair, 2, 4.0 / 3.0)

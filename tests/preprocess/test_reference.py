@@ -66,8 +66,8 @@ class LinearFE:
     def __init__(self, disc, n_modes: int = 40):
         import scipy.sparse.linalg as spla
 
-        from preprocess import fem, forms
-        from preprocess.invariants import petsc_to_scipy
+        from preprocess.solid import fem, forms
+        from preprocess.solid.invariants import petsc_to_scipy
 
         k = fem.compile_form(
             forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
@@ -119,7 +119,8 @@ class LinearFE:
 
 @pytest.fixture(scope="module")
 def disc():
-    from preprocess import fem, mesh
+    from preprocess import mesh
+    from preprocess.solid import fem
 
     spec = _spec()
     body = mesh.mesh_body(spec.mesh, spec.clamp)

@@ -40,7 +40,8 @@ def _spec(correction):
 
 
 def _full_order_steady_state(spec, spin):
-    from preprocess import fem, forms, invariants, mesh
+    from preprocess import mesh
+    from preprocess.solid import fem, forms, invariants
 
     body = mesh.mesh_body(spec.mesh, spec.clamp)
     disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
@@ -96,7 +97,7 @@ def test_static_correction_makes_axial_stretch_exact(tmp_path):
         return model.phi[node, 0] @ q
 
     assert plain.n_modes == 2 and corrected.n_modes > 2
-    assert corrected.metadata["static_correction_modes"] != ""
+    assert corrected.static_correction_modes.size > 0
     # the kept vibration modes are untouched by the augmentation
     np.testing.assert_allclose(corrected.omega[:2], plain.omega, rtol=1e-10)
     print(

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from preprocess.pipeline import build_from_mesh
 from preprocess.spec import ClampSelector, Material, ModesSpec
 from preprocess.structural.mesh import structural_mesh_from_arrays
-from preprocess.structural.pipeline import build_from_mesh
 from preprocess.structural.spec import parse_groups
 
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from dynamics.errors import InputError
+from preprocess.pipeline import build_from_mesh, build_structural_model
 from preprocess.spec import ClampSelector, Material, ModesSpec, spec_from_dict
 from preprocess.structural.mesh import structural_mesh_from_arrays
-from preprocess.structural.pipeline import build_from_mesh, build_structural_model
 from preprocess.structural.spec import parse_groups, parse_load_set_count
 
 REPO = Path(__file__).resolve().parents[3]

@@ -95,8 +95,8 @@ def test_transverse_shear_enters_the_geometric_stiffness_of_a_tilted_member():
     from dynamics.model import LOAD_SET_NAMES
     from preprocess.structural import assembly, loads, modes
     from preprocess.structural import geometric_stiffness as gs
+    from preprocess.structural.discretization import element_blocks
     from preprocess.structural.mesh import structural_mesh_from_arrays
-    from preprocess.structural.pipeline import element_blocks
     from preprocess.structural.spec import parse_groups
 
     end, tip_mass, n_el = np.array([4.0, 0.0, -5.0]), 0.05, 16

@@ -48,7 +48,7 @@ def _spec(tip_inertia: float | None):
 
 
 def test_couple_sets_follow_the_rotary_inertia_share():
-    from preprocess.fidelity import choose_fidelity
+    from preprocess.auto.fidelity import choose_fidelity
 
     motion = SpinUp([0, 0, 1], 0.06, 1200.0)
     slender = choose_fidelity(_spec(None), motion, 2000.0, 0.01)

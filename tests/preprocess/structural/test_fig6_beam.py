@@ -18,8 +18,8 @@ REPO = Path(__file__).resolve().parents[3]
 
 @pytest.fixture(scope="module")
 def fig6_model():
+    from preprocess.pipeline import build_structural_model
     from preprocess.spec import load_spec
-    from preprocess.structural.pipeline import build_structural_model
 
     return build_structural_model(load_spec(REPO / "meshes" / "fig6_beam.toml"), quiet=True).model
 

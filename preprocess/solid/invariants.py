@@ -12,34 +12,20 @@ applied) every integral is an exact quadratic form of nodal fields, because
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import scipy.sparse as sp
 
 from dynamics.model import angular_momentum_from_first_moment, cross_moment_from_second_moment
 
-__all__ = ["BodyInvariants", "body_invariants", "petsc_to_scipy"]
+from ..discretization import BodyInvariants
+
+__all__ = ["body_invariants", "petsc_to_scipy"]
 
 
 def petsc_to_scipy(matrix) -> sp.csr_matrix:
     """A (serial) PETSc AIJ matrix as a SciPy CSR matrix."""
     indptr, indices, values = matrix.getValuesCSR()
     return sp.csr_matrix((values, indices, indptr), shape=matrix.getSize())
-
-
-@dataclass
-class BodyInvariants:
-    """Rigid and modal inertia invariants (shapes as in dynamics.model)."""
-
-    mass: float
-    first_moment: np.ndarray
-    inertia: np.ndarray
-    modal_momentum: np.ndarray
-    modal_angular_momentum: np.ndarray
-    modal_first_moment: np.ndarray
-    modal_second_moment: np.ndarray
-    modal_cross_moment: np.ndarray
 
 
 def body_invariants(

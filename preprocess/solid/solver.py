@@ -115,6 +115,18 @@ class EigenSolution:
     static_solver: StaticSolver
 
 
+def factorize(stiffness: PETSc.Mat) -> StaticSolver:
+    """A :class:`StaticSolver` on a fresh MUMPS LU factorization of K."""
+    ksp = PETSc.KSP().create(stiffness.getComm())
+    ksp.setOperators(stiffness)
+    ksp.setType(PETSc.KSP.Type.PREONLY)
+    pc = ksp.getPC()
+    pc.setType(PETSc.PC.Type.LU)
+    pc.setFactorSolverType("mumps")
+    ksp.setUp()
+    return StaticSolver(ksp, stiffness)
+
+
 def _shift_invert_solve(stiffness, mass, nev: int, ncv: int, tolerance, max_iterations):
     """Run SLEPc's Krylov–Schur with shift-invert at σ = 0 (MUMPS LU); (EPS, its KSP)."""
     eps = SLEPc.EPS().create(stiffness.getComm())
@@ -180,6 +192,7 @@ def solve_generalized_eigenproblem(
     *,
     tolerance: float = 1e-10,
     max_iterations: int = 500,
+    require_all: bool = True,
 ) -> EigenSolution:
     """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS LU).
 
@@ -190,6 +203,9 @@ def solve_generalized_eigenproblem(
         rows/columns zero), so constrained DOFs map to infinite eigenvalues.
     n_eigenpairs : int
         Number of eigenpairs wanted (≥ 1).
+    require_all : bool
+        Refuse when SLEPc converges fewer pairs than wanted (False: return those it
+        converged, at least one; the caller words the refusal).
 
     Raises
     ------
@@ -201,10 +217,10 @@ def solve_generalized_eigenproblem(
         stiffness, mass, n_eigenpairs, n_eigenpairs + 20, tolerance, max_iterations
     )
     nconv = eps.getConverged()
-    if nconv < n_eigenpairs:
+    if nconv < n_eigenpairs and (require_all or nconv == 0):
         raise InputError(
-            f"SLEPc converged only {nconv} of {n_eigenpairs} eigenpairs; ask for fewer modes "
-            "or refine the mesh"
+            f"the eigen-solver found only {nconv} of the {n_eigenpairs} modes asked for; ask "
+            "for fewer modes or refine the mesh"
         )
     values = np.empty(nconv)
     vectors = []

@@ -49,8 +49,9 @@ from dynamics.kinematics import load_coefficients
 from dynamics.model import LOAD_SET_NAMES
 from dynamics.pruning import active_from_coefficients
 
+from ..discretization import family_traits
+from ..spec import ModesSpec, PreprocessSpec
 from .mesh_study import choose_mesh, mesh_error_estimate, resizable
-from .spec import ModesSpec, PreprocessSpec
 
 __all__ = [
     "FidelityChoice",
@@ -249,7 +250,7 @@ def choose_fidelity(
     """
     from dynamics.errors import InputError
 
-    from .pipeline import build_model
+    from ..pipeline import build_model
 
     reasons: list[str] = []
     samples = sample_motion(motion, duration)
@@ -259,7 +260,7 @@ def choose_fidelity(
     cutoff, why = mode_cutoff(motion, duration, samples)
     reasons.append(why)
     below = ModesSpec(count=None, max_frequency_hz=cutoff / (2 * np.pi))
-    structural = bool(spec.groups)
+    traits = family_traits(spec)
     load_sets_table = dict(spec.load_sets)
     mesh_choice = None
     if check_mesh and resizable(spec):
@@ -279,7 +280,7 @@ def choose_fidelity(
             quiet=True,
             load_sets=load_sets,
             load_set_reason="A_k = 0 throughout the scene",
-            static_correction_tolerance=None if structural else tolerance,
+            static_correction_tolerance=tolerance,
             body=None if mesh_choice is None else mesh_choice.body,
         )
 
@@ -288,7 +289,7 @@ def choose_fidelity(
     except InputError:
         chosen_spec, report = build(ModesSpec(count=1), load_sets_table)
         reasons.append("no mode lies below ω_c: keeping the first one")
-    n_vibration = int(report.model.metadata.get("n_vibration_modes", report.model.n_modes))
+    n_vibration = report.model.n_vibration_modes
     omega = report.model.omega
     reasons.append(f"modes: {n_vibration} below ω_c (never splitting a repeated pair)")
     sets = [s for s in str(report.model.metadata.get("static_correction_sets", "")).split(",") if s]
@@ -298,11 +299,11 @@ def choose_fidelity(
             + ", ".join(sets)
             + f" (their static responses are missed by more than {tolerance:.1%})"
         )
-    elif not structural:
+    else:
         reasons.append("no static correction needed (every excited set within tolerance)")
     rotary_share = float(report.checks.get("rotary_modal_mass_max", 0.0))
-    if not structural:
-        reasons.append("load sets: solid elements carry no rotary inertia → the 12 force sets")
+    if not traits.has_couple_sets:
+        reasons.append(f"load sets: {traits.elements} carry no rotary inertia → the 12 force sets")
     elif "count" in load_sets_table:
         reasons.append(f"load sets: {load_sets_table['count']} as the spec forces")
     else:
@@ -321,15 +322,8 @@ def choose_fidelity(
     )
     if keep.size < report.model.n_modes:
         dropped = report.model.n_modes - keep.size
-        correction_flags = str(report.model.metadata.get("static_correction_modes", ""))
-        old = [str(i + 1) for i in keep]
-        model = report.model.select_modes(keep)
-        model.metadata["static_correction_modes"] = ",".join(
-            str(new + 1) for new, o in enumerate(old) if o in correction_flags.split(",")
-        )
-        n_vibration = int(
-            keep.size - len([x for x in model.metadata["static_correction_modes"].split(",") if x])
-        )
+        model = report.model.select_modes(keep)  # maps the static-correction indices
+        n_vibration = model.n_vibration_modes
         model.metadata["n_vibration_modes"] = n_vibration
         report.model = model
         reasons.append(
@@ -337,10 +331,7 @@ def choose_fidelity(
             f"{n_vibration} vibration modes"
         )
     vibration = [
-        i
-        for i in range(report.model.n_modes)
-        if str(i + 1)
-        not in str(report.model.metadata.get("static_correction_modes", "")).split(",")
+        i for i in range(report.model.n_modes) if i not in report.model.static_correction_modes
     ]
     mesh_error = None
     if mesh_choice is not None:

@@ -77,8 +77,8 @@ def load_reference_scene(path: str | Path, dt: float | None = None) -> Reference
 
 def run_reference_scene(scene: ReferenceScene, **options):
     """Run the full-order reference for ``scene`` (options as ``simulate_full_order``)."""
-    from .reference import run_reference
-    from .spec import load_spec
+    from ..spec import load_spec
+    from .full_order import run_reference
 
     spec = load_spec(scene.spec_path)
     return run_reference(spec, scene.motion, scene.duration, scene.dt, scene.points, **options)

@@ -33,8 +33,8 @@ from petsc4py import PETSc
 
 from dynamics.errors import FlexbodyError, InputError
 
-from . import fem, forms
-from .reference_forms import GeneralizedAlpha, motion_residual
+from ..solid import fem, forms
+from .forms import GeneralizedAlpha, motion_residual
 
 __all__ = [
     "FullOrderResult",
@@ -655,7 +655,7 @@ def run_reference(spec, motion, t_end: float, dt: float, output_points, **option
     FullOrderResult
         ``info`` also holds ``mesh_wall_time_s`` and ``n_cells``.
     """
-    from . import mesh
+    from .. import mesh
 
     wall0 = time.perf_counter()
     body = mesh.mesh_body(spec.mesh, spec.clamp)

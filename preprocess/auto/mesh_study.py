@@ -36,7 +36,8 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from .spec import MeshSpec, PreprocessSpec, mesh_resolution, parameter_values
+from ..discretization import family_traits
+from ..spec import MeshSpec, PreprocessSpec, mesh_resolution, parameter_values
 
 __all__ = [
     "MESH_SAFETY",
@@ -76,7 +77,7 @@ def resizable(spec: PreprocessSpec) -> bool:
     m = spec.mesh
     if m.density_parameters or m.size_parameters or m.size is not None:
         return True
-    return m.elements_per_feature is not None and not spec.groups
+    return m.elements_per_feature is not None and family_traits(spec).resizable_by_size_alone
 
 
 @dataclass
@@ -183,20 +184,18 @@ class _MeshFamily:
     """
 
     def __init__(self, spec: PreprocessSpec):
-        from . import mesh as meshing
+        from .. import mesh as meshing
 
         self.spec = spec
         mesh = spec.mesh
         self.by_parameters = bool(mesh.density_parameters or mesh.size_parameters)
-        self.structural = bool(spec.groups)
+        traits = family_traits(spec)
+        self.structural = not traits.resizable_by_size_alone
         self.current: MeshLevel | None = None  # the level whose mesh gmsh holds
         self.base_size = mesh.size
         self.rate, self.dimension, self.elements = _error_law(spec)
         if self.structural:
-            from .structural.spec import parse_groups
-
-            self.groups = parse_groups(spec.groups, spec.materials, spec.spec_path)
-            return  # each level meshes in its own gmsh session (read_structural_mesh)
+            return  # each level meshes in its own gmsh session (preprocess.family.mesh_of)
         self.active = False  # whether this family holds an initialized gmsh session
         self._start_session()
         if not self.by_parameters:
@@ -214,7 +213,7 @@ class _MeshFamily:
         """A fresh gmsh session; for a size-controlled spec with its geometry built."""
         import gmsh
 
-        from . import mesh as meshing
+        from .. import mesh as meshing
 
         gmsh.initialize(readConfigFiles=False)
         self.active = True
@@ -274,7 +273,7 @@ class _MeshFamily:
         ``solve(n_cells)`` agrees), also solve the lowest modes below it on that mesh."""
         import gmsh
 
-        from . import mesh as meshing
+        from .. import mesh as meshing
 
         if self.structural:
             return self._structural_level(mesh_spec, scale, cutoff, solve)
@@ -325,7 +324,7 @@ class _MeshFamily:
         cannot mesh it, MeshingFailed where a script cannot build its geometry)."""
         import gmsh
 
-        from . import mesh as meshing
+        from .. import mesh as meshing
 
         if self.by_parameters:
             try:
@@ -351,16 +350,15 @@ class _MeshFamily:
         )
 
     def _structural_level(self, mesh_spec, scale, cutoff, solve) -> MeshLevel:
-        from .structural.mesh import read_structural_mesh
-        from .structural.pipeline import count_cells, frequency_solver
+        from ..family import discretize, mesh_of
 
-        structure = read_structural_mesh(mesh_spec)
-        n_cells = count_cells(structure, self.groups, self.spec.clamp.group)
+        level_spec = dataclasses.replace(self.spec, mesh=mesh_spec)
+        disc = discretize(level_spec, mesh_of(level_spec))
         size = None if self.by_parameters else float(mesh_spec.size)
-        result = MeshLevel(size, n_cells, None, float(scale), mesh_spec)
-        if cutoff is None or (solve is not None and not solve(n_cells)):
+        result = MeshLevel(size, int(disc.n_cells), None, float(scale), mesh_spec)
+        if cutoff is None or (solve is not None and not solve(disc.n_cells)):
             return result
-        result.omega = _below_cutoff(frequency_solver(self.spec, structure), cutoff)
+        result.omega = _below_cutoff(disc.frequency_probe, cutoff)
         return result
 
     def current_body(self):
@@ -368,8 +366,8 @@ class _MeshFamily:
         import gmsh
         from mpi4py import MPI
 
-        from . import fem
-        from . import mesh as meshing
+        from .. import mesh as meshing
+        from ..solid import fem
 
         volumes, surfaces = meshing._physical_names(3), meshing._physical_names(2)
         n_nodes = int(gmsh.model.mesh.getNodes()[0].size)
@@ -384,15 +382,12 @@ class MeshingFailed(InputError):
 def _lowest_modes(spec: PreprocessSpec, body, cutoff: float, count: int = 3) -> np.ndarray:
     """Frequencies below ``cutoff`` (at least the first) of a meshed body [rad/time].
 
-    ``count`` eigenvalues are solved (values only, :func:`preprocess.solver.lowest_eigenvalues`);
-    while all of them lie below the cutoff the count is doubled."""
-    from . import solver
-    from .pipeline import solid_eigenproblem
+    ``count`` eigenvalues are solved (values only, the family's
+    :meth:`~preprocess.discretization.Discretization.frequency_probe`); while all of them
+    lie below the cutoff the count is doubled."""
+    from ..family import discretize
 
-    stiffness, mass, _ = solid_eigenproblem(spec, body)
-    return _below_cutoff(
-        lambda n: np.sqrt(solver.lowest_eigenvalues(stiffness, mass, n)), cutoff, count
-    )
+    return _below_cutoff(discretize(spec, body).frequency_probe, cutoff, count)
 
 
 def _below_cutoff(lowest, cutoff: float, count: int = 3) -> np.ndarray:
@@ -416,13 +411,8 @@ def _error_law(spec: PreprocessSpec) -> tuple[float, float, str]:
     features, only some directions' counts named, beams mixed with shells): the h ratio
     of two probes is then underestimated and the error overestimated — conservative.
     """
-    if not spec.groups:
-        p = spec.mesh.order
-        return 2.0 * p, 3.0, f"P{p} solids"
-    families = {str(t.get("family", "")) for t in spec.groups.values() if isinstance(t, dict)}
-    if families & {"shell", "membrane"}:
-        return 2.0, 2.0, "DKT/CST shells"
-    return 4.0, 1.0, "Hermite beams"
+    traits = family_traits(spec)
+    return traits.error_rate, traits.dimension, traits.elements
 
 
 def richardson_coefficient(
@@ -760,9 +750,9 @@ def mesh_error_estimate(
     -------
     (error, suggested_size or None, sentence)
     """
-    from .pipeline import modal_analysis
+    from ..pipeline import modal_analysis
 
-    if spec.groups:
+    if not family_traits(spec).compares_orders:
         return (
             None,
             None,

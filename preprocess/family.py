@@ -1,0 +1,76 @@
+"""The family of a spec: mesh it and discretize it with the solid or structural family.
+
+The only module that imports both families (each lazily, so that structural specs build
+on a machine without DOLFINx).
+"""
+
+from __future__ import annotations
+
+from dynamics.errors import InputError
+
+from .discretization import SOLID_INSTALL_HINT, Discretization, uses_structural_families
+from .spec import PreprocessSpec
+
+__all__ = ["discretize", "mesh_of"]
+
+_SOLID_MODULES = ("dolfinx", "petsc4py", "slepc4py", "ufl", "basix", "ffcx", "mpi4py")
+
+
+def _missing_solid_stack(exc: ModuleNotFoundError) -> bool:
+    return bool(exc.name) and exc.name.split(".")[0] in _SOLID_MODULES
+
+
+def _refuse_solid(spec: PreprocessSpec, exc: ModuleNotFoundError) -> InputError:
+    return InputError(
+        f"{spec.spec_path or 'this spec'} is a solid spec and no module {exc.name!r} is "
+        f"installed: {SOLID_INSTALL_HINT}"
+    )
+
+
+def mesh_of(spec: PreprocessSpec):
+    """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody`` or a ``StructuralMesh``)."""
+    if uses_structural_families(spec):
+        from .structural.mesh import read_structural_mesh
+
+        return read_structural_mesh(spec.mesh)
+    try:
+        from . import mesh
+
+        return mesh.mesh_body(spec.mesh, spec.clamp)
+    except ModuleNotFoundError as exc:
+        if _missing_solid_stack(exc):
+            raise _refuse_solid(spec, exc) from None
+        raise
+
+
+def discretize(spec: PreprocessSpec, body=None, **solid_options) -> Discretization:
+    """Mesh (unless ``body`` is given) and discretize ``spec`` with its family.
+
+    Parameters
+    ----------
+    spec : PreprocessSpec
+    body : optional
+        The family's mesh of ``spec.mesh`` already made (a
+        :class:`preprocess.mesh.MeshedBody` for solids, a
+        :class:`preprocess.structural.mesh.StructuralMesh` for structures).
+    **solid_options
+        Passed to :class:`preprocess.solid.discretization.SolidFamily`
+        (``geometric_stiffness_method``).
+
+    Raises
+    ------
+    InputError
+        A solid spec on a machine without DOLFINx (one line saying what to install),
+        and the families' own refusals.
+    """
+    if uses_structural_families(spec):
+        from .structural.discretization import StructuralFamily
+
+        return StructuralFamily.from_spec(spec, mesh_of(spec) if body is None else body)
+    try:
+        from .solid.discretization import SolidFamily
+    except ModuleNotFoundError as exc:
+        if _missing_solid_stack(exc):
+            raise _refuse_solid(spec, exc) from None
+        raise
+    return SolidFamily(spec, mesh_of(spec) if body is None else body, **solid_options)

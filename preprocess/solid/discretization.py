@@ -1,0 +1,163 @@
+"""The solid family behind the :class:`preprocess.discretization.Discretization` interface.
+
+DOLFINx P1/P2 elasticity on a gmsh mesh (:mod:`.fem`, :mod:`.forms`), SLEPc
+shift-invert eigenpairs whose MUMPS factorization of K also serves every static solve
+(:mod:`.solver`), the 12 inertia-force unit loads ``f⁽ᵏ⁾ = −M X⁽ᵏ⁾`` (:mod:`.loads`;
+the 9 couple sets are zero: solid elements carry no rotational inertia), S⁽ᵏ⁾ by
+quadrature (:mod:`.geometric_stiffness`) and the invariants (:mod:`.invariants`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import scipy.linalg
+import ufl
+
+from dynamics.errors import InputError
+from dynamics.model import N_LOAD_SETS, STATUS_NO_ROTARY
+
+from ..spec import PreprocessSpec
+from . import fem, forms, geometric_stiffness, invariants, loads, solver
+
+__all__ = ["SolidFamily"]
+
+
+def _rayleigh_ritz(k_times, m_times, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ritz values and M-orthonormal Ritz vectors of K, M on span(vectors)."""
+    k_small = vectors.T @ k_times(vectors)
+    m_small = vectors.T @ m_times(vectors)
+    lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
+    return lam, vectors @ z
+
+
+class SolidFamily:
+    """A meshed solid body discretized with Lagrange elements.
+
+    Parameters
+    ----------
+    spec : PreprocessSpec
+        ``[materials]``, ``[clamp]`` (a physical surface group), ``[mesh] order``.
+    body : preprocess.mesh.MeshedBody
+    geometric_stiffness_method : {"quadrature", "assembly"}
+        Eq. 22 projected at the quadrature points (default) or by assembling K_G⁽ᵏ⁾.
+    """
+
+    family = "solid"
+
+    def __init__(
+        self, spec: PreprocessSpec, body, *, geometric_stiffness_method: str = "quadrature"
+    ):
+        from mpi4py import MPI
+
+        if MPI.COMM_WORLD.size > 1:
+            raise InputError(
+                f"preprocess runs on one MPI rank for now (this run has {MPI.COMM_WORLD.size}); "
+                "the invariants and static-correction stages gather dense arrays serially. "
+                "Run it without mpirun"
+            )
+        self.spec = spec
+        self.body = body
+        self.fe = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
+        self._project = {
+            "quadrature": geometric_stiffness.modal_geometric_stiffness,
+            "assembly": geometric_stiffness.modal_geometric_stiffness_by_assembly,
+        }[geometric_stiffness_method]
+        k_form = fem.compile_form(
+            forms.stiffness_form(self.fe.trial, self.fe.test, self.fe.lmbda, self.fe.mu, self.fe.dx)
+        )
+        self._m_form = fem.compile_form(
+            forms.mass_form(self.fe.trial, self.fe.test, self.fe.density, self.fe.dx)
+        )
+        self.stiffness = fem.assemble(k_form, [self.fe.clamp_bc], diagonal=1.0)
+        self.mass = fem.assemble(self._m_form, [self.fe.clamp_bc], diagonal=0.0)
+        self._static_solver: solver.StaticSolver | None = None
+        self._unit_loads: np.ndarray | None = None
+        n_nodes = self.fe.n_nodes
+        self.node_coordinates = self.fe.node_coordinates
+        self.n_dofs = 3 * n_nodes
+        self.n_clamped = 3 * int(np.unique(self.fe.clamped_nodes).size)
+        self.n_free = self.n_dofs - self.n_clamped
+        self.n_cells = int(body.mesh.topology.index_map(3).size_local)
+        self.clamp_summary = (
+            f"[clamp] {spec.clamp.describe()} takes {self.n_clamped} of the {self.n_dofs} DOFs"
+        )
+        self.exact_zero_sets = {k: STATUS_NO_ROTARY for k in range(loads.N_FORCE_SETS, N_LOAD_SETS)}
+        self.metadata = {
+            "element": f"{spec.mesh.element} P{spec.mesh.order}",
+            "n_cells": self.n_cells,
+            "n_dofs": int(self.n_dofs),
+        }
+
+    # -------------------------------------------------------------- operators
+    def stiffness_times(self, columns: np.ndarray) -> np.ndarray:
+        """``K @ columns`` (constrained K, unit diagonal at the clamp)."""
+        return solver.matrix_times_columns(self.stiffness, columns)
+
+    def mass_times(self, columns: np.ndarray) -> np.ndarray:
+        """``M @ columns`` (constrained M, zero at the clamp)."""
+        return solver.matrix_times_columns(self.mass, columns)
+
+    def unit_loads(self) -> np.ndarray:
+        """(n_dofs, 21): the 12 force sets ``−M X⁽ᵏ⁾`` (clamp rows zero), couple sets zero."""
+        if self._unit_loads is None:
+            out = np.zeros((self.n_dofs, N_LOAD_SETS))
+            fields = loads.unit_kinematic_fields(self.fe.node_coordinates)
+            out[:, : loads.N_FORCE_SETS] = loads.unit_load_vectors(
+                fem.assemble(self._m_form), fields, self.fe.clamped_nodes
+            )
+            self._unit_loads = out
+        return self._unit_loads
+
+    def momentum_rows(self) -> np.ndarray:
+        """(3, n_dofs): ``X_aᵀ M`` (``rows @ φ = ∫ φ dm``; φ is zero at the clamp)."""
+        return -self.unit_loads()[:, :3].T
+
+    # ------------------------------------------------------------ eigenpairs
+    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """The lowest (λ, M-orthonormal vectors) SLEPc converged for ``count`` wanted
+        (possibly fewer); keeps the shift-invert factorization for the static solves."""
+        sol = solver.solve_generalized_eigenproblem(
+            self.stiffness, self.mass, count, require_all=False
+        )
+        self._static_solver = sol.static_solver
+        return _rayleigh_ritz(self.stiffness_times, self.mass_times, sol.vectors)
+
+    def frequency_probe(self, count: int) -> np.ndarray:
+        """The ``count`` lowest ω [rad/time], values only (relative tolerance 1e-8)."""
+        return np.sqrt(solver.lowest_eigenvalues(self.stiffness, self.mass, count))
+
+    def static_solve(self, rhs: np.ndarray, progress: Callable | None = None) -> np.ndarray:
+        """``K⁻¹ rhs`` column by column on the eigen-solve's factorization of K."""
+        if self._static_solver is None:
+            self._static_solver = solver.factorize(self.stiffness)
+        return loads.solve_unit_loads(self._static_solver, rhs, progress)
+
+    # --------------------------------------------------------- per-basis terms
+    def motion_stiffness(
+        self, static: np.ndarray, modes: np.ndarray, progress: Callable | None = None
+    ) -> np.ndarray:
+        """(m, ν, ν): ``Φᵀ K_G(σ(d)) Φ`` (Eq. 22, 38) for each static response column."""
+        if static.shape[1] == 0:
+            return np.zeros((0, modes.shape[1], modes.shape[1]))
+        return self._project(self.fe, static, modes, progress)
+
+    def invariants(self, modes: np.ndarray):
+        """m, c, J, C, Γ, D, E, g from the scalar consistent mass (exact quadratic forms)."""
+        us = ufl.TrialFunction(self.fe.scalar_space)
+        vs = ufl.TestFunction(self.fe.scalar_space)
+        scalar_mass = invariants.petsc_to_scipy(
+            fem.assemble(fem.compile_form(forms.mass_form(us, vs, self.fe.density, self.fe.dx)))
+        )
+        shapes, _ = self.mode_shapes(modes)
+        return invariants.body_invariants(scalar_mass, self.fe.node_coordinates, shapes)
+
+    def mode_shapes(self, modes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(φ, ψ) at the nodes; ψ is zero (no rotation DOFs)."""
+        phi = modes.reshape(self.fe.n_nodes, 3, modes.shape[1])
+        return phi, np.zeros_like(phi)
+
+    def rotary_inertia_share(self, modes: np.ndarray) -> float:
+        """0: solid elements carry no rotary inertia."""
+        return 0.0
