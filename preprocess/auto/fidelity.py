@@ -52,6 +52,7 @@ from dynamics.pruning import active_from_coefficients
 from ..discretization import family_traits
 from ..spec import ModesSpec, PreprocessSpec
 from .mesh_study import choose_mesh, mesh_error_estimate, resizable
+from .stiffened_truncation import quasi_static_difference, stiffening_share
 
 __all__ = [
     "FidelityChoice",
@@ -211,6 +212,58 @@ def excited_modes(
     return np.nonzero(excited)[0]
 
 
+#: Largest number of basis doublings of the stiffened-truncation check.
+_MAX_BASIS_DOUBLINGS = 3
+
+
+def _check_stiffened_truncation(
+    build, spec, report, table, motion, duration, coefficients, tolerance, reasons
+):
+    """Grow the basis (doubling the vibration modes) until the stiffened quasi-static
+    response agrees with that of a basis twice as large within half the tolerance
+    (:mod:`.stiffened_truncation`); skipped where stiffening moves no kept ω² by more
+    than the tolerance."""
+    from dynamics.errors import InputError
+
+    share = stiffening_share(report.model, coefficients)
+    if share <= tolerance:
+        reasons.append(
+            f"modes: motion stiffening shifts no kept ω² by more than {share:.2%} → the "
+            "unstiffened truncation criteria suffice"
+        )
+        return spec, report
+    for _ in range(_MAX_BASIS_DOUBLINGS):
+        nu = report.model.n_vibration_modes
+        larger_modes = ModesSpec(count=max(2 * nu, nu + 4))
+        try:
+            larger_spec, larger = build(larger_modes, table)
+        except InputError as exc:
+            reasons.append(
+                f"modes: WARNING — the stiffened truncation could not be checked ({exc})"
+            )
+            return spec, report
+        diff = quasi_static_difference(report.model, larger.model, motion, duration)
+        n_larger = larger.model.n_vibration_modes
+        if diff <= 0.5 * tolerance or n_larger <= nu:
+            reasons.append(
+                f"modes: with motion stiffness (up to {share:.3g}·ω² on a kept mode) the "
+                f"quasi-static response on {nu} vibration modes is within {diff:.2%} of that "
+                f"on {n_larger} (≤ half the tolerance)"
+            )
+            return spec, report
+        reasons.append(
+            f"modes: with motion stiffness the quasi-static response on {nu} vibration modes "
+            f"differs by {diff:.2%} from that on {n_larger} (> half the tolerance) → "
+            f"{n_larger} modes"
+        )
+        spec, report = larger_spec, larger
+    reasons.append(
+        f"modes: WARNING — the stiffened truncation did not converge in "
+        f"{_MAX_BASIS_DOUBLINGS} doublings; the tolerance is not guaranteed"
+    )
+    return spec, report
+
+
 def choose_fidelity(
     spec: PreprocessSpec,
     motion,
@@ -316,6 +369,17 @@ def choose_fidelity(
         )
         if count == 12:
             chosen_spec, report = build(below, load_sets_table)
+    chosen_spec, report = _check_stiffened_truncation(
+        build,
+        chosen_spec,
+        report,
+        load_sets_table,
+        motion,
+        duration,
+        samples[1],
+        tolerance,
+        reasons,
+    )
     # keep only modes the scene can excite (directly or by coupling)
     keep = excited_modes(
         report.model, np.abs(samples[1]).max(axis=0), np.abs(samples[2]).max(axis=0)
