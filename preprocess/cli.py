@@ -17,11 +17,13 @@ _SUBCOMMANDS = ("build", "inspect", "reference", "mesh-check", "mesh-convergence
 
 
 def _build(args: argparse.Namespace) -> int:
+    from .family import require_family
     from .pipeline import build_model
     from .report import summary_table
     from .spec import load_spec
 
     spec = load_spec(args.spec)
+    require_family(spec)  # a solid spec without DOLFINx: one line, before any work
     output = args.output or f"{spec.name}.h5"
     print(f"preprocess {args.spec} -> {output}", file=sys.stderr)
     load_sets, reason = None, ""

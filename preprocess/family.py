@@ -11,20 +11,39 @@ from dynamics.errors import InputError
 from .discretization import SOLID_INSTALL_HINT, Discretization, uses_structural_families
 from .spec import PreprocessSpec
 
-__all__ = ["discretize", "mesh_of"]
+__all__ = ["discretize", "mesh_of", "require_family"]
 
 _SOLID_MODULES = ("dolfinx", "petsc4py", "slepc4py", "ufl", "basix", "ffcx", "mpi4py")
 
 
-def _missing_solid_stack(exc: ModuleNotFoundError) -> bool:
+def _missing_solid_stack(exc: ImportError) -> bool:
     return bool(exc.name) and exc.name.split(".")[0] in _SOLID_MODULES
 
 
-def _refuse_solid(spec: PreprocessSpec, exc: ModuleNotFoundError) -> InputError:
+def _refuse_solid(spec: PreprocessSpec, exc: ImportError) -> InputError:
     return InputError(
         f"{spec.spec_path or 'this spec'} is a solid spec and no module {exc.name!r} is "
         f"installed: {SOLID_INSTALL_HINT}"
     )
+
+
+def require_family(spec: PreprocessSpec) -> None:
+    """Refuse, before any work, a spec whose family cannot be imported on this machine.
+
+    Raises
+    ------
+    InputError
+        One line saying what to install (a solid spec without DOLFINx/PETSc/SLEPc).
+    """
+    if uses_structural_families(spec):
+        return
+    try:
+        from . import mesh  # noqa: F401  (gmsh)
+        from .solid import discretization  # noqa: F401
+    except ImportError as exc:
+        if _missing_solid_stack(exc):
+            raise _refuse_solid(spec, exc) from None
+        raise
 
 
 def mesh_of(spec: PreprocessSpec):
@@ -37,7 +56,7 @@ def mesh_of(spec: PreprocessSpec):
         from . import mesh
 
         return mesh.mesh_body(spec.mesh, spec.clamp)
-    except ModuleNotFoundError as exc:
+    except ImportError as exc:
         if _missing_solid_stack(exc):
             raise _refuse_solid(spec, exc) from None
         raise
@@ -69,7 +88,7 @@ def discretize(spec: PreprocessSpec, body=None, **solid_options) -> Discretizati
         return StructuralFamily.from_spec(spec, mesh_of(spec) if body is None else body)
     try:
         from .solid.discretization import SolidFamily
-    except ModuleNotFoundError as exc:
+    except ImportError as exc:
         if _missing_solid_stack(exc):
             raise _refuse_solid(spec, exc) from None
         raise

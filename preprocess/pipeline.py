@@ -98,6 +98,7 @@ def build_model(
     body : optional
         The family's mesh of ``spec.mesh`` already made (by a mesh study); not meshed again.
     """
+    family.require_family(spec)
     timer = StageTimer(quiet=quiet)
     t0 = time.perf_counter()
     with timer.stage("mesh"):

@@ -50,7 +50,8 @@ _DIM_OF_FAMILY = {"beam": 1, "shell": 2, "membrane": 2, "mass": 0}
 
 
 def clamped_nodes(mesh: StructuralMesh, clamp: ClampSelector) -> np.ndarray:
-    """Nodes of the clamp: a physical group (any dimension) or a node selector.
+    """Nodes of the clamp: a node selector where one is given, else the physical group
+    (any dimension).
 
     Raises
     ------
@@ -58,8 +59,9 @@ def clamped_nodes(mesh: StructuralMesh, clamp: ClampSelector) -> np.ndarray:
         No such group and no selector, a selector matching nothing, or the
         ``surfaces`` selector (CAD faces mean nothing for beams).
     """
+    selector = any(v is not None for v in (clamp.plane, clamp.box, clamp.nearest, clamp.surfaces))
     group = mesh.groups.get(clamp.group)
-    if group is not None and group.cells:
+    if not selector and group is not None and group.cells:
         return group.node_indices()
     x = mesh.nodes
     tol = clamp.tolerance
