@@ -20,7 +20,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from dynamics.model import INVARIANT_FIELDS
+from dynamics.model import INVARIANT_FIELDS, cross_moment_from_second_moment
 
 from .spec import PreprocessSpec
 
@@ -57,6 +57,43 @@ class BodyInvariants:
     modal_first_moment: np.ndarray
     modal_second_moment: np.ndarray
     modal_cross_moment: np.ndarray
+
+    @classmethod
+    def from_integrals(
+        cls,
+        *,
+        mass: float,
+        first_moment: np.ndarray,
+        second_moment: np.ndarray,
+        rotary_inertia: np.ndarray,
+        modal_momentum: np.ndarray,
+        modal_angular_momentum: np.ndarray,
+        modal_first_moment: np.ndarray,
+        modal_second_moment: np.ndarray,
+    ) -> BodyInvariants:
+        """The invariants from the integrals every family computes its own way.
+
+        ``J = tr(∫ r rᵀ dm) U − ∫ r rᵀ dm + ∫ dI`` (symmetrized) and ``g_jk = ε : E_jk``
+        are formed here, once.
+
+        Parameters
+        ----------
+        second_moment : (3, 3)
+            ``∫ r rᵀ dm``.
+        rotary_inertia : (3, 3)
+            ``∫ dI`` (zero for solids).
+        """
+        inertia = np.trace(second_moment) * np.eye(3) - second_moment + rotary_inertia
+        return cls(
+            mass=float(mass),
+            first_moment=first_moment,
+            inertia=0.5 * (inertia + inertia.T),
+            modal_momentum=modal_momentum,
+            modal_angular_momentum=modal_angular_momentum,
+            modal_first_moment=modal_first_moment,
+            modal_second_moment=modal_second_moment,
+            modal_cross_moment=cross_moment_from_second_moment(modal_second_moment),
+        )
 
     def as_fields(self) -> dict:
         """``{name: value}`` for the :data:`INVARIANT_FIELDS` (model constructor keywords)."""

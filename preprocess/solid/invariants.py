@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from dynamics.model import angular_momentum_from_first_moment, cross_moment_from_second_moment
+from dynamics.model import angular_momentum_from_first_moment
 
 from ..discretization import BodyInvariants
 
@@ -49,7 +49,6 @@ def body_invariants(
     mass = float(ones @ m_ones)
     first_moment = x.T @ m_ones
     second = x.T @ m_x  # ∫ x_a x_b dm
-    inertia = np.trace(second) * np.eye(3) - second
     nu = mode_shapes.shape[2]
     # C_j[a] = 1ᵀ M φ_j,a ; D_j[a, b] = x_bᵀ M φ_j,a
     modal_momentum = np.einsum("n,nak->ka", m_ones, mode_shapes)
@@ -58,13 +57,13 @@ def body_invariants(
     m_phi = (ms @ flat).reshape(x.shape[0], 3, nu)
     modal_second_moment = np.einsum("naj,nbk->jkab", mode_shapes, m_phi)
     modal_angular_momentum = angular_momentum_from_first_moment(modal_first_moment)
-    return BodyInvariants(
+    return BodyInvariants.from_integrals(
         mass=mass,
         first_moment=first_moment,
-        inertia=0.5 * (inertia + inertia.T),
+        second_moment=second,
+        rotary_inertia=np.zeros((3, 3)),
         modal_momentum=modal_momentum,
         modal_angular_momentum=modal_angular_momentum,
         modal_first_moment=modal_first_moment,
         modal_second_moment=modal_second_moment,
-        modal_cross_moment=cross_moment_from_second_moment(modal_second_moment),
     )

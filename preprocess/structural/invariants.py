@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from dynamics.model import cross_moment_from_second_moment
-
 from ..discretization import BodyInvariants
 from .assembly import StructuralSystem
 
@@ -42,22 +40,21 @@ def structural_invariants(system: StructuralSystem, modes: np.ndarray) -> BodyIn
     mass = float(dm.sum())
     first = r.T @ dm
     second = np.einsum("q,qa,qb->ab", dm, r, r)
-    inertia = np.trace(second) * np.eye(3) - second + di.sum(axis=0)
     momentum = np.einsum("q,qaj->ja", dm, phi)
     first_moment = np.einsum("q,qaj,qb->jab", dm, phi, r)
     second_moment = np.einsum("q,qaj,qbk->jkab", dm, phi, phi, optimize=True)
     angular = np.einsum("q,qaj->ja", dm, np.cross(r[:, :, None], phi, axis=1)) + np.einsum(
         "qab,qbj->ja", di, psi
     )
-    return BodyInvariants(
+    return BodyInvariants.from_integrals(
         mass=mass,
         first_moment=first,
-        inertia=0.5 * (inertia + inertia.T),
+        second_moment=second,
+        rotary_inertia=di.sum(axis=0),
         modal_momentum=momentum,
         modal_angular_momentum=angular,
         modal_first_moment=first_moment,
         modal_second_moment=second_moment,
-        modal_cross_moment=cross_moment_from_second_moment(second_moment),
     )
 
 
