@@ -9,7 +9,7 @@ times (the minimum is reported, so the sub-second runs are not judged on noise):
 * the cheapest manual setting within the tolerance, built as a user would build it
   (only the modes it keeps, as the accuracy benchmark now charges it too), and as a
   truncation of an N-mode build (how that benchmark charged it before);
-* auto as shipped, split into its mesh study (``preprocess.mesh_study.choose_mesh``),
+* auto as shipped, split into its mesh study (``preprocess.auto.mesh_study.choose_mesh``),
   the rest of its preprocessing and the simulation;
 * auto with no safety factor on the mesh estimate (``MESH_SAFETY = 1``) — a
   counterfactual, to show how much of the gap the safety factor explains;

@@ -22,7 +22,7 @@ The choices and the reasoning behind them:
    truncation error of :mod:`preprocess.truncation`).
 4. **Mesh** — chosen *before* the one model build wherever the spec says how to
    resize its mesh (``[mesh] size``, ``elements_per_feature`` or a script's
-   ``density_parameters`` / ``size_parameters``; :mod:`preprocess.mesh_study`): the
+   ``density_parameters`` / ``size_parameters``; :mod:`preprocess.auto.mesh_study`): the
    modes below ω_c on two probe meshes (scales 1/2, 1/4, … of the spec's) give a
    Richardson estimate e(N) ≈ c N^{−q} (q from the element families: 2p/3 for
    solids of degree p, 1 for shells, 4 for beams) of the relative frequency error of

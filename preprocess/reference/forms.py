@@ -123,7 +123,7 @@ def motion_residual(
     frame : tuple of three UFL vectors
         ``(a0, ω, α)``, usually ``dolfinx.fem.Constant`` s.
     density, lmbda, mu : UFL scalars
-        ρ, λ, μ (e.g. the DG0 fields of :class:`preprocess.fem.SolidDiscretization`).
+        ρ, λ, μ (e.g. the DG0 fields of :class:`preprocess.solid.fem.SolidDiscretization`).
     dx : ufl.Measure
         With the quadrature degree in its metadata.
     """

@@ -6,7 +6,7 @@ frame B whose motion is prescribed (any object with ``state(t) -> FrameState``,
 :mod:`dynamics.motion`).  Unknown: the displacement ``u(X, t)`` relative to B,
 zero on the clamp.  Total Lagrangian, St. Venant–Kirchhoff, absolute
 acceleration ``a = a0 + α × (X+u) + ω × (ω × (X+u)) + 2 ω × u̇ + ü``; weak form
-``∫ ρ a·δu dV + ∫ F S : ∇δu dV = 0`` (:mod:`preprocess.reference_forms`).
+``∫ ρ a·δu dV + ∫ F S : ∇δu dV = 0`` (:mod:`preprocess.reference.forms`).
 
 Time integration: generalized-α (Chung & Hulbert 1993) with spectral radius
 ``rho_inf`` (1 = non-dissipative trapezoidal rule); every step is solved by
@@ -14,7 +14,7 @@ Newton's method (exact Jacobian by ``ufl.derivative``, MUMPS LU), by default
 re-using the factorization while it still contracts fast (modified Newton).
 See ``docs/reference.md``.
 
-The DOLFINx/PETSc calls beyond :mod:`preprocess.fem` (vector assembly, boundary
+The DOLFINx/PETSc calls beyond :mod:`preprocess.solid.fem` (vector assembly, boundary
 rows, the LU solver) are gathered in the ``_assemble_*`` / ``_lu_solver``
 helpers below.
 """
@@ -414,7 +414,7 @@ def static_equilibrium(
 
     Parameters
     ----------
-    disc : preprocess.fem.SolidDiscretization
+    disc : preprocess.solid.fem.SolidDiscretization
     frame_state : dynamics.motion.FrameState
     initial_guess : (n_nodes, 3), optional
         Newton's starting point (default zero).
@@ -467,7 +467,7 @@ def simulate_full_order(
 
     Parameters
     ----------
-    disc : preprocess.fem.SolidDiscretization
+    disc : preprocess.solid.fem.SolidDiscretization
         The meshed solid (DG0 λ, μ, ρ; clamp condition).
     motion : object with ``state(t) -> dynamics.motion.FrameState``
         Prescribed motion of B (``SpinUp``, ``ConstantRates``, ``TabulatedMotion``...).

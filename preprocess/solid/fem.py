@@ -1,8 +1,8 @@
 """DOLFINx 0.5 glue: every version-sensitive DOLFINx call of preprocess lives here.
 
 Function spaces, material coefficients, the clamp condition, form compilation
-and matrix assembly.  Solving is in :mod:`preprocess.solver`; weak forms are in
-:mod:`preprocess.forms`.
+and matrix assembly.  Solving is in :mod:`preprocess.solid.solver`; weak forms are in
+:mod:`preprocess.solid.forms`.
 """
 
 from __future__ import annotations
