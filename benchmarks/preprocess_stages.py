@@ -22,7 +22,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-MODAL_STAGES = ("mesh", "assemble K, M", "modes (SLEPc)")
+MODAL_STAGES = ("mesh", "assemble K, M", "modes")
 
 
 def spec_for_dofs(target_dofs: int, n_modes: int) -> dict:
