@@ -191,6 +191,12 @@ class FlexibleBodyModel:
     units : Units
     metadata : mapping of str to str, int or float
         Provenance (source mesh, material, timings, ...).
+    second_order_nodes : (p,) int array
+        Output nodes that carry second-order (foreshortening) matrices; empty
+        when the model was built without output points.
+    second_order_matrices : (p, 3, ν, ν)
+        ``S_P,e = Φᵀ K_G(σ_P,e) Φ`` for the unit point load at node P along
+        b_e: ``e·u₂(P) = −½ qᵀ S_P,e q`` (docs/theory.md).
     """
 
     nodes: np.ndarray
@@ -210,6 +216,8 @@ class FlexibleBodyModel:
     modal_forcing: np.ndarray
     units: Units = field(default_factory=Units)
     metadata: Mapping[str, str | int | float] = field(default_factory=dict)
+    second_order_nodes: np.ndarray | None = None
+    second_order_matrices: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = np.asarray(self.nodes).shape[0] if np.ndim(self.nodes) == 2 else None
@@ -242,6 +250,28 @@ class FlexibleBodyModel:
         if np.any(self.omega < 0) or np.any(np.diff(self.omega) < 0):
             raise ModelFileError("model frequencies 'omega' must be non-negative and ascending")
         object.__setattr__(self, "metadata", dict(self.metadata))
+        self._check_second_order(n, nu)
+
+    def _check_second_order(self, n_nodes: int | None, nu: int | None) -> None:
+        """Normalize the optional second-order datasets (empty when absent)."""
+        nodes = self.second_order_nodes
+        nodes = np.zeros(0, dtype=np.int64) if nodes is None else np.asarray(nodes)
+        if nodes.ndim != 1 or (nodes.size and nodes.dtype.kind not in "iu"):
+            raise ModelFileError(
+                f"second_order_nodes must be a 1-D integer array, got shape {nodes.shape} "
+                f"of {nodes.dtype}"
+            )
+        nodes = nodes.astype(np.int64)
+        if nodes.size and (nodes.min() < 0 or (n_nodes is not None and nodes.max() >= n_nodes)):
+            raise ModelFileError(
+                f"second_order_nodes {nodes.tolist()} out of range for {n_nodes} nodes"
+            )
+        matrices = self.second_order_matrices
+        if matrices is None or nodes.size == 0:
+            matrices = np.zeros((nodes.size, 3, nu or 0, nu or 0))
+        matrices = _as_float("second_order_matrices", matrices, (nodes.size, 3, nu, nu))
+        object.__setattr__(self, "second_order_nodes", nodes)
+        object.__setattr__(self, "second_order_matrices", matrices)
 
     # ------------------------------------------------------------------ views
     @property
@@ -357,6 +387,7 @@ class FlexibleBodyModel:
             modal_cross_moment=self.modal_cross_moment[ix],
             motion_stiffness=self.motion_stiffness[:, idx][:, :, idx],
             modal_forcing=self.modal_forcing[idx],
+            second_order_matrices=self.second_order_matrices[:, :, idx][:, :, :, idx],
         )
 
     def truncated(self, n_modes: int, *, cluster_tol: float = 1e-3) -> FlexibleBodyModel:
@@ -405,6 +436,9 @@ _DATASETS: dict[str, str] = {
     "/loads/modal_forcing": "modal_forcing",
 }
 _REQUIRED = (*_DATASETS, "/inertia/m", "/motion_stiffness/status")
+#: Optional (additive, schema 1.x): second-order output matrices (docs/model-format.md).
+_SECOND_ORDER_NODES = "/second_order/nodes"
+_SECOND_ORDER_MATRICES = "/second_order/S"
 
 
 def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
@@ -439,6 +473,9 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             f["/motion_stiffness"].attrs["load_set_names"] = np.array(
                 LOAD_SET_NAMES, dtype=h5py.string_dtype()
             )
+            if model.second_order_nodes.size:
+                f.create_dataset(_SECOND_ORDER_NODES, data=model.second_order_nodes)
+                f.create_dataset(_SECOND_ORDER_MATRICES, data=model.second_order_matrices)
             meta = f.create_group("/metadata")
             for key, value in model.metadata.items():
                 meta.attrs[key] = value
@@ -510,6 +547,17 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
         if isinstance(system, bytes):
             system = system.decode()
         mass = float(f["/inertia/m"][()])
+        second_order = {}
+        if (_SECOND_ORDER_NODES in f) != (_SECOND_ORDER_MATRICES in f):
+            raise ModelFileError(
+                f"{path}: {_SECOND_ORDER_NODES!r} and {_SECOND_ORDER_MATRICES!r} come together; "
+                "one is missing (rebuild the model)"
+            )
+        if _SECOND_ORDER_NODES in f:
+            second_order = {
+                "second_order_nodes": f[_SECOND_ORDER_NODES][()],
+                "second_order_matrices": f[_SECOND_ORDER_MATRICES][()],
+            }
     try:
         return FlexibleBodyModel(
             **values,
@@ -517,6 +565,7 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
             load_set_status=status,
             units=Units(str(system)),
             metadata=metadata,
+            **second_order,
         )
     except ModelFileError as exc:
         raise ModelFileError(f"{path}: {exc}") from exc

@@ -10,6 +10,7 @@ elastic displacement of every output point; :func:`write_results` writes
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +23,11 @@ from .errors import SceneError
 from .model import FlexibleBodyModel
 from .motion import ConstantRates, SpinUp, TabulatedMotion
 from .scene import THEORY_CONVENTIONAL, THEORY_PRESENT, Scene
+from .second_order import (
+    MISSING_SECOND_ORDER_HINT,
+    second_order_displacements,
+    second_order_rows,
+)
 from .simulate import SimulationResult, simulate_prescribed
 
 __all__ = [
@@ -51,13 +57,19 @@ class TheoryRun:
     result : SimulationResult
         The engine's output.
     point_displacement : (nt, n_points, 3) ndarray
-        Elastic displacement ``Σ_j φ_j(node) q_j`` of each output point's node,
-        B components [model length unit].
+        Elastic displacement of each output point's node, B components [model
+        length unit]: ``Σ_j φ_j(node) q_j`` plus, where the model holds the
+        point's matrices and the scene asks for it, the second-order term
+        ``−½ qᵀ S_P,e q`` (:mod:`dynamics.second_order`).
+    second_order_displacement : (nt, n_points, 3) ndarray or None
+        That second-order part alone (zeros for points without matrices);
+        None when the scene turned it off.
     """
 
     theory: str
     result: SimulationResult
     point_displacement: np.ndarray
+    second_order_displacement: np.ndarray | None = None
 
     @property
     def peak_displacement(self) -> np.ndarray:
@@ -88,9 +100,13 @@ class SceneRun:
 
 
 def point_displacements(
-    model: FlexibleBodyModel, node_indices: np.ndarray, q: np.ndarray
+    model: FlexibleBodyModel,
+    node_indices: np.ndarray,
+    q: np.ndarray,
+    *,
+    second_order: bool = True,
 ) -> np.ndarray:
-    """Elastic displacement of selected nodes, ``u = φ[node] @ q``.
+    """Elastic displacement of selected nodes, ``u = φ[node] @ q`` (+ second order).
 
     Parameters
     ----------
@@ -100,6 +116,10 @@ def point_displacements(
         Indices into ``model.nodes``.
     q : (nt, ν) ndarray
         Modal coordinates [√mass·length].
+    second_order : bool
+        Add ``−½ qᵀ S_P,e q`` for the nodes whose matrices the model holds
+        (nodes without them get the linear part only; see
+        :func:`dynamics.second_order.second_order_rows`).
 
     Returns
     -------
@@ -110,7 +130,20 @@ def point_displacements(
     q = np.asarray(q, dtype=float)
     if q.ndim != 2 or q.shape[1] != model.n_modes:
         raise ValueError(f"q must have shape (nt, {model.n_modes}), got {q.shape}")
-    return np.einsum("pcj,tj->tpc", model.phi[idx], q)
+    linear = np.einsum("pcj,tj->tpc", model.phi[idx], q)
+    if second_order:
+        linear = linear + _second_order_part(model, idx, q)
+    return linear
+
+
+def _second_order_part(model: FlexibleBodyModel, idx: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """(nt, p, 3) second-order displacement of the nodes ``idx`` (zeros where none)."""
+    rows = second_order_rows(model, idx)
+    out = np.zeros((q.shape[0], idx.size, 3))
+    have = rows >= 0
+    if np.any(have):
+        out[:, have] = second_order_displacements(model.second_order_matrices[rows[have]], q)
+    return out
 
 
 def run_scene(scene: Scene) -> SceneRun:
@@ -139,6 +172,16 @@ def run_scene(scene: Scene) -> SceneRun:
                 f"for this scene (`python -m preprocess SPEC.toml -o MODEL --scene {scene.path}`) "
                 "or without --scene to compute all sets"
             )
+    if scene.second_order and scene.points:
+        rows = second_order_rows(scene.model, nodes)
+        lacking = [p.name for p, r in zip(scene.points, rows, strict=True) if r < 0]
+        if lacking:
+            warnings.warn(
+                f"scene file {scene.path}: output points {', '.join(lacking)} have no "
+                f"second-order matrices in {scene.model_path}; their displacement is the linear "
+                f"modal sum only (no foreshortening): {MISSING_SECOND_ORDER_HINT}",
+                stacklevel=2,
+            )
     runs: dict[str, TheoryRun] = {}
     for theory in scene.theories:
         try:
@@ -157,10 +200,13 @@ def run_scene(scene: Scene) -> SceneRun:
             )
         except SceneError as exc:
             raise SceneError(f"scene file {scene.path}: {theory} theory: {exc}") from exc
+        linear = point_displacements(scene.model, nodes, result.q, second_order=False)
+        second = _second_order_part(scene.model, nodes, result.q) if scene.second_order else None
         runs[theory] = TheoryRun(
             theory=theory,
             result=result,
-            point_displacement=point_displacements(scene.model, nodes, result.q),
+            point_displacement=linear if second is None else linear + second,
+            second_order_displacement=second,
         )
     return SceneRun(scene=scene, runs=runs)
 
@@ -263,6 +309,13 @@ def _write_h5(path: Path, run: SceneRun) -> None:
             data = np.array([getattr(p, attr) for p in scene.points], dtype=float).reshape(-1, 3)
             points.create_dataset(key, data=data).attrs["units"] = length
         points.create_dataset(
+            "has_second_order",
+            data=second_order_rows(
+                scene.model, np.array([p.node_index for p in scene.points], dtype=int)
+            )
+            >= 0,
+        )
+        points.create_dataset(
             "distance", data=np.array([p.distance for p in scene.points], dtype=float)
         ).attrs["units"] = length
 
@@ -288,6 +341,13 @@ def _write_h5(path: Path, run: SceneRun) -> None:
             disp.attrs["points"] = np.array(
                 [p.name for p in scene.points], dtype=h5py.string_dtype()
             )
+            disp.attrs["second_order"] = theory_run.second_order_displacement is not None
+            if theory_run.second_order_displacement is not None:
+                second = g.create_dataset(
+                    "point_displacement_second_order", data=theory_run.second_order_displacement
+                )
+                second.attrs["units"] = length
+                second.attrs["frame"] = "B"
             g.create_dataset("hub_force", data=res.hub_force).attrs["units"] = force
             g.create_dataset("hub_torque", data=res.hub_torque).attrs["units"] = f"{force}*{length}"
             energy = g.create_group("energy")

@@ -32,6 +32,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10 with tomli install
 
 __all__ = [
     "load_scene_motion",
+    "load_scene_point_positions",
     "THEORY_PRESENT",
     "THEORY_CONVENTIONAL",
     "INTEGRATOR_METHODS",
@@ -82,7 +83,7 @@ _MOTION_KEYS = {
     "table": ("type", "file", "t", "velocity", "angular_velocity"),
 }
 _INTEGRATOR_KEYS = ("method", "dt", "rho_inf", "rtol", "atol", "output_interval")
-_OUTPUT_KEYS = ("points",)
+_OUTPUT_KEYS = ("points", "second_order")
 _POINT_KEYS = ("name", "position")
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -184,6 +185,10 @@ class Scene:
         ``preprocess.fidelity``).
     tolerance : float
         Target relative accuracy for ``fidelity = "auto"`` (default 0.01).
+    second_order : bool
+        ``[output] second_order`` (default True): add the second-order
+        (foreshortening) displacement ``−½ qᵀ S_P,e q`` to the point outputs
+        where the model holds the point's matrices (:mod:`dynamics.second_order`).
     """
 
     path: Path
@@ -204,6 +209,7 @@ class Scene:
     spec_path: Path | None = None
     fidelity: str = "manual"
     tolerance: float = 0.01
+    second_order: bool = True
 
     @property
     def n_modes(self) -> int:
@@ -721,6 +727,35 @@ def _points(data: Mapping, file: Path, model: FlexibleBodyModel) -> tuple[Output
     return tuple(points)
 
 
+def load_scene_point_positions(path: str | Path) -> np.ndarray:
+    """The requested positions of a scene's output points (the model file is not read).
+
+    Used by the preprocessor to compute the points' second-order matrices.
+
+    Returns
+    -------
+    (p, 3) array [length]
+    """
+    file = Path(path).resolve()
+    data, _ = _read_toml(file)
+    output = _Table(file, "[output]", data.get("output", {}), _OUTPUT_KEYS)
+    raw = output.data.get("points", [])
+    if not (isinstance(raw, list) and all(isinstance(p, Mapping) for p in raw)):
+        raise output.error(
+            "points",
+            f"must be an array of tables, got {_describe(raw)}",
+            'write one [[output.points]] table per point, with name = "tip" and '
+            "position = [x, y, z]",
+        )
+    positions = [
+        _Table(file, f"[[output.points]] #{i}", entry, _POINT_KEYS).vector3(
+            "position", example="[1.0, 0.0, 0.0]"
+        )
+        for i, entry in enumerate(raw, start=1)
+    ]
+    return np.array(positions, dtype=float).reshape(-1, 3)
+
+
 def load_scene_motion(path: str | Path):
     """Only the prescribed motion and duration of a scene (the model file is not read).
 
@@ -785,6 +820,9 @@ def load_scene(path: str | Path) -> Scene:
     model_path, full_model = _load_model(table, scene_dir, spec_path)
     model = _truncate(table, full_model)
     points = _points(data, file, model)
+    second_order = _Table(file, "[output]", data.get("output", {}), _OUTPUT_KEYS).boolean(
+        "second_order", True
+    )
     return Scene(
         path=file,
         name=name,
@@ -804,4 +842,5 @@ def load_scene(path: str | Path) -> Scene:
         spec_path=spec_path,
         fidelity=fidelity,
         tolerance=tolerance,
+        second_order=second_order,
     )

@@ -37,8 +37,23 @@ def _build(args: argparse.Namespace) -> int:
         print(
             f"scene {args.scene} excites force sets {', '.join(names) or 'none'}", file=sys.stderr
         )
+    points_scene = args.output_points or args.scene
+    output_points = None
+    if points_scene:
+        from dynamics.scene import load_scene_point_positions
+
+        output_points = load_scene_point_positions(points_scene)
+        print(
+            f"second-order matrices for the {len(output_points)} output points of {points_scene}",
+            file=sys.stderr,
+        )
     report = build_model(
-        spec, output, quiet=args.quiet, load_sets=load_sets, load_set_reason=reason
+        spec,
+        output,
+        quiet=args.quiet,
+        load_sets=load_sets,
+        load_set_reason=reason,
+        output_points=output_points,
     )
     print(summary_table(report))
     return 0
@@ -196,7 +211,14 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     b.add_argument(
         "--scene",
-        help="compute only the load sets this scene's motion excites (others flagged pruned)",
+        help="compute only the load sets this scene's motion excites (others flagged pruned); "
+        "its output points also get second-order (foreshortening) matrices",
+    )
+    b.add_argument(
+        "--output-points",
+        metavar="SCENE.toml",
+        help="only give this scene's [[output.points]] second-order (foreshortening) matrices "
+        "(all load sets are kept); without it or --scene the model has none",
     )
     b.set_defaults(handler=_build)
     i = sub.add_parser("inspect", help="list a CAD file's volumes and faces")

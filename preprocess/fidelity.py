@@ -217,6 +217,7 @@ def choose_fidelity(
     tolerance: float = 0.01,
     *,
     check_mesh: bool = True,
+    output_points=None,
 ) -> FidelityChoice:
     """Decide load sets, modes, static correction, mesh and time step — and build the model.
 
@@ -241,6 +242,9 @@ def choose_fidelity(
         Estimate the discretization error of the kept modes and, where the spec says
         how to resize its mesh, choose the mesh by it (False: build on the spec's mesh
         unchecked).
+    output_points : (p, 3) array, optional
+        The scene's output points: they get second-order matrices
+        (:mod:`preprocess.second_order`).
 
     Returns
     -------
@@ -281,6 +285,7 @@ def choose_fidelity(
             load_set_reason="A_k = 0 throughout the scene",
             static_correction_tolerance=None if structural else tolerance,
             body=None if mesh_choice is None else mesh_choice.body,
+            output_points=output_points,
         )
 
     try:

@@ -6,6 +6,7 @@ runs.  One factorization of K serves the eigen-solve and all static solves.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +23,7 @@ from . import (
     loads,
     mesh,
     modes,
+    second_order,
     static_correction,
     truncation,
 )
@@ -72,6 +74,7 @@ def build_model(
     load_set_reason: str = "not needed by the scene",
     static_correction_tolerance: float | None = None,
     body=None,
+    output_points=None,
 ) -> PipelineReport:
     """Run the whole pipeline for a solid body and (optionally) write the model file.
 
@@ -95,6 +98,10 @@ def build_model(
         (:mod:`preprocess.truncation`) — static correction chosen by the model.
     body : preprocess.mesh.MeshedBody, optional
         The mesh of ``spec.mesh`` already made (by a mesh study); not meshed again.
+    output_points : (p, 3) array, optional
+        Output point positions (a scene's ``[[output.points]]``): each is snapped
+        to its nearest node and gets second-order (foreshortening) matrices
+        (:mod:`preprocess.second_order`; 3 more static solves per point).
     """
     from mpi4py import MPI
 
@@ -109,7 +116,9 @@ def build_model(
     from .structural.pipeline import build_structural_model, uses_structural_families
 
     if uses_structural_families(spec):
-        report = build_structural_model(spec, output=None, quiet=quiet)
+        report = build_structural_model(
+            spec, output=None, quiet=quiet, output_points=output_points
+        )
         if load_sets is not None:
             report.model = _prune_statuses(report.model, load_sets, load_set_reason)
         if output is not None:
@@ -182,6 +191,16 @@ def build_model(
                 basis.vectors,
                 lambda i, n: timer.item("geometric stiffness", i, n),
             )
+    with timer.stage("second-order points"):
+        point_nodes, point_matrices = second_order.second_order_point_matrices(
+            disc.node_coordinates,
+            output_points,
+            dofs_per_node=3,
+            n_modes=nu,
+            solve=lambda f: loads.solve_unit_loads(basis.static_solver, f),
+            project=lambda d: project(disc, d, basis.vectors),
+            constrained_dofs=(3 * disc.clamped_nodes[:, None] + np.arange(3)).reshape(-1),
+        )
     errors = truncation.static_truncation_errors(
         stiffness, mass, basis.vectors, static[:, solve_sets]
     )
@@ -222,6 +241,9 @@ def build_model(
         metadata=metadata,
         force_sets_computed=wanted,
         pruned_reason=load_set_reason,
+    )
+    model = dataclasses.replace(
+        model, second_order_nodes=point_nodes, second_order_matrices=point_matrices
     )
     for name, err in truncation_errors.items():
         model.metadata[f"truncation_error_{name}"] = err

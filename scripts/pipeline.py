@@ -67,7 +67,9 @@ def main(argv: list[str] | None = None) -> int:
             if status:
                 return status
         elif stale:
-            status = preprocess_main([str(spec_path), "-o", str(model_path)])
+            status = preprocess_main(
+                [str(spec_path), "-o", str(model_path), "--output-points", str(scene_path)]
+            )
             if status:
                 return status
         else:
@@ -89,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
 def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: float) -> int:
     """``fidelity = "auto"``: choose, report why, build the chosen model."""
     from dynamics.errors import FlexbodyError
-    from dynamics.scene import load_scene_motion
+    from dynamics.scene import load_scene_motion, load_scene_point_positions
     from preprocess.fidelity import choose_fidelity
     from preprocess.report import summary_table
     from preprocess.spec import load_spec
@@ -98,7 +100,13 @@ def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: 
         spec = load_spec(spec_path)
         motion, duration = load_scene_motion(scene_path)
         print(f"fidelity = auto (tolerance {tolerance:g}) for {scene_path.name}:", file=sys.stderr)
-        choice = choose_fidelity(spec, motion, duration, tolerance)
+        choice = choose_fidelity(
+            spec,
+            motion,
+            duration,
+            tolerance,
+            output_points=load_scene_point_positions(scene_path),
+        )
         for line in choice.reasons:
             print(f"  {line}", file=sys.stderr)
         report = choice.report  # the model built with the chosen settings

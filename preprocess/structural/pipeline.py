@@ -26,6 +26,7 @@ from dynamics.model import (
 
 from ..pipeline import PipelineReport
 from ..progress import StageTimer
+from ..second_order import second_order_point_matrices
 from ..spec import ClampSelector, PreprocessSpec
 from . import assembly, beam, geometric_stiffness, invariants, loads, mass, modes, shell
 from .elements import DOFS_PER_NODE, ElementBlock
@@ -196,8 +197,12 @@ def build_from_mesh(
     units: str = "SI",
     name: str = "structure",
     timer: StageTimer | None = None,
+    output_points: np.ndarray | None = None,
 ) -> tuple[FlexibleBodyModel, dict[str, float], int, int]:
     """Everything after the mesh stage (also usable with programmatic meshes).
+
+    ``output_points`` (p, 3): positions whose nearest nodes get second-order
+    (foreshortening) matrices (:mod:`preprocess.second_order`).
 
     Returns
     -------
@@ -225,6 +230,16 @@ def build_from_mesh(
     nu = basis.omega.size
     with timer.stage("geometric stiffness"):
         s_computed = geometric_stiffness.motion_stiffness(blocks, static, shapes_full)
+    with timer.stage("second-order points"):
+        point_nodes, point_matrices = second_order_point_matrices(
+            mesh.nodes,
+            output_points,
+            dofs_per_node=DOFS_PER_NODE,
+            n_modes=nu,
+            solve=lambda f: system.expand(factor.solve(f[system.free_dofs], what="point loads")),
+            project=lambda d: geometric_stiffness.motion_stiffness(blocks, d, shapes_full),
+            constrained_dofs=np.setdiff1d(np.arange(DOFS_PER_NODE * system.n_nodes), system.free_dofs),
+        )
     with timer.stage("invariants"):
         inv = invariants.structural_invariants(system, shapes_full)
         gram = basis.vectors.T @ (m_red @ basis.vectors)
@@ -270,6 +285,8 @@ def build_from_mesh(
         modal_forcing=modal_forcing,
         units=Units(units),
         metadata=metadata,
+        second_order_nodes=point_nodes,
+        second_order_matrices=point_matrices,
     )
     return model, checks, int(system.free_dofs.size), int(n_cells)
 
@@ -280,6 +297,7 @@ def build_structural_model(
     *,
     quiet: bool = False,
     load_set_count: int | None = None,
+    output_points: np.ndarray | None = None,
 ) -> PipelineReport:
     """Build (and optionally write) the model of a beam/shell/mass structure.
 
@@ -294,6 +312,8 @@ def build_structural_model(
     quiet : bool
     load_set_count : {12, 21}, optional
         Overrides ``spec.load_sets["count"]`` (default 21).
+    output_points : (p, 3) array, optional
+        Output points that get second-order matrices (see :func:`build_from_mesh`).
 
     Raises
     ------
@@ -319,6 +339,7 @@ def build_structural_model(
         units=spec.units,
         name=spec.name,
         timer=timer,
+        output_points=output_points,
     )
     model.metadata["source"] = str(spec.mesh.source)
     model.metadata["materials"] = "; ".join(

@@ -19,6 +19,7 @@ def straight_beam(
     n_modes: int = 6,
     tip_mass: dict | None = None,
     load_set_count: int = 21,
+    output_points=None,
 ):
     """A cantilever along b1 clamped at O; returns the FlexibleBodyModel and checks."""
     x = np.linspace(0.0, length, n_elements + 1)
@@ -32,6 +33,8 @@ def straight_beam(
     groups = parse_groups(tables, {"m": material})
     mesh = structural_mesh_from_arrays(nodes, cells)
     model, checks, _, _ = build_from_mesh(
-        mesh, groups, ClampSelector(), ModesSpec(count=n_modes), load_set_count=load_set_count
+        mesh, groups, ClampSelector(), ModesSpec(count=n_modes),
+        load_set_count=load_set_count,
+        output_points=output_points,
     )
     return model, checks
