@@ -39,6 +39,17 @@ def _new_figure(n_rows: int) -> Figure:
 
 #: A theory whose peak exceeds this multiple of the present theory's is drawn off scale.
 OFF_SCALE_RATIO = 4.0
+#: A component whose peak is below this fraction of the point's largest component is
+#: round-off of the modal sum (e.g. 1e-14 m along the axis of a beam bent sideways),
+#: drawn as zero with a note instead of as a result.
+ROUNDOFF_RATIO = 1e-9
+
+
+def _roundoff_components(displacement: np.ndarray) -> np.ndarray:
+    """(3,) bool: components of a (nt, 3) history that are round-off of the others."""
+    peaks = np.nanmax(np.abs(displacement), axis=0) if displacement.size else np.zeros(3)
+    scale = float(np.nanmax(peaks)) if peaks.size else 0.0
+    return (peaks <= ROUNDOFF_RATIO * scale) & (scale > 0)
 
 
 def _limit_to_present(ax, t, present: np.ndarray, others: dict[str, np.ndarray], unit: str):
@@ -94,23 +105,34 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
         if theory not in run.runs:
             continue
         theory_run = run.runs[theory]
+        history = theory_run.point_displacement[:, point_index]
+        roundoff = _roundoff_components(history)
         for c, ax in enumerate(axes):
-            ax.plot(
-                theory_run.result.t,
-                theory_run.point_displacement[:, point_index, c],
-                linewidth=1.2,
-                **THEORY_STYLE[theory],
-            )
+            values = history[:, c]
+            if roundoff[c]:
+                ax.text(
+                    0.99,
+                    0.97 if theory == THEORY_PRESENT else 0.85,
+                    f"{theory}: round-off only (max |u| = {np.nanmax(np.abs(values)):.1e} "
+                    f"{units.length}), drawn as 0",
+                    transform=ax.transAxes,
+                    fontsize="x-small",
+                    ha="right",
+                    va="top",
+                    color=THEORY_STYLE[theory]["color"],
+                )
+                values = np.zeros_like(values)
+            ax.plot(theory_run.result.t, values, linewidth=1.2, **THEORY_STYLE[theory])
     for c, ax in enumerate(axes):
         ax.set_ylabel(f"u_{_COMPONENTS[c]} [{units.length}]")
         ax.grid(True, alpha=0.3)
         if THEORY_PRESENT in run.runs and THEORY_CONVENTIONAL in run.runs:
-            present = run.runs[THEORY_PRESENT]
+            present = run.runs[THEORY_PRESENT].point_displacement[:, point_index]
             conventional = run.runs[THEORY_CONVENTIONAL]
             _limit_to_present(
                 ax,
                 conventional.result.t,
-                present.point_displacement[:, point_index, c],
+                np.where(_roundoff_components(present)[c], 0.0, present[:, c]),
                 {"conventional theory": conventional.point_displacement[:, point_index, c]},
                 units.length,
             )
