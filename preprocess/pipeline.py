@@ -116,9 +116,7 @@ def build_model(
     from .structural.pipeline import build_structural_model, uses_structural_families
 
     if uses_structural_families(spec):
-        report = build_structural_model(
-            spec, output=None, quiet=quiet, output_points=output_points
-        )
+        report = build_structural_model(spec, output=None, quiet=quiet, output_points=output_points)
         if load_sets is not None:
             report.model = _prune_statuses(report.model, load_sets, load_set_reason)
         if output is not None:

@@ -238,7 +238,9 @@ def build_from_mesh(
             n_modes=nu,
             solve=lambda f: system.expand(factor.solve(f[system.free_dofs], what="point loads")),
             project=lambda d: geometric_stiffness.motion_stiffness(blocks, d, shapes_full),
-            constrained_dofs=np.setdiff1d(np.arange(DOFS_PER_NODE * system.n_nodes), system.free_dofs),
+            constrained_dofs=np.setdiff1d(
+                np.arange(DOFS_PER_NODE * system.n_nodes), system.free_dofs
+            ),
         )
     with timer.stage("invariants"):
         inv = invariants.structural_invariants(system, shapes_full)

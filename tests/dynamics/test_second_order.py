@@ -45,8 +45,8 @@ def _model_with_matrices():
     s = np.zeros((2, 3, 1, 1))
     for row, a in enumerate((1.0, 0.5)):
         # closed form of ∫₀ᵃ φ′²: TIP² (9/(4L⁶)) (4L²a³/3 − L a⁴ + a⁵/5)
-        s[row, 0, 0, 0] = TIP**2 * 9 / (4 * LENGTH**6) * (
-            4 * LENGTH**2 * a**3 / 3 - LENGTH * a**4 + a**5 / 5
+        s[row, 0, 0, 0] = (
+            TIP**2 * 9 / (4 * LENGTH**6) * (4 * LENGTH**2 * a**3 / 3 - LENGTH * a**4 + a**5 / 5)
         )
     return dataclasses.replace(model, second_order_nodes=nodes, second_order_matrices=s)
 

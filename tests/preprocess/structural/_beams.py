@@ -33,7 +33,10 @@ def straight_beam(
     groups = parse_groups(tables, {"m": material})
     mesh = structural_mesh_from_arrays(nodes, cells)
     model, checks, _, _ = build_from_mesh(
-        mesh, groups, ClampSelector(), ModesSpec(count=n_modes),
+        mesh,
+        groups,
+        ClampSelector(),
+        ModesSpec(count=n_modes),
         load_set_count=load_set_count,
         output_points=output_points,
     )

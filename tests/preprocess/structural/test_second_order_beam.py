@@ -61,9 +61,7 @@ def rectangle_beam():
 
 
 def _axial_closed_form(a: float, second_moment: float) -> float:
-    return -(LOAD**2) / (8 * E**2 * second_moment**2) * (
-        4 * L**2 * a**3 / 3 - L * a**4 + a**5 / 5
-    )
+    return -(LOAD**2) / (8 * E**2 * second_moment**2) * (4 * L**2 * a**3 / 3 - L * a**4 + a**5 / 5)
 
 
 @pytest.mark.parametrize(
@@ -121,9 +119,7 @@ def test_spin_up_tip_axial_motion_against_corotational_beam(spin_beam, final_rat
         output_interval=0.05,
     )
     tip = point_displacements(model, model.second_order_nodes, result.q)[:, 0]
-    beam = planar_beam.PlanarBeam(
-        SPIN_L, 40, SPIN_E * SPIN_A, SPIN_E * SPIN_I, SPIN_RHO * SPIN_A
-    )
+    beam = planar_beam.PlanarBeam(SPIN_L, 40, SPIN_E * SPIN_A, SPIN_E * SPIN_I, SPIN_RHO * SPIN_A)
     reference = planar_beam.simulate_spin(
         beam,
         lambda t: planar_beam.spin_up(t, final_rate, RISE_TIME),
