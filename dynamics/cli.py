@@ -5,7 +5,8 @@ Subcommands (each handler only parses, calls the library and prints):
 - ``run SCENE.toml -o OUTDIR``: simulate a scene, write results and plots;
 - ``inspect MODEL.h5``: describe a model file;
 - ``example simple -o OUTDIR``: the paper's Sec. II two-rod example;
-- ``campbell MODEL.h5 --spin-axis X Y Z --max-speed W [--n-speeds N] -o OUTDIR``.
+- ``campbell MODEL.h5 --spin-axis X Y Z (--max-speed W [--n-speeds N] | --speeds A,B,C)
+  -o OUTDIR``.
 
 Every :class:`~dynamics.errors.FlexbodyError` (and an OS error such as an
 unwritable output folder) is printed as one line on stderr with exit code 2;
@@ -109,17 +110,27 @@ def _cmd_example(args: argparse.Namespace) -> int:
 def _cmd_campbell(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from . import campbell
     from .model import read_model
 
     axis = np.array(args.spin_axis, dtype=float)
     if not np.any(axis):
         raise argparse.ArgumentTypeError("--spin-axis must not be the zero vector")
-    model = read_model(args.model)
-
-    from .campbell import write_campbell
-
+    if (args.speeds is None) == (args.max_speed is None):
+        raise argparse.ArgumentTypeError("give either --max-speed or --speeds (one of them)")
+    if args.speeds is not None and args.n_speeds is not None:
+        raise argparse.ArgumentTypeError("--n-speeds goes with --max-speed, not with --speeds")
     extra = {} if args.n_speeds is None else {"n_speeds": args.n_speeds}
-    path = write_campbell(model, axis, args.max_speed, args.output, **extra)
+    if args.speeds is not None:
+        extra["speeds"] = campbell.parse_speeds(args.speeds)
+    model = read_model(args.model)
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        path = campbell.write_campbell(model, axis, args.max_speed, args.output, **extra)
+    for warning in caught:
+        print(f"warning: {warning.message}", file=sys.stderr)
     print(f"campbell diagram: wrote {path}")
     _print_companion_plot(path)
     return 0
@@ -156,14 +167,45 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUTDIR")
     p.set_defaults(handler=_cmd_example)
 
-    p = sub.add_parser("campbell", help="natural frequencies against spin speed")
-    p.add_argument("model", type=Path, metavar="MODEL.h5")
-    p.add_argument(
-        "--spin-axis", type=_finite_float, nargs=3, required=True, metavar=("X", "Y", "Z")
+    p = sub.add_parser(
+        "campbell",
+        help="natural frequencies against spin speed, modes tracked by identity",
+        description="Frequencies of the modes about a steady spin (O fixed), present and "
+        "conventional theory. Writes campbell.csv (one row per theory, speed and mode: "
+        "frequency, growth rate, stability, dominant direction, energy fractions) and "
+        "campbell.png. Modes keep their number across speeds by eigenvector continuity.",
     )
-    p.add_argument("--max-speed", type=_positive_float, required=True, metavar="W", help="rad/time")
-    p.add_argument("--n-speeds", type=_count, default=None, metavar="N")
-    p.add_argument("-o", "--output", type=Path, required=True, metavar="OUTDIR")
+    p.add_argument("model", type=Path, metavar="MODEL.h5", help="model file to analyse")
+    p.add_argument(
+        "--spin-axis",
+        type=_finite_float,
+        nargs=3,
+        required=True,
+        metavar=("X", "Y", "Z"),
+        help="spin axis in body components (normalized; its sense gives the spin's)",
+    )
+    p.add_argument(
+        "--max-speed",
+        type=_positive_float,
+        metavar="W",
+        help="largest spin rate [rad/time]: speeds 0..W, evenly spaced (see --n-speeds)",
+    )
+    p.add_argument(
+        "--speeds",
+        metavar="A,B,C",
+        help="the spin rates themselves [rad/time], comma-separated, in order "
+        "(instead of --max-speed)",
+    )
+    p.add_argument(
+        "--n-speeds",
+        type=_count,
+        default=None,
+        metavar="N",
+        help="number of speeds with --max-speed (default 41; more gives safer mode tracking)",
+    )
+    p.add_argument(
+        "-o", "--output", type=Path, required=True, metavar="OUTDIR", help="output folder"
+    )
     p.set_defaults(handler=_cmd_campbell)
     return parser
 

@@ -1,8 +1,9 @@
-"""Spinning cantilever frequencies against the Southwell coefficients."""
+"""Spinning cantilever frequencies against the Southwell coefficients; tracked modes."""
 
 import numpy as np
+import pytest
 
-from dynamics.campbell import campbell_frequencies, write_campbell
+from dynamics.campbell import campbell_frequencies, campbell_modes, write_campbell
 
 from . import beam_reference
 
@@ -50,14 +51,79 @@ def test_conventional_theory_softens_chordwise_mode():
 
 
 def test_write_campbell(tmp_path):
+    """Long CSV: one row per theory, speed and tracked mode; divergent modes are NaN, not 0."""
+    import csv
+
     fe = _model()
-    path = write_campbell(fe.model, [0, 0, 1], 5.0, tmp_path, n_speeds=6)
-    lines = path.read_text().splitlines()
-    assert lines[0] == "spin,theory," + ",".join(f"f{i}" for i in range(1, 7))
-    assert len(lines) == 1 + 2 * 6
+    chord_first = int(np.flatnonzero(fe.plane == 1)[0])
+    w_chord = fe.model.omega[chord_first]
+    speeds = [0.0, 0.5 * w_chord, 1.5 * w_chord]  # the conventional chordwise mode diverges
+    speeds = [float(f"{s:.10g}") for s in speeds]  # as written in the CSV
+    path = write_campbell(fe.model, [0, 0, 1], None, tmp_path, speeds=speeds)
     assert (tmp_path / "campbell.png").stat().st_size > 0
-    rows = [line.split(",") for line in lines[1:]]
-    assert {r[1] for r in rows} == {"present", "conventional"}
-    for r in rows:
-        freqs = np.array(r[2:], dtype=float)
-        assert np.all(np.diff(freqs) >= 0)
+    with path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == [
+        "theory", "spin", "mode", "frequency", "growth_rate", "stable", "direction",
+        "axial", "flapwise", "chordwise", "rotation", "continuity",
+    ]  # fmt: skip
+    assert len(rows) == 2 * 3 * 6
+    by_key = {(r["theory"], float(r["spin"]), int(r["mode"])): r for r in rows}
+    mode = chord_first + 1  # modes are numbered by ascending frequency at the first speed
+    for theory in ("present", "conventional"):
+        for spin in speeds:
+            row = by_key[(theory, spin, mode)]
+            assert row["direction"] == "chordwise"
+            assert float(row["chordwise"]) > 0.99
+    diverged = by_key[("conventional", speeds[2], mode)]
+    assert np.isnan(float(diverged["frequency"]))
+    # ω² = ω₀² − Ω² < 0: the pair is ±σ with σ = √(Ω² − ω₀²) (exactly, no coupling here)
+    assert float(diverged["growth_rate"]) == pytest.approx(np.sqrt(1.25) * w_chord, rel=1e-6)
+    assert diverged["stable"] == "false"
+    present = by_key[("present", speeds[2], mode)]
+    assert present["stable"] == "true" and float(present["frequency"]) > w_chord
+    assert float(present["growth_rate"]) == 0.0
+
+
+def test_modes_keep_their_identity_through_a_crossing():
+    """Chordwise EI = 4 × flapwise: at rest ω_chord,1 = 2 ω_flap,1, but the flapwise mode
+    stiffens by K₁ = 1.193 Ω² and the chordwise one by K₁ − 1, so they cross near
+    Ω ≈ 2.2 ω_flap,1 (sorted frequency columns swap there); the tracked numbering does not."""
+    fe = beam_reference.cantilever(n_elements=10, n_modes_per_plane=3, ei_chord=4.0, ei_flap=1.0)
+    flap, chord = int(np.flatnonzero(fe.plane == 2)[0]), int(np.flatnonzero(fe.plane == 1)[0])
+    assert (flap, chord) == (0, 1)
+    speeds = np.linspace(0.0, 4.0 * fe.model.omega[0], 41)
+    res = campbell_modes(fe.model, [0, 0, 1], speeds)
+    assert np.all(res.direction[:, flap] == "flapwise")
+    assert np.all(res.direction[:, chord] == "chordwise")
+    assert res.frequency[0, flap] < res.frequency[0, chord]
+    assert res.frequency[-1, flap] > res.frequency[-1, chord]  # they crossed
+    assert np.all(np.diff(res.frequency[:, flap]) > 0)
+    assert np.all(res.continuity[1:] > 0.9)
+    assert np.allclose(
+        np.sort(res.frequency, axis=1), campbell_frequencies(fe.model, [0, 0, 1], speeds)
+    )
+
+
+def test_cli_speeds_option(tmp_path, capsys):
+    from dynamics.cli import main
+    from dynamics.model import write_model
+
+    path = write_model(tmp_path / "beam.h5", _model().model)
+    base = ["campbell", str(path), "--spin-axis", "0", "0", "1", "-o", str(tmp_path / "c")]
+    assert main([*base, "--speeds", "0, 1.5,3"]) == 0
+    out = capsys.readouterr().out
+    assert "campbell.csv" in out
+    spins = {
+        line.split(",")[1] for line in (tmp_path / "c" / "campbell.csv").read_text().split()[1:]
+    }
+    assert spins == {"0", "1.5", "3"}
+    for extra, message in (
+        (["--speeds", "0,x"], "item 2 ('x') is not a number"),
+        (["--speeds", "0,-1"], "finite rate ≥ 0"),
+        ([], "either --max-speed or --speeds"),
+        (["--speeds", "1", "--max-speed", "2"], "either --max-speed or --speeds"),
+        (["--speeds", "1,2", "--n-speeds", "5"], "--n-speeds goes with --max-speed"),
+    ):
+        assert main([*base, *extra]) == 2
+        assert message in capsys.readouterr().err
