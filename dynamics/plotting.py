@@ -45,11 +45,26 @@ OFF_SCALE_RATIO = 4.0
 ROUNDOFF_RATIO = 1e-9
 
 
-def _roundoff_components(displacement: np.ndarray) -> np.ndarray:
-    """(3,) bool: components of a (nt, 3) history that are round-off of the others."""
-    peaks = np.nanmax(np.abs(displacement), axis=0) if displacement.size else np.zeros(3)
-    scale = float(np.nanmax(peaks)) if peaks.size else 0.0
+def _roundoff_components(displacement: np.ndarray, linear: np.ndarray | None = None) -> np.ndarray:
+    """(3,) bool: components of a (nt, 3) history that are round-off of the modal sum.
+
+    The scale is the largest component of the linear modal sum ``linear`` (default:
+    ``displacement`` itself), so a second-order term that outgrows it (a diverging
+    run) does not turn the linear components into "round-off".
+    """
+    if displacement.size == 0:
+        return np.zeros(3, dtype=bool)
+    reference = displacement if linear is None else linear
+    scale = float(np.nanmax(np.abs(reference)))
+    peaks = np.nanmax(np.abs(displacement), axis=0)
     return (peaks <= ROUNDOFF_RATIO * scale) & (scale > 0)
+
+
+def _linear_part(theory_run, point_index: int) -> np.ndarray:
+    """(nt, 3) linear modal sum of one point (the total minus any second-order part)."""
+    total = theory_run.point_displacement[:, point_index]
+    second = theory_run.second_order_displacement
+    return total if second is None else total - second[:, point_index]
 
 
 def _limit_to_present(ax, t, present: np.ndarray, others: dict[str, np.ndarray], unit: str):
@@ -106,7 +121,7 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
             continue
         theory_run = run.runs[theory]
         history = theory_run.point_displacement[:, point_index]
-        roundoff = _roundoff_components(history)
+        roundoff = _roundoff_components(history, _linear_part(theory_run, point_index))
         for c, ax in enumerate(axes):
             values = history[:, c]
             if roundoff[c]:
@@ -114,7 +129,7 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
                     0.99,
                     0.97 if theory == THEORY_PRESENT else 0.85,
                     f"{theory}: round-off only (max |u| = {np.nanmax(np.abs(values)):.1e} "
-                    f"{units.length}), drawn as 0",
+                    f"{units.length}, < {ROUNDOFF_RATIO:g} of the largest component), drawn as 0",
                     transform=ax.transAxes,
                     fontsize="x-small",
                     ha="right",
@@ -127,12 +142,14 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
         ax.set_ylabel(f"u_{_COMPONENTS[c]} [{units.length}]")
         ax.grid(True, alpha=0.3)
         if THEORY_PRESENT in run.runs and THEORY_CONVENTIONAL in run.runs:
-            present = run.runs[THEORY_PRESENT].point_displacement[:, point_index]
+            present_run = run.runs[THEORY_PRESENT]
+            present = present_run.point_displacement[:, point_index]
             conventional = run.runs[THEORY_CONVENTIONAL]
+            noise = _roundoff_components(present, _linear_part(present_run, point_index))
             _limit_to_present(
                 ax,
                 conventional.result.t,
-                np.where(_roundoff_components(present)[c], 0.0, present[:, c]),
+                np.where(noise[c], 0.0, present[:, c]),
                 {"conventional theory": conventional.point_displacement[:, point_index, c]},
                 units.length,
             )

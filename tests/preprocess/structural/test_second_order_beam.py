@@ -134,3 +134,46 @@ def test_spin_up_tip_axial_motion_against_corotational_beam(spin_beam, final_rat
     rate = np.array([planar_beam.spin_up(t, final_rate, RISE_TIME)[0] for t in result.t])
     stretch = SPIN_RHO * rate**2 * SPIN_L**3 / (3 * SPIN_E)  # quasi-static centrifugal stretch
     assert np.abs(tip[:, 0] + stretch - ref_x).max() <= 0.01 * extreme
+
+
+def test_fig6_tip_axial_motion_through_spec_and_scene():
+    """Paper Fig. 6 (150 m tube, 4 modes, Ω = 0.06 rad/s, T = 1200 s) built from its spec
+    with the scene's output points: the tip moves 0.114 m toward the root at the peak.
+    The co-rotational reference (40 elements, h = 2 s, within 0.1 % of 80 elements and
+    h = 0.5 s) agrees within 0.35 % of that extreme (the stretch is 1.5e-5 m here); 1 %
+    is asserted."""
+    import tomllib
+    from pathlib import Path
+
+    from dynamics.scene import load_scene_motion, load_scene_point_positions
+    from dynamics.simulate import simulate_prescribed
+    from preprocess.pipeline import build_model
+    from preprocess.spec import load_spec
+
+    repo = Path(__file__).resolve().parents[3]
+    spec_path, scene_path = (
+        repo / "meshes" / "fig6_beam.toml",
+        repo / "scenes" / "fig6_beam_spinup.toml",
+    )
+    points = load_scene_point_positions(scene_path)
+    model = build_model(load_spec(spec_path), quiet=True, output_points=points).model
+    assert model.second_order_nodes.size == 1
+    motion, duration = load_scene_motion(scene_path)
+    scene_data = tomllib.loads(scene_path.read_text())
+    integrator = scene_data["integrator"]
+    result = simulate_prescribed(
+        model,
+        motion,
+        duration,
+        dt=integrator["dt"],
+        rho_inf=integrator["rho_inf"],
+        output_interval=integrator["output_interval"],
+    )
+    tip_x = point_displacements(model, model.second_order_nodes, result.q)[:, 0, 0]
+    reference = planar_beam.spin_up_reference_from_files(
+        tomllib.loads(spec_path.read_text()), scene_data, 40, 2.0, duration
+    )
+    ref_x = np.interp(result.t, reference.t, reference.tip_axial)
+    extreme = np.abs(ref_x).max()
+    assert extreme == pytest.approx(0.114, rel=0.01)
+    assert np.abs(tip_x - ref_x).max() <= 0.01 * extreme
