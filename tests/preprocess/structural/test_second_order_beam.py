@@ -19,10 +19,10 @@ which a model of bending modes without static correction does not hold.  The
 brief's bound is 10 % of the reference's extreme (measured 2.5 % and 3.4 %, the
 missing stretch nearly all of it); with the quasi-static stretch ``ρ ω(t)² L³/(3E)``
 added from the closed form (the first axial frequency, 760 rad/s, is far above the
-spin-up) the measured difference is 0.13 % and 0.35 %, and 1 % is asserted: the
-40-element, h = 0.01 s reference is within 0.1 % of an 80-element, h = 0.005 s run,
-and the rest is the 8-mode truncation and the modal theory's first-order transverse
-response.
+spin-up) the measured difference is 0.14 % and 0.38 %, and 1 % is asserted: the
+40-element reference with h = 0.02 s differs from h = 0.01 s by < 0.05 % of the
+extreme, and that one from an 80-element, h = 0.005 s run by 0.1 %; the rest is the
+8-mode truncation and the modal theory's first-order transverse response.
 """
 
 from __future__ import annotations
@@ -124,8 +124,8 @@ def test_spin_up_tip_axial_motion_against_corotational_beam(spin_beam, final_rat
         beam,
         lambda t: planar_beam.spin_up(t, final_rate, RISE_TIME),
         DURATION,
-        0.01,
-        output_interval=0.05,
+        0.02,
+        output_interval=0.1,
     )
     ref_x = np.interp(result.t, reference.t, reference.tip_axial)
     extreme = np.abs(ref_x).max()
