@@ -99,9 +99,10 @@ def build_model(
     body : preprocess.mesh.MeshedBody, optional
         The mesh of ``spec.mesh`` already made (by a mesh study); not meshed again.
     output_points : (p, 3) array, optional
-        Output point positions (a scene's ``[[output.points]]``): each is snapped
-        to its nearest node and gets second-order (foreshortening) matrices
-        (:mod:`preprocess.second_order`; 3 more static solves per point).
+        Output point positions (a scene's ``[[output.points]]``; added to the
+        spec's ``[output] points``): each is snapped to its nearest node and gets
+        second-order (foreshortening) matrices (:mod:`preprocess.second_order`;
+        3 more static solves per point).
     """
     from mpi4py import MPI
 
@@ -192,7 +193,7 @@ def build_model(
     with timer.stage("second-order points"):
         point_nodes, point_matrices = second_order.second_order_point_matrices(
             disc.node_coordinates,
-            output_points,
+            (spec.output_points, output_points),
             dofs_per_node=3,
             n_modes=nu,
             solve=lambda f: loads.solve_unit_loads(basis.static_solver, f),

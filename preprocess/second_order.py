@@ -17,7 +17,7 @@ the projection are passed in by the pipeline of each element family.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -93,7 +93,7 @@ def point_load_vectors(
 
 def second_order_point_matrices(
     node_coordinates: np.ndarray,
-    positions: np.ndarray | None,
+    positions: Sequence[np.ndarray | Sequence | None],
     *,
     dofs_per_node: int,
     n_modes: int,
@@ -107,8 +107,9 @@ def second_order_point_matrices(
     ----------
     node_coordinates : (n, 3)
         Undeformed nodes [length]; the full DOF vector is ``dofs_per_node × n``.
-    positions : (p, 3) or None
-        Output points (snapped by :func:`snap_to_nodes`); None: no points.
+    positions : sequence of (p_i, 3) arrays or None
+        Sets of output points (e.g. the spec's and the scene's), concatenated and
+        snapped by :func:`snap_to_nodes`; None or empty sets add nothing.
     dofs_per_node, constrained_dofs
         As :func:`point_load_vectors`.
     n_modes : int
@@ -128,7 +129,8 @@ def second_order_point_matrices(
         ``e·u₂(P) = −½ qᵀ S[P, e] q`` [1/mass] (q in √mass·length).
     """
     nodes = np.asarray(node_coordinates, dtype=float)
-    idx = snap_to_nodes(nodes, np.zeros((0, 3)) if positions is None else positions)
+    wanted = [np.reshape(np.asarray(p, dtype=float), (-1, 3)) for p in positions if p is not None]
+    idx = snap_to_nodes(nodes, np.vstack([np.zeros((0, 3)), *wanted]))
     if idx.size == 0:
         return idx, np.zeros((0, 3, n_modes, n_modes))
     loads = point_load_vectors(idx, dofs_per_node * nodes.shape[0], dofs_per_node, constrained_dofs)

@@ -43,6 +43,10 @@ Example (``meshes/cantilever.toml``)::
     static_correction = false     # true, or load-set names e.g. ["D_11", "D_22"]:
                                   # add their static responses to the basis
 
+    [output]
+    points = [[1.0, 0.0, 0.0]]    # optional: these points' nearest nodes get second-order
+                                  # (foreshortening) matrices (as a scene's points do)
+
 Every number is checked (finite, in range); unknown keys are refused with the
 list of allowed ones.
 """
@@ -185,6 +189,9 @@ class PreprocessSpec:
     #: Raw ``[load_sets]`` table (``count = 12 | 21``), validated by
     #: ``preprocess.structural.spec``; solids always compute the 12 force sets.
     load_sets: dict = field(default_factory=dict)
+    #: ``[output] points``: (p, 3) positions whose nearest nodes get second-order
+    #: (foreshortening) matrices (``preprocess.second_order``), besides a scene's points.
+    output_points: tuple[tuple[float, float, float], ...] = ()
 
 
 #: gmsh's surface meshing algorithms by name → its ``Mesh.Algorithm`` number.
@@ -207,6 +214,7 @@ _ALLOWED = {
     "modes": {"count", "max_frequency_hz", "static_correction"},
     "groups": None,
     "load_sets": {"count"},
+    "output": {"points"},
 }
 
 
@@ -476,6 +484,17 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
             raise InputError(f"{wm} count = {count!r}; use an integer 1..500")
         modes = ModesSpec(count=count, static_correction=correction)
 
+    points_raw = data.get("output", {}).get("points", [])
+    if not isinstance(points_raw, list):
+        raise InputError(
+            f"{_where(p, 'output')} points must be a list of [x, y, z] positions, e.g. "
+            "points = [[1.0, 0.0, 0.0]]"
+        )
+    output_points = tuple(
+        tuple(float(c) for c in _vector(v, f"{_where(p, 'output')} points[{i}]"))
+        for i, v in enumerate(points_raw)
+    )
+
     return PreprocessSpec(
         name=name,
         units=units,
@@ -488,6 +507,7 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         spec_path=spec_path,
         groups=dict(data.get("groups", {})),
         load_sets=dict(data.get("load_sets", {})),
+        output_points=output_points,
     )
 
 

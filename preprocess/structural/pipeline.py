@@ -198,11 +198,13 @@ def build_from_mesh(
     name: str = "structure",
     timer: StageTimer | None = None,
     output_points: np.ndarray | None = None,
+    spec_output_points=(),
 ) -> tuple[FlexibleBodyModel, dict[str, float], int, int]:
     """Everything after the mesh stage (also usable with programmatic meshes).
 
-    ``output_points`` (p, 3): positions whose nearest nodes get second-order
-    (foreshortening) matrices (:mod:`preprocess.second_order`).
+    ``output_points`` (p, 3) and ``spec_output_points`` (the spec's ``[output]
+    points``): positions whose nearest nodes get second-order (foreshortening)
+    matrices (:mod:`preprocess.second_order`).
 
     Returns
     -------
@@ -233,7 +235,7 @@ def build_from_mesh(
     with timer.stage("second-order points"):
         point_nodes, point_matrices = second_order_point_matrices(
             mesh.nodes,
-            output_points,
+            (spec_output_points, output_points),
             dofs_per_node=DOFS_PER_NODE,
             n_modes=nu,
             solve=lambda f: system.expand(factor.solve(f[system.free_dofs], what="point loads")),
@@ -315,7 +317,8 @@ def build_structural_model(
     load_set_count : {12, 21}, optional
         Overrides ``spec.load_sets["count"]`` (default 21).
     output_points : (p, 3) array, optional
-        Output points that get second-order matrices (see :func:`build_from_mesh`).
+        Output points that get second-order matrices (see :func:`build_from_mesh`),
+        besides the spec's ``[output] points``.
 
     Raises
     ------
@@ -342,6 +345,7 @@ def build_structural_model(
         name=spec.name,
         timer=timer,
         output_points=output_points,
+        spec_output_points=spec.output_points,
     )
     model.metadata["source"] = str(spec.mesh.source)
     model.metadata["materials"] = "; ".join(

@@ -177,3 +177,26 @@ def test_fig6_tip_axial_motion_through_spec_and_scene():
     extreme = np.abs(ref_x).max()
     assert extreme == pytest.approx(0.114, rel=0.01)
     assert np.abs(tip_x - ref_x).max() <= 0.01 * extreme
+
+
+def test_spec_output_points_get_matrices_and_bad_ones_are_refused():
+    """``[output] points`` in the spec: the node nearest each gets matrices (here Fig. 6's
+    tip and mid-span); positions that are not 3 numbers are refused by name."""
+    import tomllib
+    from pathlib import Path
+
+    from dynamics.errors import InputError
+    from preprocess.pipeline import build_model
+    from preprocess.spec import spec_from_dict
+
+    meshes = Path(__file__).resolve().parents[3] / "meshes"
+    data = tomllib.loads((meshes / "fig6_beam.toml").read_text())
+    data["output"] = {"points": [[150.0, 0.0, 0.0], [75.2, 0.0, 0.0]]}
+    model = build_model(spec_from_dict(data, meshes), quiet=True).model
+    assert np.allclose(model.nodes[model.second_order_nodes], [[150.0, 0, 0], [75.0, 0, 0]])
+    # tension along the load path: the axial quadratic form is positive semidefinite, so a
+    # point can only be pulled toward the root by bending (foreshortening)
+    assert np.all(np.linalg.eigvalsh(model.second_order_matrices[:, 0]) >= -1e-12)
+    data["output"] = {"points": [[150.0, 0.0]]}
+    with pytest.raises(InputError, match=r"\[output\] points\[0\]"):
+        spec_from_dict(data, meshes)
