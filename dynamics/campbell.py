@@ -143,6 +143,33 @@ def _mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.abs(a.conj().T @ b) ** 2
 
 
+def _separate_clusters(lam: np.ndarray, x: np.ndarray, x_next: np.ndarray) -> np.ndarray:
+    """Vectors of repeated eigenvalues, made definite by the next speed's.
+
+    Within a cluster of (nearly) equal eigenvalues the solver returns arbitrary
+    mixtures (DESIGN.md §7); the next speed separates them.  Each member is
+    replaced by the projection of its tracked successor onto the cluster's span,
+    so its direction is reported for the separated mode.
+    """
+    out = x.copy()
+    scale = max(np.abs(lam).max(), 1e-300)
+    order = np.argsort(lam.imag)
+    start = 0
+    while start < order.size:
+        stop = start + 1
+        while stop < order.size and abs(lam[order[stop]] - lam[order[start]]) <= 1e-6 * scale:
+            stop += 1
+        members = order[start:stop]
+        if members.size > 1:
+            basis, _ = np.linalg.qr(x[:, members])
+            projected = basis @ (basis.conj().T @ x_next[:, members])
+            norms = np.linalg.norm(projected, axis=0)
+            if np.all(norms > 1e-3):
+                out[:, members] = projected / norms
+        start = stop
+    return out
+
+
 def _spin_frame(model: FlexibleBodyModel, axis: np.ndarray) -> np.ndarray | None:
     """Rows axial r̂, flapwise n, chordwise n × r̂; None when r̂ is undefined."""
     c = np.asarray(model.first_moment, dtype=float)
@@ -251,8 +278,12 @@ def campbell_modes(
         lam, x = lam[order], x[:, order]
         lam_all[row] = lam
         vectors[row] = x
-        fractions[row] = _energy_fractions(model, frame, x)
         previous = x
+    if n > 1:
+        vectors[0] = _separate_clusters(lam_all[0], vectors[0], vectors[1])
+        continuity[1] = np.diag(_mac(vectors[0], vectors[1]))
+    for row in range(n):
+        fractions[row] = _energy_fractions(model, frame, vectors[row])
     scale = max(np.abs(lam_all).max(), 1e-300)
     growth = lam_all.real
     stable = growth <= _ZERO * scale

@@ -25,7 +25,7 @@ import csv
 import numpy as np
 import pytest
 
-from dynamics.campbell import campbell_modes, truncation_warnings
+from dynamics.campbell import campbell_modes, coriolis_truncation_bound, truncation_warnings
 from dynamics.cli import main as dynamics_main
 from dynamics.model import write_model
 from preprocess.spec import Material
@@ -95,3 +95,35 @@ def test_missing_axial_modes_are_flagged_at_high_speed():
     assert 0 < error < 0.0137
     slow = campbell_modes(model, [0, 0, 1], UNIT * np.array([0.0, 2.0]))
     assert truncation_warnings(model, [0, 0, 1], slow) == []
+
+
+@pytest.mark.parametrize("n_modes", [6, 12])
+def test_equal_stiffness_pair_is_separated_and_bounded(n_modes):
+    """Equal flapwise and chordwise EI: at rest the two bending families coincide (the
+    solver returns arbitrary mixtures of each pair); the spin separates them, and the
+    labels at Ω = 0 are those of the separated modes.  Chordwise at μ = 10:
+    ω_c² = λ(10)² − μ² → 5.0488 (from the published 11.2023), a difference of large
+    numbers, so truncation shows: measured 0.84 % (6 modes) and 0.08 % (12), each within
+    the reported Coriolis truncation bound (5.3 %, 0.22 %); 40 modes (past the first
+    axial one) give 0.02 % with a bound of 1e-7."""
+    section = {"type": "explicit", "A": A, "Iy": I, "Iz": I, "J": 2 * I}
+    model, _ = straight_beam(
+        L,
+        40,
+        {"section": section, "orientation": [0, 1, 0], "rotary_inertia": False},
+        Material(E, 0.3, RHO),
+        n_modes=n_modes,
+        load_set_count=12,
+    )
+    res = campbell_modes(model, [0, 0, 1], UNIT * np.array([0.0, 2.0, 6.0, 10.0]))
+    assert np.all(res.components[0, :2].max(axis=1) > 0.99)  # definite at rest
+    assert np.all(res.direction == res.direction[0])  # labels keep to their modes
+    first = res.direction[0, :2].tolist()
+    assert sorted(first) == ["chordwise", "flapwise"]
+    flap, chord = first.index("flapwise"), first.index("chordwise")
+    assert res.frequency[3, flap] / UNIT == pytest.approx(FLAP[10.0], rel=0.002)
+    chord_exact = np.sqrt(FLAP[10.0] ** 2 - 100.0)
+    error = abs(res.frequency[3, chord] / UNIT / chord_exact - 1)
+    bound = coriolis_truncation_bound(model, [0, 0, 1], res)[3, chord]
+    assert error <= bound
+    assert error < (0.01 if n_modes == 6 else 0.002)
