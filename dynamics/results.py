@@ -59,11 +59,12 @@ class TheoryRun:
     point_displacement : (nt, n_points, 3) ndarray
         Elastic displacement of each output point's node, B components [model
         length unit]: ``Σ_j φ_j(node) q_j`` plus, where the model holds the
-        point's matrices and the scene asks for it, the second-order term
+        point's matrices and the scene asks for it (present theory), the second-order term
         ``−½ qᵀ S_P,e q`` (:mod:`dynamics.second_order`).
     second_order_displacement : (nt, n_points, 3) ndarray or None
         That second-order part alone (zeros for points without matrices);
-        None when the scene turned it off.
+        None when the scene turned it off and for the conventional theory
+        (which is the theory without ``u₂``).
     """
 
     theory: str
@@ -172,7 +173,7 @@ def run_scene(scene: Scene) -> SceneRun:
                 f"for this scene (`python -m preprocess SPEC.toml -o MODEL --scene {scene.path}`) "
                 "or without --scene to compute all sets"
             )
-    if scene.second_order and scene.points:
+    if scene.second_order and scene.points and THEORY_PRESENT in scene.theories:
         rows = second_order_rows(scene.model, nodes)
         lacking = [p.name for p, r in zip(scene.points, rows, strict=True) if r < 0]
         if lacking:
@@ -201,7 +202,10 @@ def run_scene(scene: Scene) -> SceneRun:
         except SceneError as exc:
             raise SceneError(f"scene file {scene.path}: {theory} theory: {exc}") from exc
         linear = point_displacements(scene.model, nodes, result.q, second_order=False)
-        second = _second_order_part(scene.model, nodes, result.q) if scene.second_order else None
+        # u₂ belongs to the motion-stiffness theory; the conventional theory drops it
+        # (docs/theory.md §2), so its points carry the linear modal sum only.
+        with_u2 = scene.second_order and theory == THEORY_PRESENT
+        second = _second_order_part(scene.model, nodes, result.q) if with_u2 else None
         runs[theory] = TheoryRun(
             theory=theory,
             result=result,

@@ -186,3 +186,16 @@ def test_roundoff_component_is_not_plotted_as_a_result(tmp_path: Path) -> None:
     assert any("round-off only" in text.get_text() for text in axes[0].texts)
     assert np.abs(axes[1].lines[0].get_ydata()).max() > 1e-3  # the real component is drawn
     assert not any("round-off" in text.get_text() for text in axes[1].texts)
+
+
+def test_conventional_theory_keeps_the_linear_sum(tmp_path: Path) -> None:
+    """The conventional theory is the one without u₂ (docs/theory.md §2)."""
+    write_model(tmp_path / "with.h5", _model_with_matrices())
+    text = SCENE.format(model="with.h5", extra="").replace(
+        "duration = 2.0", "duration = 2.0\ncompare = true"
+    )
+    run = run_scene(load_scene(helpers.write_scene(tmp_path, text)))
+    conventional = run.runs["conventional"]
+    assert conventional.second_order_displacement is None
+    assert np.all(conventional.point_displacement[:, 0, 0] == 0.0)
+    assert np.abs(run.runs["present"].point_displacement[:, 0, 0]).max() > 0
