@@ -358,19 +358,18 @@ def truncation_warnings(
     """One message per tracked mode whose Coriolis truncation bound exceeds ``tolerance``.
 
     Each names the mode, the first speed where it happens, the bound and the fix.
+    Modes at or above ω_ν (the top of the basis, where the bound is infinite) are
+    not judged: any truncated basis has them least accurate.
     """
     bound = coriolis_truncation_bound(model, spin_axis, result)
     unit = model.units.time
     messages = []
     for mode in range(bound.shape[1]):
-        over = np.flatnonzero(bound[:, mode] > tolerance)
+        over = np.flatnonzero((bound[:, mode] > tolerance) & np.isfinite(bound[:, mode]))
         if over.size == 0:
             continue
         row = int(over[0])
-        value = bound[row, mode]
-        size = f"{value:.2%}"
-        if np.isinf(value):
-            size = "an unknown amount (its frequency reaches ω_ν)"
+        size = f"{bound[row, mode]:.2%}"
         messages.append(
             f"mode {mode + 1} ({result.direction[row, mode]}): from Ω = {result.speeds[row]:.6g} "
             f"rad/{unit} the Coriolis coupling to motion the modal basis cannot represent "

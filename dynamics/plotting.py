@@ -39,10 +39,11 @@ def _new_figure(n_rows: int) -> Figure:
 
 #: A theory whose peak exceeds this multiple of the present theory's is drawn off scale.
 OFF_SCALE_RATIO = 4.0
-#: A component whose peak is below this fraction of the point's largest component is
-#: round-off of the modal sum (e.g. 1e-14 m along the axis of a beam bent sideways),
-#: drawn as zero with a note instead of as a result.
-ROUNDOFF_RATIO = 1e-9
+#: A component whose peak is below this fraction of the point's largest (linear)
+#: component is numerical noise of the modal sum — round-off (1e-14 m along the axis
+#: of a beam bent sideways) or the eigen-solver's tolerance in the mode shapes (a
+#: b3 part of 1e-9 in a b2 mode) — and is drawn as zero with a note, not as a result.
+ROUNDOFF_RATIO = 1e-6
 
 
 def _roundoff_components(displacement: np.ndarray, linear: np.ndarray | None = None) -> np.ndarray:
@@ -127,13 +128,13 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
             if roundoff[c]:
                 ax.text(
                     0.99,
-                    0.97 if theory == THEORY_PRESENT else 0.85,
-                    f"{theory}: round-off only (max |u| = {np.nanmax(np.abs(values)):.1e} "
+                    0.14 if theory == THEORY_PRESENT else 0.24,
+                    f"{theory}: numerical noise only (max |u| = {np.nanmax(np.abs(values)):.1e} "
                     f"{units.length}, < {ROUNDOFF_RATIO:g} of the largest component), drawn as 0",
                     transform=ax.transAxes,
                     fontsize="x-small",
                     ha="right",
-                    va="top",
+                    va="bottom",
                     color=THEORY_STYLE[theory]["color"],
                 )
                 values = np.zeros_like(values)
@@ -144,13 +145,17 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
         if THEORY_PRESENT in run.runs and THEORY_CONVENTIONAL in run.runs:
             present_run = run.runs[THEORY_PRESENT]
             present = present_run.point_displacement[:, point_index]
-            conventional = run.runs[THEORY_CONVENTIONAL]
+            conventional_run = run.runs[THEORY_CONVENTIONAL]
+            conventional = conventional_run.point_displacement[:, point_index]
             noise = _roundoff_components(present, _linear_part(present_run, point_index))
+            other_noise = _roundoff_components(
+                conventional, _linear_part(conventional_run, point_index)
+            )
             _limit_to_present(
                 ax,
-                conventional.result.t,
+                conventional_run.result.t,
                 np.where(noise[c], 0.0, present[:, c]),
-                {"conventional theory": conventional.point_displacement[:, point_index, c]},
+                {"conventional theory": np.where(other_noise[c], 0.0, conventional[:, c])},
                 units.length,
             )
     axes[-1].set_xlabel(f"time t [{units.time}]")

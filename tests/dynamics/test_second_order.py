@@ -183,9 +183,9 @@ def test_roundoff_component_is_not_plotted_as_a_result(tmp_path: Path) -> None:
     )
     axes = displacement_figure(run, 0).axes
     assert np.all(axes[0].lines[0].get_ydata() == 0.0)
-    assert any("round-off only" in text.get_text() for text in axes[0].texts)
+    assert any("numerical noise only" in text.get_text() for text in axes[0].texts)
     assert np.abs(axes[1].lines[0].get_ydata()).max() > 1e-3  # the real component is drawn
-    assert not any("round-off" in text.get_text() for text in axes[1].texts)
+    assert not any("noise" in text.get_text() for text in axes[1].texts)
 
 
 def test_conventional_theory_keeps_the_linear_sum(tmp_path: Path) -> None:
