@@ -14,6 +14,18 @@ field at the loaded node.  Measured at the tip: 0.20 % (b2) and 0.15 % (b3)
 against −0.6 δ²/L with the model's δ, which is itself within 0.7 % of
 P L³/(3EI) (mesh stiffness of a 20-cell P2 beam); 1 % is asserted for both, and
 for mid-span against the same cubic with the model's δ.
+
+Spin-up against the project's full-order geometrically nonlinear FE
+(:mod:`preprocess.reference`, total Lagrangian in the rotating frame, same mesh):
+the same box on 10 × 2 × 2 P2 hexahedra (1 575 DOFs), 6 modes plus the static
+correction of D_11 (the centrifugal stretch), spun up about b3 by Eq. 1 to
+Ω = 1.5 ω₁ in T = 10 periods of mode 1, run for 12.  The tip lags ≈ 50 mm (5 % of L)
+and moves along b1 by the foreshortening (−1.35 mm at the peak) plus the stretch
+(+0.31 mm at full spin, ρΩ²L³/(3E) = 0.314 mm).  Measured: the reduced model's
+tip_x is within 0.19 % of the reference's extreme over the whole run; without the
+second-order term it is off by 105 % (it sees the stretch only).  1 % is asserted:
+the reference moves by 0.12 % between 25 and 40 steps per period, and third-order
+terms at δ/L = 5 % are ~ (δ/L)² = 0.25 %.
 """
 
 from __future__ import annotations
@@ -77,3 +89,46 @@ def test_static_tip_load_shortening_matches_closed_form(solid_model, direction, 
     assert u2[1, 0] == pytest.approx(expected_mid, rel=0.01)
     # no second-order motion across the axis from a load in one bending plane (symmetry)
     assert np.abs(u2[0, 1:]).max() < 1e-6 * np.abs(u2[0, 0])
+
+
+@pytest.mark.slow
+def test_spin_up_tip_axial_motion_against_full_order_fe():
+    from dynamics.motion import SpinUp
+    from dynamics.results import point_displacements
+    from dynamics.simulate import simulate_prescribed
+    from preprocess.pipeline import build_model
+    from preprocess.reference import run_reference
+    from preprocess.spec import spec_from_dict
+
+    def spec(correction):
+        data = {
+            "model": {"name": "second_order_spin"},
+            "geometry": {
+                "source": str(REPO / "meshes" / "cantilever.py"),
+                "parameters": {"n_length": 10, "n_width": 2, "n_height": 2, "hex": True},
+            },
+            "mesh": {"order": 2, "element": "hex"},
+            "materials": {"body": {"E": E, "nu": 0.3, "rho": RHO}},
+            "clamp": {"group": "clamp"},
+            "modes": {"count": 6, "static_correction": correction},
+        }
+        return spec_from_dict(data, REPO)
+
+    tip = np.array([L, 0.0, 0.0])
+    model = build_model(spec(["D_11"]), quiet=True, output_points=tip[None]).model
+    period = 2 * np.pi / model.omega[0]
+    rate = 1.5 * model.omega[0]
+    motion = SpinUp(np.array([0.0, 0.0, 1.0]), rate, 10 * period)
+    duration, dt = 12 * period, period / 25
+    reduced = simulate_prescribed(model, motion, duration, dt=dt)
+    total = point_displacements(model, model.second_order_nodes, reduced.q)[:, 0, 0]
+    linear = point_displacements(model, model.second_order_nodes, reduced.q, second_order=False)
+    reference = run_reference(spec(False), motion, duration, dt, {"tip": tip})
+    ref_x = reference.displacements["tip"][:, 0]
+    extreme = np.abs(ref_x).max()
+    assert ref_x.min() < -1e-3  # the foreshortening: a millimetre toward the root
+    assert ref_x[-1] == pytest.approx(RHO * rate**2 * L**3 / (3 * E), rel=0.02)  # stretch
+    model_x = np.interp(reference.t, reduced.t, total)
+    assert np.abs(model_x - ref_x).max() <= 0.01 * extreme
+    linear_x = np.interp(reference.t, reduced.t, linear[:, 0, 0])
+    assert np.abs(linear_x - ref_x).max() > 0.5 * extreme  # the linear sum alone misses it
