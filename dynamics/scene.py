@@ -685,7 +685,8 @@ def _integrator(data: Mapping, file: Path, duration: float) -> IntegratorSetting
     )
 
 
-def _points(data: Mapping, file: Path, model: FlexibleBodyModel) -> tuple[OutputPoint, ...]:
+def _raw_points(data: Mapping, file: Path) -> list:
+    """The ``[[output.points]]`` tables, checked to be an array of tables."""
     output = _Table(file, "[output]", data.get("output", {}), _OUTPUT_KEYS)
     raw = output.data.get("points", [])
     if not (isinstance(raw, list) and all(isinstance(p, Mapping) for p in raw)):
@@ -695,6 +696,11 @@ def _points(data: Mapping, file: Path, model: FlexibleBodyModel) -> tuple[Output
             'write one [[output.points]] table per point, with name = "tip" and '
             "position = [x, y, z]",
         )
+    return raw
+
+
+def _points(data: Mapping, file: Path, model: FlexibleBodyModel) -> tuple[OutputPoint, ...]:
+    raw = _raw_points(data, file)
     points: list[OutputPoint] = []
     seen: dict[str, int] = {}
     for i, entry in enumerate(raw, start=1):
@@ -738,15 +744,7 @@ def load_scene_point_positions(path: str | Path) -> np.ndarray:
     """
     file = Path(path).resolve()
     data, _ = _read_toml(file)
-    output = _Table(file, "[output]", data.get("output", {}), _OUTPUT_KEYS)
-    raw = output.data.get("points", [])
-    if not (isinstance(raw, list) and all(isinstance(p, Mapping) for p in raw)):
-        raise output.error(
-            "points",
-            f"must be an array of tables, got {_describe(raw)}",
-            'write one [[output.points]] table per point, with name = "tip" and '
-            "position = [x, y, z]",
-        )
+    raw = _raw_points(data, file)
     positions = [
         _Table(file, f"[[output.points]] #{i}", entry, _POINT_KEYS).vector3(
             "position", example="[1.0, 0.0, 0.0]"

@@ -40,8 +40,9 @@ _HALF = {2.0: 3.6816, 6.0: 4.7973, 10.0: 6.4495}  # λ at μ/2
 CHORD = {mu: float(np.sqrt(4.0 * _HALF[mu] ** 2 - mu**2)) for mu in MU}
 
 
-def _beam(n_modes: int):
-    section = {"type": "explicit", "A": A, "Iy": I, "Iz": 4 * I, "J": 2 * I}
+def _beam(n_modes: int, chord_factor: float = 4.0):
+    """The beam with flapwise I and chordwise ``chord_factor`` × I."""
+    section = {"type": "explicit", "A": A, "Iy": I, "Iz": chord_factor * I, "J": 2 * I}
     model, _ = straight_beam(
         L,
         40,
@@ -106,15 +107,7 @@ def test_equal_stiffness_pair_is_separated_and_bounded(n_modes):
     numbers, so truncation shows: measured 0.84 % (6 modes) and 0.08 % (12), each within
     the reported Coriolis truncation bound (5.3 %, 0.22 %); 40 modes (past the first
     axial one) give 0.02 % with a bound of 1e-7."""
-    section = {"type": "explicit", "A": A, "Iy": I, "Iz": I, "J": 2 * I}
-    model, _ = straight_beam(
-        L,
-        40,
-        {"section": section, "orientation": [0, 1, 0], "rotary_inertia": False},
-        Material(E, 0.3, RHO),
-        n_modes=n_modes,
-        load_set_count=12,
-    )
+    model = _beam(n_modes, chord_factor=1.0)
     res = campbell_modes(model, [0, 0, 1], UNIT * np.array([0.0, 2.0, 6.0, 10.0]))
     assert np.all(res.components[0, :2].max(axis=1) > 0.99)  # definite at rest
     assert np.all(res.direction == res.direction[0])  # labels keep to their modes
