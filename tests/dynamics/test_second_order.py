@@ -60,7 +60,7 @@ duration = 2.0
 [motion]
 type = "spin-up"
 axis = [0.0, 0.0, 1.0]
-final_rate = 1.0
+final_rate = 0.1
 rise_time = 1.0
 
 [integrator]
@@ -126,7 +126,7 @@ def test_scene_run_reports_second_order_and_says_when_missing(tmp_path: Path) ->
     primary = run.primary
     q = primary.result.q[:, 0]
     tip_x = primary.point_displacement[:, 0, 0]
-    assert np.abs(q).max() > 0.01
+    assert np.abs(q).max() > 1e-3
     assert tip_x == pytest.approx(-0.5 * _phi_slope_squared_integral(1.0) * q**2, rel=1e-12)
     files = write_results(tmp_path / "out", run)
     with h5py.File(files["results.h5"]) as f:
@@ -199,3 +199,13 @@ def test_conventional_theory_keeps_the_linear_sum(tmp_path: Path) -> None:
     assert conventional.second_order_displacement is None
     assert np.all(conventional.point_displacement[:, 0, 0] == 0.0)
     assert np.abs(run.runs["present"].point_displacement[:, 0, 0]).max() > 0
+
+
+def test_large_deflection_is_flagged(tmp_path: Path) -> None:
+    """|u₂| > 10 % of |u₁| (δ/L ≈ 0.17 for a beam) is outside the theory's range: flagged."""
+    model = _model_with_matrices()
+    big = dataclasses.replace(model, second_order_matrices=model.second_order_matrices * 1e4)
+    write_model(tmp_path / "big.h5", big)
+    scene = helpers.write_scene(tmp_path, SCENE.format(model="big.h5", extra=""))
+    with pytest.warns(UserWarning, match="output point tip: the second-order displacement"):
+        run_scene(load_scene(scene))
