@@ -5,7 +5,8 @@ Subcommands (each handler only parses, calls the library and prints):
 - ``run SCENE.toml -o OUTDIR``: simulate a scene, write results and plots;
 - ``inspect MODEL.h5``: describe a model file;
 - ``example simple -o OUTDIR``: the paper's Sec. II two-rod example;
-- ``campbell MODEL.h5 --spin-axis X Y Z --max-speed W [--n-speeds N] -o OUTDIR``.
+- ``campbell MODEL.h5 --spin-axis X Y Z --max-speed W [--n-speeds N] -o OUTDIR``;
+- ``export MODEL.h5 --to mbdyn -o body.fem``: MBDyn's modal-element file.
 
 Every :class:`~dynamics.errors.FlexbodyError` (and an OS error such as an
 unwritable output folder) is printed as one line on stderr with exit code 2;
@@ -125,9 +126,29 @@ def _cmd_campbell(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from .interop.mbdyn import MBDYN_STRESS_STIFFENING_NAMES, write_mbdyn_fem
+    from .model import read_model
+
+    model = read_model(args.model)
+    done = write_mbdyn_fem(
+        model,
+        args.output,
+        title=Path(args.model).name,
+        require_stress_stiffening=args.require_stress_stiffening,
+    )
+    print(
+        f"export mbdyn: wrote {done.path} ({done.n_nodes} nodes, {done.n_modes} modes, "
+        f"stress-stiffening tags {list(done.stress_stiffening_tags)})"
+    )
+    for tag, why in done.omitted_tags.items():
+        print(f"  warning: tag {tag} {MBDYN_STRESS_STIFFENING_NAMES[tag - 1]} left out: {why}")
+    return 0
+
+
 # ------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with the four subcommands."""
+    """The argument parser with its subcommands."""
     parser = argparse.ArgumentParser(
         prog=_PROG,
         description="Simulate flexible bodies in large motion with motion stiffness "
@@ -165,6 +186,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-speeds", type=_count, default=None, metavar="N")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUTDIR")
     p.set_defaults(handler=_cmd_campbell)
+
+    p = sub.add_parser("export", help="write a model for another code (MBDyn's modal .fem)")
+    p.add_argument("model", type=Path, metavar="MODEL.h5")
+    p.add_argument("--to", choices=["mbdyn"], required=True, help="target format")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="FILE.fem")
+    p.add_argument(
+        "--require-stress-stiffening",
+        action="store_true",
+        help="fail instead of leaving out group-19 matrices the model cannot form",
+    )
+    p.set_defaults(handler=_cmd_export)
     return parser
 
 
