@@ -84,7 +84,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .results import run_scene, write_results
 
     run = run_scene(scene)
-    files = write_results(args.output, run)
+    frames = args.paraview_frames if args.paraview else None
+    files = write_results(args.output, run, paraview_frames=frames)
     files.update(write_plots(args.output, run))
     print(format_run_summary(run, files))
     return 0
@@ -165,6 +166,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--dt", type=float, help="override the scene's [integrator] dt (fixed-step methods)"
+    )
+    p.add_argument(
+        "--paraview",
+        action="store_true",
+        help="also write body.xdmf + body.h5: the deformed body in its rigid motion",
+    )
+    p.add_argument(
+        "--paraview-frames", type=_count, default=200, metavar="N", help="frames (default 200)"
     )
     p.set_defaults(handler=_cmd_run)
 

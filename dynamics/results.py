@@ -301,7 +301,9 @@ def _write_h5(path: Path, run: SceneRun) -> None:
                     g.create_dataset(key, data=np.asarray(value, dtype=float))
 
 
-def write_results(outdir: str | os.PathLike, run: SceneRun) -> dict[str, Path]:
+def write_results(
+    outdir: str | os.PathLike, run: SceneRun, *, paraview_frames: int | None = None
+) -> dict[str, Path]:
     """Write ``results.h5`` and the results CSV files into ``outdir``.
 
     Files (all replaced atomically, only after every one has been written):
@@ -310,7 +312,9 @@ def write_results(outdir: str | os.PathLike, run: SceneRun) -> dict[str, Path]:
     - ``results.csv``: ``t`` and the point displacements of the primary theory;
     - with ``compare = true`` also ``results_present.csv`` (motion stiffness on)
       and ``results_conventional.csv`` (off); ``results.csv`` equals the one of
-      the primary theory.
+      the primary theory;
+    - with ``paraview_frames``: ``body.xdmf`` + ``body.h5``, the deformed body of
+      the primary theory in its rigid motion (:mod:`dynamics.interop.paraview`).
 
     Returns
     -------
@@ -324,4 +328,17 @@ def write_results(outdir: str | os.PathLike, run: SceneRun) -> dict[str, Path]:
         if scene.compare:
             for theory in (THEORY_PRESENT, THEORY_CONVENTIONAL):
                 _write_csv(files.temporary(f"results_{theory}.csv"), scene, run.runs[theory])
+        if paraview_frames is not None:
+            from .interop.paraview import write_paraview
+
+            write_paraview(
+                files.temporary("body.xdmf"),
+                files.temporary("body.h5"),
+                scene.model,
+                run.primary.result,
+                scene.motion,
+                n_frames=paraview_frames,
+                final_h5_name="body.h5",
+                name=f"{scene.name} ({scene.primary_theory})",
+            )
     return dict(files.written)
