@@ -7,9 +7,10 @@ position of every node in the inertial frame N,
 
 with ``X`` the position of O and ``C`` the attitude of B (N components =
 ``C`` · B components), so ParaView shows the body in its rigid motion without a
-filter.  Node attributes: ``displacement`` (``x_i(t) − r_i``, N components, for
-"Warp By Vector" on the undeformed grid), ``elastic_displacement_B``
-(``Σ_j φ_ij q_j``, B components) and its magnitude.
+filter.  Node attributes: ``elastic_displacement_B`` (``Σ_j φ_ij q_j``, B
+components) and its magnitude; the undeformed coordinates are in the HDF5 file
+as ``/reference_position``.  Datasets are gzip-compressed (HDF5's own filter,
+read transparently by ParaView).
 
 The model file holds node coordinates but no element connectivity, so the
 topology is a ``Polyvertex`` (one vertex per node): ParaView draws the nodes
@@ -173,7 +174,6 @@ def _xdmf_text(name: str, h5_name: str, times: np.ndarray, n: int) -> str:
             "</Geometry>",
         ]
         for attr, kind, shape in (
-            ("displacement", "Vector", (n, 3)),
             ("elastic_displacement_B", "Vector", (n, 3)),
             ("elastic_displacement_magnitude", "Scalar", (n,)),
         ):
@@ -246,12 +246,12 @@ def write_paraview(
         f.create_dataset("/time", data=result.t[idx])
         f.create_dataset("/topology", data=np.arange(n, dtype=np.int64).reshape(n, 1))
         f.create_dataset("/reference_position", data=model.nodes)
+        packed = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
         for k in range(idx.size):
-            f.create_dataset(f"/position/{k}", data=x[k])
-            f.create_dataset(f"/displacement/{k}", data=x[k] - model.nodes)
-            f.create_dataset(f"/elastic_displacement_B/{k}", data=u[k])
+            f.create_dataset(f"/position/{k}", data=x[k], **packed)
+            f.create_dataset(f"/elastic_displacement_B/{k}", data=u[k], **packed)
             f.create_dataset(
-                f"/elastic_displacement_magnitude/{k}", data=np.linalg.norm(u[k], axis=1)
+                f"/elastic_displacement_magnitude/{k}", data=np.linalg.norm(u[k], axis=1), **packed
             )
     h5_name = final_h5_name or h5_path.name
     xdmf_path.write_text(_xdmf_text(name, h5_name, result.t[idx], n), encoding="utf-8")

@@ -82,7 +82,6 @@ def test_spin_up_positions_match_closed_form(tmp_path):
         # attitude integrated at rtol 1e-10 over ≤ 6 rad: 1e-8 m on a 1 m body is generous
         np.testing.assert_allclose(frame["x"], expect, atol=1e-8)
         np.testing.assert_allclose(frame["elastic_displacement_B"], u, atol=1e-15)
-        np.testing.assert_allclose(frame["displacement"], expect - model.nodes, atol=1e-8)
         np.testing.assert_allclose(
             frame["elastic_displacement_magnitude"], np.linalg.norm(u, axis=1), atol=1e-15
         )
