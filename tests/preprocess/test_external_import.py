@@ -18,37 +18,20 @@ from dynamics.model import read_model
 from preprocess.external import STATUS_NO_STRESS, main
 
 
-@pytest.fixture(scope="module")
-def tet_box(tmp_path_factory):
+@pytest.fixture()
+def tet_box(tmp_path, box_spec_dict):
     """A P1-tetrahedron box: native model, and its K, M, nodes, cells, clamp on disk."""
     from preprocess import fem, forms, mesh
     from preprocess.invariants import petsc_to_scipy
     from preprocess.pipeline import build_model
     from preprocess.spec import spec_from_dict
 
-    from .conftest import REPO
-
-    data = {
-        "model": {"name": "tetbox"},
-        "geometry": {
-            "source": str(REPO / "meshes" / "cantilever.py"),
-            "parameters": {
-                "length": 0.3,
-                "width": 0.05,
-                "height": 0.08,
-                "n_length": 6,
-                "n_width": 1,
-                "n_height": 2,
-                "hex": False,
-            },
-        },
-        "mesh": {"order": 1, "element": "tet"},
-        "materials": {"body": {"E": 7.0e10, "nu": 0.33, "rho": 2700.0}},
-        "clamp": {"group": "clamp"},
-        "modes": {"count": 4},
-    }
-    folder = tmp_path_factory.mktemp("tetbox")
-    spec = spec_from_dict(copy.deepcopy(data), folder)
+    data = copy.deepcopy(box_spec_dict)
+    data["model"]["name"] = "tetbox"
+    data["geometry"]["parameters"].update(height=0.08, hex=False)
+    data["mesh"] = {"order": 1, "element": "tet"}
+    folder = tmp_path
+    spec = spec_from_dict(data, folder)
     body = mesh.mesh_body(spec.mesh, spec.clamp)
     native = build_model(spec, quiet=True, body=body).model
     disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, 1)
@@ -74,6 +57,21 @@ def tet_box(tmp_path_factory):
     return native, files, folder
 
 
+def _import(files, out, *extra: str) -> int:
+    """Run the import CLI on the fixture's files."""
+    args = [
+        "--stiffness",
+        str(files["K"]),
+        "--mass",
+        str(files["M"]),
+        "--nodes",
+        str(files["nodes"]),
+    ]
+    return main(
+        [*args, "--clamped-nodes", str(files["clamp"]), "--modes", "4", "-o", str(out), *extra]
+    )
+
+
 def _aligned(native, imported):
     """Imported mode signs matched to the native ones (each solver picks its own)."""
     sign = np.sign(np.einsum("ncj,ncj->j", native.phi, imported.phi))
@@ -83,18 +81,7 @@ def _aligned(native, imported):
 def test_import_with_cells_matches_native_build(tet_box, capsys):
     native, files, folder = tet_box
     out = folder / "imported.h5"
-    rc = main(
-        [
-            "--stiffness", str(files["K"]),
-            "--mass", str(files["M"]),
-            "--nodes", str(files["nodes"]),
-            "--clamped-nodes", str(files["clamp"]),
-            "--cells", str(files["cells"]),
-            "-E", "7e10", "--nu", "0.33",
-            "--modes", "4",
-            "-o", str(out),
-        ]
-    )  # fmt: skip
+    rc = _import(files, out, "--cells", str(files["cells"]), "-E", "7e10", "--nu", "0.33")
     assert rc == 0, capsys.readouterr().err
     model = read_model(out)
     assert model.n_modes == native.n_modes == 4
@@ -136,16 +123,7 @@ def test_import_with_cells_matches_native_build(tet_box, capsys):
 def test_import_without_cells_flags_s(tet_box, capsys):
     native, files, folder = tet_box
     out = folder / "no_cells.h5"
-    rc = main(
-        [
-            "--stiffness", str(files["K"]),
-            "--mass", str(files["M"]),
-            "--nodes", str(files["nodes"]),
-            "--clamped-nodes", str(files["clamp"]),
-            "--modes", "4",
-            "-o", str(out),
-        ]
-    )  # fmt: skip
+    rc = _import(files, out)
     assert rc == 0
     assert "S (motion stiffness) not computed" in capsys.readouterr().out
     model = read_model(out)
@@ -153,8 +131,8 @@ def test_import_without_cells_flags_s(tet_box, capsys):
     np.testing.assert_allclose(model.omega, native.omega, rtol=1e-11)
 
 
-def test_constrained_mass_is_refused(tet_box, tmp_path, capsys):
-    _, files, _ = tet_box
+def test_constrained_mass_is_refused(tet_box, capsys):
+    _, files, tmp_path = tet_box
     mass = scipy.io.mmread(str(files["M"])).tocsr()
     clamp = np.loadtxt(files["clamp"], dtype=int)
     dofs = (3 * clamp[:, None] + np.arange(3)).ravel()
@@ -162,15 +140,7 @@ def test_constrained_mass_is_refused(tet_box, tmp_path, capsys):
     mass[dofs, :] = 0.0
     mass[:, dofs] = 0.0
     scipy.io.mmwrite(str(tmp_path / "Mc.mtx"), mass.tocsr())
-    rc = main(
-        [
-            "--stiffness", str(files["K"]),
-            "--mass", str(tmp_path / "Mc.mtx"),
-            "--nodes", str(files["nodes"]),
-            "--clamped-nodes", str(files["clamp"]),
-            "-o", str(tmp_path / "x.h5"),
-        ]
-    )  # fmt: skip
+    rc = _import({**files, "M": tmp_path / "Mc.mtx"}, tmp_path / "x.h5")
     assert rc == 2
     assert "looks constrained" in capsys.readouterr().err
     assert not (tmp_path / "x.h5").exists()
