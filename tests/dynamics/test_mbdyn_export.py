@@ -378,3 +378,19 @@ def test_cross_moment_consistency_of_fixture():
     np.testing.assert_array_equal(
         model.modal_cross_moment, cross_moment_from_second_moment(model.modal_second_moment)
     )
+
+
+def test_interop_imports_without_fe_stack():
+    """dynamics.interop's modules import with dolfinx, petsc4py, gmsh and preprocess blocked."""
+    from .test_import_isolation import BLOCKED, _run
+
+    proc = _run(
+        f"""
+        import dynamics.interop.mbdyn, dynamics.interop.paraview
+        leaked = [m for m in sys.modules if m.split(".")[0] in {BLOCKED!r}]
+        assert not leaked, leaked
+        print("ok")
+        """
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "ok" in proc.stdout
