@@ -321,9 +321,12 @@ def write_mbdyn_fem(
             "without a scene (all 21 load sets) or export without requiring group 19"
         )
     path = Path(path)
-    text = "\n".join(_fem_lines(model, k0, title or path.stem)) + "\n"
-    with AtomicFileSet(path.parent if str(path.parent) else ".") as files:
-        files.temporary(path.name).write_text(text, encoding="ascii")
+    # MBDyn reads plain ASCII: anything else in the free-text title becomes '?'
+    title = (title or path.stem).encode("ascii", "replace").decode("ascii")
+    with AtomicFileSet(path.parent) as files:
+        with open(files.temporary(path.name), "w", encoding="ascii") as out:
+            for line in _fem_lines(model, k0, title):
+                out.write(line + "\n")
     return MbdynExport(
         path=path,
         n_nodes=model.n_nodes,

@@ -394,3 +394,11 @@ def test_interop_imports_without_fe_stack():
     )
     assert proc.returncode == 0, proc.stderr
     assert "ok" in proc.stdout
+
+
+def test_non_ascii_title_is_made_ascii(tmp_path):
+    model, _, _ = random_model(np.random.default_rng(2), n_nodes=2, n_modes=1)
+    write_mbdyn_fem(model, tmp_path / "b.fem", title="Körper µ")
+    text = (tmp_path / "b.fem").read_bytes().decode("ascii")  # MBDyn reads plain ASCII
+    assert "K?rper ?" in text
+    assert parse_fem(text)["n"] == 2
