@@ -402,3 +402,104 @@ def test_non_ascii_title_is_made_ascii(tmp_path):
     text = (tmp_path / "b.fem").read_bytes().decode("ascii")  # MBDyn reads plain ASCII
     assert "K?rper ?" in text
     assert parse_fem(text)["n"] == 2
+
+
+# ------------------------------------------------- MBDyn's stream semantics
+class _Stream:
+    """A C++ ``istream`` as ``ReadModal`` uses it: ``getline`` and ``>>``."""
+
+    def __init__(self, text: str):
+        self.text, self.pos = text, 0
+
+    def eof(self) -> bool:
+        return self.pos >= len(self.text)
+
+    def getline(self) -> str:
+        end = self.text.find("\n", self.pos)
+        end = len(self.text) if end < 0 else end
+        line, self.pos = self.text[self.pos : end], end + 1
+        assert len(line) < BUFSIZ, "getline would fail on a line this long"
+        return line
+
+    def token(self) -> str:  # operator>>: skip whitespace (newlines too), read a word
+        while self.text[self.pos].isspace():
+            self.pos += 1
+        start = self.pos
+        while self.pos < len(self.text) and not self.text[self.pos].isspace():
+            self.pos += 1
+        return self.text[start : self.pos]
+
+    def numbers(self, count: int) -> np.ndarray:
+        return np.array([float(self.token()) for _ in range(count)])
+
+
+def read_like_mbdyn(text: str) -> dict:
+    """Follow ReadModal's reads (getline per line, ``>>`` inside a record)."""
+    s = _Stream(text)
+    got: dict = {}
+    n = nu = 0
+    while not s.eof():
+        line = s.getline()
+        if line.startswith("** END OF FILE"):
+            break
+        if not line.startswith("** RECORD GROUP "):
+            continue
+        rg = int(re.match(r"\d+", line[len("** RECORD GROUP ") :]).group())
+        if rg == 1:
+            s.getline()  # the one comment line
+            s.token()  # REV
+            n, normal, att, cst, rej = (int(s.token()) for _ in range(5))
+            nu = normal + att + cst - rej
+        elif rg == 2:
+            got["labels"] = [s.token() for _ in range(n)]
+        elif rg in (3, 4):
+            got[rg] = s.numbers(nu)
+        elif rg in (5, 6, 7):
+            got[rg] = s.numbers(n)
+        elif rg == 8:
+            shapes = []
+            for _ in range(nu):
+                head = s.getline()
+                assert head == "" or head.startswith("**"), "'**' expected before a mode"
+                shapes.append(s.numbers(6 * n).reshape(n, 6))
+                s.getline()
+            got[8] = np.array(shapes)
+        elif rg in (9, 10):
+            got[rg] = s.numbers(nu * nu).reshape(nu, nu)  # M(j, k), k fastest
+        elif rg == 12:
+            got[12] = s.numbers(13)
+        elif rg in (14, 15):
+            got[rg] = s.numbers(3 * nu).reshape(3, nu)
+        elif rg == 16:
+            got[16] = s.numbers(9 * nu).reshape(3, 3 * nu)  # oInv8(iRow, 3 j + iCol)
+        elif rg == 17:
+            got[17] = s.numbers(3 * nu * nu).reshape(3, nu * nu)  # oInv5(iRow, j ν + k)
+        elif rg == 18:
+            got[18] = s.numbers(9 * nu * nu).reshape(3, 3 * nu * nu)
+        elif rg == 19:
+            count = int(s.token())
+            got[19] = {int(s.token()): s.numbers(nu * nu).reshape(nu, nu) for _ in range(count)}
+        else:
+            raise AssertionError(f"RECORD GROUP {rg} unhandled by MBDyn")
+    got["n"], got["nu"] = n, nu
+    return got
+
+
+def test_mbdyn_stream_reading_agrees_with_the_manual_parser(tmp_path):
+    """The same file read the way ReadModal reads it gives the same arrays."""
+    model, _, _ = random_model(np.random.default_rng(21), n_nodes=7, n_modes=4)
+    write_mbdyn_fem(model, tmp_path / "b.fem")
+    text = (tmp_path / "b.fem").read_text()
+    manual, stream = parse_fem(text), read_like_mbdyn(text)
+    nu = model.n_modes
+    assert (stream["n"], stream["nu"]) == (manual["n"], manual["nu"])
+    np.testing.assert_array_equal(np.column_stack([stream[g] for g in (5, 6, 7)]), manual["xyz"])
+    np.testing.assert_array_equal(stream[8], manual["shapes"])
+    np.testing.assert_array_equal(stream[10], manual["K"])
+    np.testing.assert_array_equal(stream[12][4:].reshape(3, 3), manual["J_cg"])
+    np.testing.assert_array_equal(stream[16].reshape(3, nu, 3), manual["inv8"])
+    np.testing.assert_array_equal(stream[17].reshape(3, nu, nu), manual["inv5"])
+    np.testing.assert_array_equal(stream[18].reshape(3, nu, nu, 3), manual["inv9"])
+    assert sorted(stream[19]) == sorted(manual["k0"])
+    for tag, matrix in stream[19].items():
+        np.testing.assert_array_equal(matrix, manual["k0"][tag])
