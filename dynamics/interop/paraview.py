@@ -213,8 +213,9 @@ def write_paraview(
     n_frames : int
         At most this many frames, evenly spread over ``result.t``.
     final_h5_name : str, optional
-        Name the XDMF file refers to (default ``h5_path``'s name): the final
-        name when ``h5_path`` is a temporary file renamed later.
+        Name the XDMF file refers to (default: ``h5_path`` relative to the
+        XDMF file's folder); the final name when ``h5_path`` is a temporary
+        file renamed later.
     name : str
         Grid name shown in ParaView.
 
@@ -253,6 +254,7 @@ def write_paraview(
             f.create_dataset(
                 f"/elastic_displacement_magnitude/{k}", data=np.linalg.norm(u[k], axis=1), **packed
             )
-    h5_name = final_h5_name or h5_path.name
+    # the XDMF file names its heavy data relative to its own folder
+    h5_name = final_h5_name or Path(os.path.relpath(h5_path, xdmf_path.parent)).as_posix()
     xdmf_path.write_text(_xdmf_text(name, h5_name, result.t[idx], n), encoding="utf-8")
     return ParaviewOutput(xdmf=xdmf_path, h5=h5_path, times=result.t[idx], skipped=skipped)

@@ -125,7 +125,9 @@ def test_free_motion_result_uses_its_own_attitude(tmp_path):
         attitude=attitude,
         position=np.array([[0.0, 0, 0], [1.0, 2.0, 3.0]]),
     )
-    out = write_paraview(tmp_path / "b.xdmf", tmp_path / "b.h5", model, result)
+    (tmp_path / "heavy").mkdir()
+    out = write_paraview(tmp_path / "b.xdmf", tmp_path / "heavy" / "b.h5", model, result)
+    assert "heavy/b.h5:/position/1" in out.xdmf.read_text()
     last = read_frames(out.xdmf)[-1]
     u = model.phi[:, :, 0] * 0.2
     np.testing.assert_allclose(
