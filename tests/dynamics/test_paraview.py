@@ -12,7 +12,6 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import h5py
-import meshio
 import numpy as np
 import pytest
 
@@ -85,7 +84,8 @@ def test_spin_up_positions_match_closed_form(tmp_path):
         np.testing.assert_allclose(
             frame["elastic_displacement_magnitude"], np.linalg.norm(u, axis=1), atol=1e-15
         )
-    # meshio, an independent XDMF reader, sees the same topology and data
+    # meshio (Debian's python3-meshio), an independent XDMF reader, sees the same data
+    meshio = pytest.importorskip("meshio")
     with meshio.xdmf.TimeSeriesReader(out.xdmf) as reader:
         points, cells = reader.read_points_cells()
         assert points.shape == (3, 3) and cells[0].data.size == 3
