@@ -113,6 +113,13 @@ def format_model_summary(model: FlexibleBodyModel, path: str | Path) -> str:
             f"S symmetry check passed: all 21 S^(k) symmetric to {SYMMETRY_TOLERANCE:g} relative "
             f"(largest {float(np.max(asym)):.2e})"
         )
+    nodes = model.second_order_nodes
+    lines += ["", f"second-order (foreshortening) matrices: {nodes.size} output node(s)"]
+    lines += [f"  node {n} at {_vec(model.nodes[n])} {u.length}" for n in nodes]
+    if nodes.size == 0:
+        lines.append(
+            "  (none: point outputs are the linear modal sum; build with --output-points SCENE)"
+        )
     lines += ["", "metadata:"]
     if model.metadata:
         lines += [f"  {key}: {value}" for key, value in sorted(model.metadata.items())]

@@ -209,3 +209,13 @@ def test_large_deflection_is_flagged(tmp_path: Path) -> None:
     scene = helpers.write_scene(tmp_path, SCENE.format(model="big.h5", extra=""))
     with pytest.warns(UserWarning, match="output point tip: the second-order displacement"):
         run_scene(load_scene(scene))
+
+
+def test_inspect_lists_the_second_order_nodes() -> None:
+    from dynamics.report import format_model_summary
+
+    text = format_model_summary(_model_with_matrices(), "m.h5")
+    assert "second-order (foreshortening) matrices: 2 output node(s)" in text
+    assert "node 2 at" in text and "node 1 at" in text
+    plain = format_model_summary(helpers.one_mode_model(), "p.h5")
+    assert "matrices: 0 output node(s)" in plain and "--output-points" in plain
