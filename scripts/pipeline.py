@@ -60,6 +60,7 @@ def main(argv: list[str] | None = None) -> int:
             args.rebuild
             or not model_path.exists()
             or any(p.exists() and p.stat().st_mtime > model_path.stat().st_mtime for p in inputs)
+            or _lacks_point_matrices(model_path, scene_path)
         )
         if stale and auto:
             tolerance = float(raw.get("tolerance", 0.01))
@@ -86,6 +87,27 @@ def main(argv: list[str] | None = None) -> int:
         if dt:
             extra = ["--dt", str(dt)]
     return dynamics_main(["run", str(scene_path), "-o", out, *extra])
+
+
+def _lacks_point_matrices(model_path: Path, scene_path: Path) -> bool:
+    """True when the model exists but some scene point has no second-order matrices."""
+    from dynamics.errors import FlexbodyError
+    from dynamics.model import read_model
+    from dynamics.scene import load_scene_point_positions, nearest_node
+
+    try:
+        model = read_model(model_path)
+        positions = load_scene_point_positions(scene_path)
+    except FlexbodyError:
+        return False  # let the build or the run report it
+    have = set(model.second_order_nodes.tolist())
+    missing = any(nearest_node(model.nodes, p)[0] not in have for p in positions)
+    if missing:
+        print(
+            f"model {model_path} lacks second-order matrices for the scene's points: rebuilding",
+            file=sys.stderr,
+        )
+    return missing
 
 
 def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: float) -> int:
