@@ -60,6 +60,7 @@ def main(argv: list[str] | None = None) -> int:
             args.rebuild
             or not model_path.exists()
             or any(p.exists() and p.stat().st_mtime > model_path.stat().st_mtime for p in inputs)
+            or _lacks_point_matrices(model_path, scene_path)
         )
         if stale and auto:
             tolerance = float(raw.get("tolerance", 0.01))
@@ -67,7 +68,9 @@ def main(argv: list[str] | None = None) -> int:
             if status:
                 return status
         elif stale:
-            status = preprocess_main([str(spec_path), "-o", str(model_path)])
+            status = preprocess_main(
+                [str(spec_path), "-o", str(model_path), "--output-points", str(scene_path)]
+            )
             if status:
                 return status
         else:
@@ -86,10 +89,31 @@ def main(argv: list[str] | None = None) -> int:
     return dynamics_main(["run", str(scene_path), "-o", out, *extra])
 
 
+def _lacks_point_matrices(model_path: Path, scene_path: Path) -> bool:
+    """True when the model exists but some scene point has no second-order matrices."""
+    from dynamics.errors import FlexbodyError
+    from dynamics.model import read_model
+    from dynamics.scene import load_scene_point_positions, nearest_node
+
+    try:
+        model = read_model(model_path)
+        positions = load_scene_point_positions(scene_path)
+    except FlexbodyError:
+        return False  # let the build or the run report it
+    have = set(model.second_order_nodes.tolist())
+    missing = any(nearest_node(model.nodes, p)[0] not in have for p in positions)
+    if missing:
+        print(
+            f"model {model_path} lacks second-order matrices for the scene's points: rebuilding",
+            file=sys.stderr,
+        )
+    return missing
+
+
 def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: float) -> int:
     """``fidelity = "auto"``: choose, report why, build the chosen model."""
     from dynamics.errors import FlexbodyError
-    from dynamics.scene import load_scene_motion
+    from dynamics.scene import load_scene_motion, load_scene_point_positions
     from preprocess.fidelity import choose_fidelity
     from preprocess.report import summary_table
     from preprocess.spec import load_spec
@@ -98,7 +122,13 @@ def _build_auto(spec_path: Path, scene_path: Path, model_path: Path, tolerance: 
         spec = load_spec(spec_path)
         motion, duration = load_scene_motion(scene_path)
         print(f"fidelity = auto (tolerance {tolerance:g}) for {scene_path.name}:", file=sys.stderr)
-        choice = choose_fidelity(spec, motion, duration, tolerance)
+        choice = choose_fidelity(
+            spec,
+            motion,
+            duration,
+            tolerance,
+            output_points=load_scene_point_positions(scene_path),
+        )
         for line in choice.reasons:
             print(f"  {line}", file=sys.stderr)
         report = choice.report  # the model built with the chosen settings
