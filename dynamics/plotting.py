@@ -39,6 +39,33 @@ def _new_figure(n_rows: int) -> Figure:
 
 #: A theory whose peak exceeds this multiple of the present theory's is drawn off scale.
 OFF_SCALE_RATIO = 4.0
+#: A component whose peak is below this fraction of the point's largest (linear)
+#: component is numerical noise of the modal sum — round-off (1e-14 m along the axis
+#: of a beam bent sideways) or the eigen-solver's tolerance in the mode shapes (a
+#: b3 part of 1e-9 in a b2 mode) — and is drawn as zero with a note, not as a result.
+ROUNDOFF_RATIO = 1e-6
+
+
+def _roundoff_components(displacement: np.ndarray, linear: np.ndarray | None = None) -> np.ndarray:
+    """(3,) bool: components of a (nt, 3) history that are round-off of the modal sum.
+
+    The scale is the largest component of the linear modal sum ``linear`` (default:
+    ``displacement`` itself), so a second-order term that outgrows it (a diverging
+    run) does not turn the linear components into "round-off".
+    """
+    if displacement.size == 0:
+        return np.zeros(3, dtype=bool)
+    reference = displacement if linear is None else linear
+    scale = float(np.nanmax(np.abs(reference)))
+    peaks = np.nanmax(np.abs(displacement), axis=0)
+    return (peaks <= ROUNDOFF_RATIO * scale) & (scale > 0)
+
+
+def _linear_part(theory_run, point_index: int) -> np.ndarray:
+    """(nt, 3) linear modal sum of one point (the total minus any second-order part)."""
+    total = theory_run.point_displacement[:, point_index]
+    second = theory_run.second_order_displacement
+    return total if second is None else total - second[:, point_index]
 
 
 def _limit_to_present(ax, t, present: np.ndarray, others: dict[str, np.ndarray], unit: str):
@@ -94,24 +121,41 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
         if theory not in run.runs:
             continue
         theory_run = run.runs[theory]
+        history = theory_run.point_displacement[:, point_index]
+        roundoff = _roundoff_components(history, _linear_part(theory_run, point_index))
         for c, ax in enumerate(axes):
-            ax.plot(
-                theory_run.result.t,
-                theory_run.point_displacement[:, point_index, c],
-                linewidth=1.2,
-                **THEORY_STYLE[theory],
-            )
+            values = history[:, c]
+            if roundoff[c]:
+                ax.text(
+                    0.99,
+                    0.14 if theory == THEORY_PRESENT else 0.24,
+                    f"{theory}: numerical noise only (max |u| = {np.nanmax(np.abs(values)):.1e} "
+                    f"{units.length}, < {ROUNDOFF_RATIO:g} of the largest component), drawn as 0",
+                    transform=ax.transAxes,
+                    fontsize="x-small",
+                    ha="right",
+                    va="bottom",
+                    color=THEORY_STYLE[theory]["color"],
+                )
+                values = np.zeros_like(values)
+            ax.plot(theory_run.result.t, values, linewidth=1.2, **THEORY_STYLE[theory])
     for c, ax in enumerate(axes):
         ax.set_ylabel(f"u_{_COMPONENTS[c]} [{units.length}]")
         ax.grid(True, alpha=0.3)
         if THEORY_PRESENT in run.runs and THEORY_CONVENTIONAL in run.runs:
-            present = run.runs[THEORY_PRESENT]
-            conventional = run.runs[THEORY_CONVENTIONAL]
+            present_run = run.runs[THEORY_PRESENT]
+            present = present_run.point_displacement[:, point_index]
+            conventional_run = run.runs[THEORY_CONVENTIONAL]
+            conventional = conventional_run.point_displacement[:, point_index]
+            noise = _roundoff_components(present, _linear_part(present_run, point_index))
+            other_noise = _roundoff_components(
+                conventional, _linear_part(conventional_run, point_index)
+            )
             _limit_to_present(
                 ax,
-                conventional.result.t,
-                present.point_displacement[:, point_index, c],
-                {"conventional theory": conventional.point_displacement[:, point_index, c]},
+                conventional_run.result.t,
+                np.where(noise[c], 0.0, present[:, c]),
+                {"conventional theory": np.where(other_noise[c], 0.0, conventional[:, c])},
                 units.length,
             )
     axes[-1].set_xlabel(f"time t [{units.time}]")

@@ -153,6 +153,14 @@ class Discretization(Protocol):
     exact_zero_sets : dict of int to str
         0-based load sets that are zero by the theory for this body, with their status
         (couple sets without rotational inertia, or with rotatory inertia neglected).
+    unavailable_sets : dict of int to str
+        0-based load sets whose S⁽ᵏ⁾ this discretization cannot compute, with the reason
+        (e.g. imported K, M without element stresses); a scene needing them is refused.
+    dofs_per_node : int
+        3 (translations) or 6 (with rotations): the node-major layout of
+        :meth:`to_node_space`.
+    constrained_node_dofs : (m,) int
+        Node-space DOFs held by the clamp (or inactive).
     metadata : dict
         Provenance for the model file (element, n_cells, n_dofs, families, ...).
     """
@@ -165,7 +173,16 @@ class Discretization(Protocol):
     node_coordinates: np.ndarray
     clamp_summary: str
     exact_zero_sets: dict
+    unavailable_sets: dict
+    dofs_per_node: int
+    constrained_node_dofs: np.ndarray
     metadata: dict
+
+    def to_node_space(self, columns: np.ndarray) -> np.ndarray:
+        """(dofs_per_node · n, m) node-major vectors from (n_dofs, m) (zeros where held)."""
+
+    def from_node_space(self, columns: np.ndarray) -> np.ndarray:
+        """(n_dofs, m) from node-major (dofs_per_node · n, m) vectors (held DOFs dropped)."""
 
     def unit_loads(self) -> np.ndarray:
         """(n_dofs, 21) unit inertia-force and inertia-couple load vectors f⁽ᵏ⁾ (Eqs. 28, 34)."""

@@ -26,6 +26,8 @@ def assemble_model(
     static_correction_modes: np.ndarray,
     units: str,
     metadata: dict,
+    second_order_nodes: np.ndarray | None = None,
+    second_order_matrices: np.ndarray | None = None,
 ) -> FlexibleBodyModel:
     """The model of any family: always 21 load sets, each with its status.
 
@@ -44,6 +46,10 @@ def assemble_model(
         0-based indices of the static-correction vectors in the basis.
     units : str
     metadata : dict
+    second_order_nodes : (p,) int, optional
+    second_order_matrices : (p, 3, ν, ν), optional
+        Output nodes and their second-order (foreshortening) matrices
+        (:mod:`preprocess.second_order`).
     """
     if len(load_set_status) != N_LOAD_SETS:
         raise ValueError(f"{len(load_set_status)} statuses for {N_LOAD_SETS} load sets")
@@ -59,6 +65,8 @@ def assemble_model(
         units=Units(units),
         metadata=metadata,
         static_correction_modes=np.asarray(static_correction_modes, dtype=np.int64),
+        second_order_nodes=second_order_nodes,
+        second_order_matrices=second_order_matrices,
     )
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from dynamics.model import LOAD_SET_NAMES, N_LOAD_SETS, STATUS_COMPUTED, FlexibleBodyModel
 
-from . import family, modal, static_correction, truncation
+from . import family, modal, second_order, static_correction, truncation
 from .discretization import Discretization, uses_structural_families
 from .export import assemble_model, export_model
 from .progress import StageTimer
@@ -74,6 +74,7 @@ def build_model(
     load_set_reason: str = "not needed by the scene",
     static_correction_tolerance: float | None = None,
     body=None,
+    output_points=None,
 ) -> PipelineReport:
     """Run the whole pipeline for a spec of any family and (optionally) write the model.
 
@@ -97,6 +98,11 @@ def build_model(
         (:mod:`preprocess.truncation`) — static correction chosen by the model.
     body : optional
         The family's mesh of ``spec.mesh`` already made (by a mesh study); not meshed again.
+    output_points : (p, 3) array, optional
+        Output point positions (a scene's ``[[output.points]]``; added to the
+        spec's ``[output] points``): each is snapped to its nearest node and gets
+        second-order (foreshortening) matrices (:mod:`preprocess.second_order`;
+        3 more static solves per point).
     """
     family.require_family(spec)
     timer = StageTimer(quiet=quiet)
@@ -133,6 +139,7 @@ def build_model(
         load_set_reason=load_set_reason,
         static_correction_tolerance=static_correction_tolerance,
         started=t0,
+        output_points=(spec.output_points, output_points),
     )
 
 
@@ -148,11 +155,13 @@ def build_discretization(
     load_set_reason: str = "not needed by the scene",
     static_correction_tolerance: float | None = None,
     started: float | None = None,
+    output_points=(),
 ) -> PipelineReport:
     """The stages after the mesh, over the discretization interface only.
 
     Parameters as :func:`build_model`; ``metadata`` is provenance merged into the
-    model's (name, source, materials).
+    model's (name, source, materials); ``output_points`` is a sequence of (p_i, 3)
+    position sets (or None) whose nearest nodes get second-order matrices.
     """
     timer = timer or StageTimer(quiet=True)
     t0 = time.perf_counter() if started is None else started
@@ -160,7 +169,8 @@ def build_discretization(
     with timer.stage("modes"):
         basis = modal.compute_modes(disc, modes_spec)
     zero_sets = dict(disc.exact_zero_sets)
-    possible = np.array([k not in zero_sets for k in range(N_LOAD_SETS)])
+    unavailable = dict(disc.unavailable_sets)
+    possible = np.array([k not in zero_sets and k not in unavailable for k in range(N_LOAD_SETS)])
     wanted = possible.copy()
     if load_sets is not None:
         wanted &= np.asarray(load_sets, dtype=bool)
@@ -196,6 +206,16 @@ def build_discretization(
         stiffness_sets[kept] = disc.motion_stiffness(
             static[:, kept], vectors, lambda i, n: timer.item("geometric stiffness", i, n)
         )
+    with timer.stage("second-order points"):
+        point_nodes, point_matrices = second_order.second_order_point_matrices(
+            disc.node_coordinates,
+            tuple(output_points),
+            dofs_per_node=disc.dofs_per_node,
+            n_modes=nu,
+            solve=lambda f: disc.to_node_space(disc.static_solve(disc.from_node_space(f))),
+            project=lambda d: disc.motion_stiffness(disc.from_node_space(d), vectors),
+            constrained_dofs=disc.constrained_node_dofs,
+        )
     errors = truncation.static_truncation_errors(disc, vectors, static[:, solve_sets])
     truncation_errors = {
         LOAD_SET_NAMES[k]: float(e) for k, e in zip(solve_sets, errors, strict=True)
@@ -211,7 +231,9 @@ def build_discretization(
         "max_abs_S": float(max(np.abs(stiffness_sets).max(), 1e-300)),
     }
     status = tuple(
-        STATUS_COMPUTED if wanted[k] else zero_sets.get(k, f"pruned ({load_set_reason})")
+        STATUS_COMPUTED
+        if wanted[k]
+        else zero_sets.get(k, unavailable.get(k, f"pruned ({load_set_reason})"))
         for k in range(N_LOAD_SETS)
     )
     meta = {"name": "structure", **(metadata or {}), **disc.metadata}
@@ -238,6 +260,8 @@ def build_discretization(
         static_correction_modes=correction_modes,
         units=units,
         metadata=meta,
+        second_order_nodes=point_nodes,
+        second_order_matrices=point_matrices,
     )
     out_path = None
     if output is not None:
@@ -265,8 +289,14 @@ def build_from_mesh(
     units: str = "SI",
     name: str = "structure",
     timer: StageTimer | None = None,
+    output_points: np.ndarray | None = None,
+    spec_output_points=(),
 ) -> tuple[FlexibleBodyModel, dict[str, float], int, int]:
     """The build of a programmatic structural mesh (parsed groups, a clamp selector).
+
+    ``output_points`` (p, 3) and ``spec_output_points`` (the spec's ``[output]
+    points``): positions whose nearest nodes get second-order (foreshortening)
+    matrices (:mod:`preprocess.second_order`).
 
     Returns
     -------
@@ -278,7 +308,12 @@ def build_from_mesh(
     with timer.stage("assemble K, M"):
         disc = StructuralFamily(mesh, groups, clamp, load_set_count=load_set_count)
     report = build_discretization(
-        disc, modes_spec, units=units, metadata={"name": name}, timer=timer
+        disc,
+        modes_spec,
+        units=units,
+        metadata={"name": name},
+        timer=timer,
+        output_points=(spec_output_points, output_points),
     )
     return report.model, report.checks, report.n_dofs, report.n_cells
 
@@ -289,14 +324,15 @@ def build_structural_model(
     *,
     quiet: bool = False,
     load_set_count: int | None = None,
+    output_points: np.ndarray | None = None,
 ) -> PipelineReport:
     """:func:`build_model` of a beam/shell/mass spec, optionally overriding
-    ``[load_sets] count`` (12 or 21)."""
+    ``[load_sets] count`` (12 or 21); ``output_points`` as in :func:`build_model`."""
     if load_set_count is not None:
         spec = dataclasses.replace(
             spec, load_sets={**dict(spec.load_sets), "count": load_set_count}
         )
-    return build_model(spec, output, quiet=quiet)
+    return build_model(spec, output, quiet=quiet, output_points=output_points)
 
 
 def modal_analysis(

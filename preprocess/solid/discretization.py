@@ -84,6 +84,11 @@ class SolidFamily:
             f"[clamp] {spec.clamp.describe()} takes {self.n_clamped} of the {self.n_dofs} DOFs"
         )
         self.exact_zero_sets = {k: STATUS_NO_ROTARY for k in range(loads.N_FORCE_SETS, N_LOAD_SETS)}
+        self.unavailable_sets: dict[int, str] = {}
+        self.dofs_per_node = 3
+        self.constrained_node_dofs = (
+            3 * np.asarray(self.fe.clamped_nodes)[:, None] + np.arange(3)
+        ).reshape(-1)
         self.metadata = {
             "element": f"{spec.mesh.element} P{spec.mesh.order}",
             "n_cells": self.n_cells,
@@ -91,6 +96,14 @@ class SolidFamily:
         }
 
     # -------------------------------------------------------------- operators
+    def to_node_space(self, columns: np.ndarray) -> np.ndarray:
+        """The DOF space is the node space (3 per node, zero at the clamp)."""
+        return np.asarray(columns)
+
+    def from_node_space(self, columns: np.ndarray) -> np.ndarray:
+        """The DOF space is the node space."""
+        return np.asarray(columns)
+
     def stiffness_times(self, columns: np.ndarray) -> np.ndarray:
         """``K @ columns`` (constrained K, unit diagonal at the clamp)."""
         return solver.matrix_times_columns(self.stiffness, columns)

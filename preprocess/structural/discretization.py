@@ -14,7 +14,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-import scipy.linalg
 
 from dynamics.errors import InputError
 from dynamics.model import N_LOAD_SETS, STATUS_ROTARY_NEGLECTED
@@ -209,6 +208,11 @@ class StructuralFamily:
         self.exact_zero_sets = {
             k: STATUS_ROTARY_NEGLECTED for k in range(self.load_set_count, N_LOAD_SETS)
         }
+        self.unavailable_sets: dict[int, str] = {}
+        self.dofs_per_node = DOFS_PER_NODE
+        self.constrained_node_dofs = np.setdiff1d(
+            np.arange(self.system.n_dofs), self.system.free_dofs
+        )
         self.metadata = {
             "element": "; ".join(f"{b.group}: {b.family}" for b in self.blocks),
             "n_cells": int(self.n_cells),
@@ -229,6 +233,14 @@ class StructuralFamily:
         return cls(mesh, groups, spec.clamp, load_set_count=count)
 
     # -------------------------------------------------------------- operators
+    def to_node_space(self, columns: np.ndarray) -> np.ndarray:
+        """(6n, m) from free-DOF columns (zeros at held DOFs)."""
+        return self.system.expand(np.asarray(columns))
+
+    def from_node_space(self, columns: np.ndarray) -> np.ndarray:
+        """The free-DOF rows of (6n, m) node-major columns."""
+        return np.asarray(columns)[self.system.free_dofs]
+
     def stiffness_times(self, columns: np.ndarray) -> np.ndarray:
         """``K @ columns`` on the free DOFs."""
         return np.asarray(self._k @ columns)
@@ -255,21 +267,7 @@ class StructuralFamily:
         small systems (their M may be singular), else ARPACK shift-invert on the one
         factorization, Rayleigh–Ritz refined.  Directions without mass are no modes,
         so fewer than ``count`` pairs may come back."""
-        n = self.n_free
-        count = min(count, n)
-        if n <= modes.DENSE_LIMIT or count >= n - 1:
-            mu, z = scipy.linalg.eigh(
-                self._m.toarray(), self._k.toarray(), subset_by_index=[n - count, n - 1]
-            )
-            mu, z = mu[::-1], z[:, ::-1]
-            has_mass = mu > 1e-12 * max(mu.max(), 1e-300)
-            mu, z = mu[has_mass], z[:, has_mass]
-            return 1.0 / mu, z / np.sqrt(mu)  # zᵀKz = 1 → φᵀMφ = μ zᵀKz / μ = 1
-        _, vecs = modes.shift_invert(self._factor, self._m, count, 1e-12, True)
-        k_small = vecs.T @ (self._k @ vecs)
-        m_small = vecs.T @ (self._m @ vecs)
-        lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
-        return lam, vecs @ z
+        return modes.sparse_eigenpairs(self._factor, self._m, count)
 
     def frequency_probe(self, count: int) -> np.ndarray:
         """The ``count`` lowest ω [rad/time], values only (mesh studies)."""

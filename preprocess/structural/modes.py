@@ -22,6 +22,7 @@ __all__ = [
     "StiffnessFactorization",
     "factorize",
     "shift_invert",
+    "sparse_eigenpairs",
     "lowest_frequencies",
 ]
 
@@ -119,3 +120,39 @@ def lowest_frequencies(factor: StiffnessFactorization, mass: sp.csc_matrix, coun
         lam = np.sort(shift_invert(factor, mass, count, 1e-8, False))
     _check_positive(lam)
     return np.sqrt(lam)
+
+
+def sparse_eigenpairs(
+    factor: StiffnessFactorization, mass: sp.csc_matrix, count: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest (λ, M-orthonormal vectors) of ``K φ = λ M φ`` on the factored K.
+
+    A dense solve of ``M φ = μ K φ`` for small systems (their M may be singular:
+    directions without mass are no modes, so fewer than ``count`` pairs may come back),
+    else ARPACK shift-invert on the one factorization, Rayleigh–Ritz refined.
+
+    Parameters
+    ----------
+    factor : StiffnessFactorization
+        Of the reduced K.
+    mass : (N, N) sparse
+        Reduced M.
+    count : int
+        Pairs wanted (at most N).
+    """
+    k_mat = factor.stiffness
+    n = k_mat.shape[0]
+    count = min(count, n)
+    if n <= DENSE_LIMIT or count >= n - 1:
+        mu, z = scipy.linalg.eigh(
+            mass.toarray(), k_mat.toarray(), subset_by_index=[n - count, n - 1]
+        )
+        mu, z = mu[::-1], z[:, ::-1]
+        has_mass = mu > 1e-12 * max(mu.max(), 1e-300)
+        mu, z = mu[has_mass], z[:, has_mass]
+        return 1.0 / mu, z / np.sqrt(mu)  # zᵀKz = 1 → φᵀMφ = μ zᵀKz / μ = 1
+    _, vecs = shift_invert(factor, mass, count, 1e-12, True)
+    k_small = vecs.T @ (k_mat @ vecs)
+    m_small = vecs.T @ (mass @ vecs)
+    lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
+    return lam, vecs @ z

@@ -3,7 +3,7 @@
 Body: a 1 m × 20 mm (b2) × 40 mm (b3) steel cantilever along b1, clamped at
 x1 = 0 (meshes/cantilever.py), 10 × 2 × 2 P2 hexahedra (1575 DOFs).  The
 answers come from outside the code under test: the exact modal solution of
-the *linear* FE equations (K, M assembled here from preprocess.forms, all modes
+the *linear* FE equations (K, M assembled here from preprocess.solid.forms, all modes
 by dense scipy eigh, closed-form Duhamel integrals), the Southwell formula
 ω² = ω₀² + K Ω² with the beam-theory coefficient, and Greenhill's critical
 base acceleration ρ A a L³ / EI = 7.837.
@@ -59,7 +59,7 @@ def _spec():
 class LinearFE:
     """Linear FE model of the same mesh (B components, free DOFs), lowest modes by scipy.
 
-    K and M come from preprocess.forms (linear elasticity, consistent mass), not
+    K and M come from preprocess.solid.forms (linear elasticity, consistent mass), not
     from the code under test; eigenpairs by ARPACK shift-invert (σ = 0).
     """
 

@@ -96,11 +96,14 @@ def test_auto_beam_scenes_run_and_match_the_manual_8_mode_model(tmp_path):
     from preprocess.spec import load_spec
 
     spec = load_spec(SPEC)
-    manual_model = write_model(tmp_path / "manual.h5", build_model(spec, quiet=True).model)
+    tip = np.array([[L, 0.0, 0.0]])  # the scenes' output point: second-order matrices there
+    manual_model = write_model(
+        tmp_path / "manual.h5", build_model(spec, quiet=True, output_points=tip).model
+    )
     for rate in (4, 10):
         scene = REPO / "scenes" / f"spin_beam_krb_{rate}.toml"
         motion, duration = load_scene_motion(scene)
-        choice = choose_fidelity(spec, motion, duration, 0.01)
+        choice = choose_fidelity(spec, motion, duration, 0.01, output_points=tip)
         model = choice.report.model
         assert choice.spec.load_sets == {"count": 12}
         assert all(status_is_exact_zero(s) for s in model.load_set_status[12:])
