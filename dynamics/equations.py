@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import couple_coefficients, couple_quadratic_matrix
+from .kinematics import FrameHistory, couple_coefficients, couple_quadratic_matrix
 from .model import FlexibleBodyModel
 from .motion import FrameState
 
@@ -54,8 +54,10 @@ __all__ = [
     "momenta",
     "prescribed_modal_system",
     "prescribed_modal_accelerations",
+    "prescribed_modal_system_batch",
     "hub_loads",
     "frame_outputs",
+    "frame_outputs_batch",
 ]
 
 _I3 = np.eye(3)
@@ -493,3 +495,173 @@ def hub_loads(
     """
     hub_f, hub_t, _, _, _ = frame_outputs(terms, state, q, qdot, qddot, force=force, torque=torque)
     return hub_f, hub_t
+
+
+# ------------------------------------------------------- batched (many instants)
+def prescribed_modal_system_batch(
+    terms: BodyTerms, history: FrameHistory, modal_force=None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`prescribed_modal_system` at n instants at once.
+
+    The same coefficients, assembled as a few matrix products over all
+    instants: ``K = A(t) · basis`` (one (n, 9 or 30) × (9 or 30, ν²) product),
+    ``G = 2 ω(t) · g`` and ``r`` from the invariants.
+
+    Parameters
+    ----------
+    terms : BodyTerms
+    history : FrameHistory
+        Motion of B at the n instants.
+    modal_force : (n, ν) array or None
+        External modal forces at the instants.
+
+    Returns
+    -------
+    G : (n, ν, ν)  [1/time]
+    K : (n, ν, ν)  [1/time²]
+    r : (n, ν)
+    """
+    nu = terms.n_modes
+    w = np.asarray(history.angular_velocity, dtype=float)
+    alpha = np.asarray(history.angular_acceleration, dtype=float)
+    a0 = history.origin_acceleration
+    n = w.shape[0]
+    ww = np.einsum("ni,nj->nij", w, w)
+    centripetal = ww - np.einsum("ni,ni->n", w, w)[:, None, None] * _I3
+    d_mat = centripetal.copy()
+    d_mat[:, 0, 1] -= alpha[:, 2]
+    d_mat[:, 0, 2] += alpha[:, 1]
+    d_mat[:, 1, 0] += alpha[:, 2]
+    d_mat[:, 1, 2] -= alpha[:, 0]
+    d_mat[:, 2, 0] -= alpha[:, 1]
+    d_mat[:, 2, 1] += alpha[:, 0]
+    # G_ij = 2 ω·g_ji + damping δ_ij
+    g_t = np.swapaxes(terms.modal_cross_moment, 0, 1).reshape(nu * nu, 3)
+    g = 2.0 * (w @ g_t.T).reshape(n, nu, nu)
+    diag = np.arange(nu)
+    g[:, diag, diag] += terms.damping
+    coeff = d_mat.reshape(n, 9)
+    if terms.motion_stiffness is not None:
+        coeff = np.concatenate(
+            [
+                coeff,
+                a0,
+                np.swapaxes(d_mat, 1, 2).reshape(n, 9),
+                couple_coefficients(w, alpha),
+            ],
+            axis=1,
+        )
+    k = (coeff @ terms.stiffness_basis).reshape(n, nu, nu)
+    k[:, diag, diag] += terms.stiffness
+    r = -a0 @ terms.modal_momentum.T - alpha @ terms.modal_angular_momentum.T
+    r = r - centripetal.reshape(n, 9) @ terms.modal_first_moment.reshape(nu, 9).T
+    r = r + ww.reshape(n, 9) @ terms.rotary_quadratic.reshape(nu, 9).T
+    if modal_force is not None:
+        r = r + np.asarray(modal_force, dtype=float).reshape(n, nu)
+    return g, k, r
+
+
+def _stacked(array: np.ndarray, axis: int) -> np.ndarray:
+    """``array`` with ``axis`` moved first and the rest flattened: x @ it contracts ``axis``."""
+    moved = np.moveaxis(array, axis, 0)
+    return np.ascontiguousarray(moved).reshape(moved.shape[0], -1)
+
+
+def _configuration_batch(terms: BodyTerms, q: np.ndarray) -> _Config:
+    """:func:`_configuration` for q of shape (n, ν); fields get a leading n axis."""
+    nu = terms.n_modes
+    n = q.shape[0]
+    s = terms.first_moment + q @ terms.modal_momentum
+    b = np.broadcast_to(terms.modal_momentum.T, (n, 3, nu))
+    j1 = terms.inertia_first_order.reshape(nu, 9)
+    j2 = terms.inertia_second_order.reshape(nu, nu * 9)
+    j2q = (q @ j2).reshape(n, nu, 9)  # Σ_j q_j X_jk
+    j = terms.inertia + (q @ j1 + np.einsum("nk,nkx->nx", q, j2q)).reshape(n, 3, 3)
+    j2_other = (q @ _stacked(terms.inertia_second_order, 1)).reshape(n, nu, 9)  # Σ_k X_ik q_k
+    dj = (j1 + j2q + j2_other).reshape(n, nu, 3, 3)
+    h = terms.modal_angular_momentum.T + np.swapaxes(
+        (q @ terms.modal_cross_moment.reshape(nu, nu * 3)).reshape(n, nu, 3), 1, 2
+    )
+    if terms.motion_stiffness is not None:
+        sq = (q @ _stacked(terms.motion_stiffness, 2)).reshape(n, 21, nu)  # S_k q
+        quad = 0.5 * np.einsum("nki,ni->nk", sq, q)  # ½ qᵀ S_k q
+        s = s + quad[:, 0:3]
+        b = b + sq[:, 0:3, :]
+        sq_t = np.swapaxes(sq, 1, 2)  # (n, ν, 21)
+        j = j + _inertia_map(quad)
+        dj = dj + _inertia_map(sq_t)
+        h = h + np.swapaxes(_angular_map(sq_t), 1, 2)
+    return _Config(s=s, b=b, j=j, dj=dj, h=h)
+
+
+def frame_outputs_batch(
+    terms: BodyTerms, history: FrameHistory, q, qdot, qddot
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`frame_outputs` (no external force/torque) at n instants at once.
+
+    Rows 1–6 of ``M(q) u̇ + n(q, u)`` and ``M(q) u`` written out block by block
+    (:func:`mass_matrix`, :func:`velocity_terms`) for all instants, without
+    forming the (6+ν)² mass matrix of each.
+
+    Parameters
+    ----------
+    terms : BodyTerms
+    history : FrameHistory
+        Motion of B at the n instants.
+    q, qdot, qddot : (n, ν) arrays
+
+    Returns
+    -------
+    hub_force : (n, 3)  [force], on the body at O
+    hub_torque : (n, 3)  [force·length], about O
+    kinetic : (n,)  [force·length]
+    linear_momentum : (n, 3)
+    angular_momentum : (n, 3)  about O
+    """
+    q = np.asarray(q, dtype=float)
+    qd = np.asarray(qdot, dtype=float)
+    qdd = np.asarray(qddot, dtype=float)
+    cfg = _configuration_batch(terms, q)
+    v = np.asarray(history.velocity, dtype=float)
+    w = np.asarray(history.angular_velocity, dtype=float)
+    v_rate = np.asarray(history.velocity_rate, dtype=float)
+    alpha = np.asarray(history.angular_acceleration, dtype=float)
+    bqd = np.einsum("nai,ni->na", cfg.b, qd)
+    hqd = np.einsum("nai,ni->na", cfg.h, qd)
+    wxv = np.cross(w, v)
+    n_v = terms.mass * wxv + np.cross(w, np.cross(w, cfg.s)) + 2.0 * np.cross(w, bqd)
+    jdot = np.einsum("ni,niab->nab", qd, cfg.dj)  # Σ_i q̇_i ∂J/∂q_i
+    jw = np.einsum("nab,nb->na", cfg.j, w)
+    n_w = (
+        np.cross(cfg.s, wxv)
+        + np.cross(w, jw)
+        + np.einsum("nab,nb->na", jdot, w)
+        + np.cross(w, hqd)
+    )
+    if terms.motion_stiffness is not None:
+        sqd = (qd @ _stacked(terms.motion_stiffness, 2)).reshape(qd.shape[0], 21, -1)
+        qsq = np.einsum("nki,ni->nk", sqd, qd)  # q̇ᵀ S_k q̇
+        n_v = n_v + qsq[:, 0:3]
+        n_w = n_w + _angular_map(qsq)
+    # M[0:3] u̇ = m v̇ − s × α + B q̈ ;  M[3:6] u̇ = s × v̇ + J α + H q̈
+    hub_f = (
+        terms.mass * v_rate
+        - np.cross(cfg.s, alpha)
+        + np.einsum("nai,ni->na", cfg.b, qdd)
+        + n_v
+    )
+    hub_t = (
+        np.cross(cfg.s, v_rate)
+        + np.einsum("nab,nb->na", cfg.j, alpha)
+        + np.einsum("nai,ni->na", cfg.h, qdd)
+        + n_w
+    )
+    lin = terms.mass * v - np.cross(cfg.s, w) + bqd
+    ang = np.cross(cfg.s, v) + jw + hqd
+    modal = np.einsum("nai,na->ni", cfg.b, v) + np.einsum("nai,na->ni", cfg.h, w) + qd
+    kinetic = 0.5 * (
+        np.einsum("na,na->n", v, lin)
+        + np.einsum("na,na->n", w, ang)
+        + np.einsum("ni,ni->n", qd, modal)
+    )
+    return hub_f, hub_t, kinetic, lin, ang

@@ -29,6 +29,8 @@ __all__ = [
     "GeneralizedAlphaParameters",
     "generalized_alpha_parameters",
     "generalized_alpha_linear",
+    "generalized_alpha_affine",
+    "AFFINE_MAX_MODES",
     "implicit_midpoint",
     "cayley_attitude",
     "cayley_position",
@@ -128,6 +130,152 @@ def generalized_alpha_linear(
         q[n + 1] = qp + beta * h * h * a[n + 1]
         v[n + 1] = vp + gamma * h * a[n + 1]
     return q, v, a
+
+
+#: Up to this many modes :func:`generalized_alpha_affine` forms each step's
+#: (3ν × 3ν) affine map; above it the loop solves each step's ν × ν system
+#: with the batch-built matrices (measured crossover: benchmarks/dynamics_speed.py).
+AFFINE_MAX_MODES = 16
+_CHUNK_BYTES = 32 * 2**20
+
+
+def _step_matrices(g, k, h, par: GeneralizedAlphaParameters):
+    """Per-step matrices of generalized-α for ``q̈ + G q̇ + K q = r`` (M = I).
+
+    With ``x_n = (q_n, v_n, a_n)`` the balance at ``t_{n+1−α_f}`` reads
+    ``L a_{n+1} = r − [K, G_v, G_a] x_n`` (see ``docs/performance.md``).
+
+    Returns
+    -------
+    lhs : (n, ν, ν)
+        ``L = (1−α_m) U + (1−α_f)(γ h G + β h² K)``.
+    coupling : (n, ν, 3ν)
+        ``[K, G + (1−α_f) h K, α_m U + (1−α_f) h (1−γ) G + (1−α_f) h² (½−β) K]``.
+    """
+    am, af, gamma, beta = par.alpha_m, par.alpha_f, par.gamma, par.beta
+    nu = g.shape[-1]
+    eye = np.eye(nu)
+    hh = h[:, None, None]
+    lhs = (1.0 - af) * (gamma * hh * g + beta * hh * hh * k)
+    lhs += (1.0 - am) * eye
+    coupling = np.empty((g.shape[0], nu, 3 * nu))
+    coupling[:, :, 0:nu] = k
+    coupling[:, :, nu : 2 * nu] = g + (1.0 - af) * hh * k
+    coupling[:, :, 2 * nu :] = (
+        am * eye + (1.0 - af) * hh * (1.0 - gamma) * g + (1.0 - af) * hh * hh * (0.5 - beta) * k
+    )
+    return lhs, coupling
+
+
+def generalized_alpha_affine(
+    system_batch: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]],
+    times: np.ndarray,
+    q0: np.ndarray,
+    qdot0: np.ndarray,
+    rho_inf: float = 0.9,
+    *,
+    keep: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Generalized-α for ``q̈ + G(t) q̇ + K(t) q = r(t)`` with all steps built in batch.
+
+    The same scheme as :func:`generalized_alpha_linear` (with M = U), written
+    as an affine map of the state ``x_n = (q_n, q̇_n, q̈_n)``::
+
+        x_{n+1} = Φ_n x_n + c_n,
+
+    ``Φ_n``, ``c_n`` from one stacked LAPACK solve per chunk of steps
+    (``L_n [X_n | y_n] = [−coupling_n | r_n]``), then applied in a tight loop
+    (ν ≤ :data:`AFFINE_MAX_MODES`).  With more modes forming Φ costs more
+    than solving, so the loop solves ``L_n a_{n+1} = r_n − coupling_n x_n``
+    with the batch-built ``L_n``, ``coupling_n``, ``r_n``.  Matrices are built
+    in chunks of steps (memory stays bounded for any step count).
+
+    Parameters
+    ----------
+    system_batch : callable ``t (n,) -> (G (n, ν, ν), K (n, ν, ν), r (n, ν))``
+        The system at many times (M = U).
+    times : (nt,) array
+        Step times (any spacing), starting at the initial time.
+    q0, qdot0 : (ν,) arrays
+    rho_inf : float
+    keep : (m,) int array or None
+        Indices of ``times`` whose states are returned (default all).
+
+    Returns
+    -------
+    q, qdot, qddot : (m, ν) arrays
+        At ``times[keep]``.
+    """
+    par = generalized_alpha_parameters(rho_inf)
+    times = np.asarray(times, dtype=float)
+    nt = times.shape[0]
+    nu = q0.shape[0]
+    keep = np.arange(nt) if keep is None else np.asarray(keep, dtype=int)
+    out = np.empty((keep.shape[0], 3 * nu))
+    g0, k0, r0 = system_batch(times[:1])
+    x = np.concatenate([q0, qdot0, r0[0] - g0[0] @ qdot0 - k0[0] @ q0])
+    slot = np.full(nt, -1)
+    slot[keep] = np.arange(keep.shape[0])
+    if slot[0] >= 0:
+        out[slot[0]] = x
+    steps = np.diff(times)
+    t_f = times[1:] - par.alpha_f * steps
+    affine = nu <= AFFINE_MAX_MODES
+    per_step = 8 * (nu * nu * (4 + (9 if affine else 0)) + 4 * nu)
+    chunk = max(16, _CHUNK_BYTES // per_step)
+    beta_h2 = par.beta * steps * steps
+    gamma_h = par.gamma * steps
+    # predictor parts of the map: q + h v + h²(½−β) a ; v + h(1−γ) a
+    for start in range(0, nt - 1, chunk):
+        stop = min(nt - 1, start + chunk)
+        h = steps[start:stop]
+        g, k, r = system_batch(t_f[start:stop])
+        lhs, coupling = _step_matrices(g, k, h, par)
+        if affine:
+            rhs = np.concatenate([-coupling, r[:, :, None]], axis=2)
+            sol = np.linalg.solve(lhs, rhs)  # (n, ν, 3ν+1): a_{n+1} = X x_n + y
+            m = stop - start
+            d = 3 * nu
+            # augmented maps [[Φ, c], [0, 1]] acting on (x, 1)
+            phi = np.zeros((m, d + 1, d + 1))
+            eye = np.eye(nu)
+            bh2 = beta_h2[start:stop, None, None]
+            gh = gamma_h[start:stop, None, None]
+            hh = h[:, None, None]
+            phi[:, 0:nu, 0:nu] = eye
+            phi[:, 0:nu, nu : 2 * nu] = hh * eye
+            phi[:, 0:nu, 2 * nu : d] = hh * hh * (0.5 - par.beta) * eye
+            phi[:, nu : 2 * nu, nu : 2 * nu] = eye
+            phi[:, nu : 2 * nu, 2 * nu : d] = hh * (1.0 - par.gamma) * eye
+            phi[:, 0:nu, :] += bh2 * sol
+            phi[:, nu : 2 * nu, :] += gh * sol
+            phi[:, 2 * nu : d, :] = sol
+            phi[:, d, d] = 1.0
+            xa = np.append(x, 1.0)
+            states = []
+            for step_map in list(phi):  # the tight loop: one small matvec per step
+                xa = step_map.dot(xa)
+                states.append(xa)
+            block = np.array(states)[:, :d]
+            x = block[-1].copy()
+            rows = slot[start + 1 : stop + 1]
+            mine = rows >= 0
+            out[rows[mine]] = block[mine]
+        else:
+            solve = np.linalg.solve
+            for j in range(stop - start):
+                n = start + j
+                a_new = solve(lhs[j], r[j] - coupling[j] @ x)
+                hn = steps[n]
+                q_new = x[:nu] + hn * x[nu : 2 * nu] + (hn * hn * (0.5 - par.beta)) * x[2 * nu :]
+                q_new += beta_h2[n] * a_new
+                v_new = x[nu : 2 * nu] + (hn * (1.0 - par.gamma)) * x[2 * nu :]
+                v_new += gamma_h[n] * a_new
+                x = np.concatenate([q_new, v_new, a_new])
+                s_ = slot[n + 1]
+                if s_ >= 0:
+                    out[s_] = x
+    return out[:, 0:nu], out[:, nu : 2 * nu], out[:, 2 * nu :]
 
 
 def _jacobian(fun, t: float, y: np.ndarray, f0: np.ndarray) -> np.ndarray:

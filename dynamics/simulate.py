@@ -33,12 +33,13 @@ from .integrators import (
     SCIPY_METHODS,
     cayley_attitude,
     cayley_position,
+    generalized_alpha_affine,
     generalized_alpha_linear,
     implicit_midpoint,
     solve_ivp_reference,
     time_grid,
 )
-from .kinematics import quaternion_rate, quaternion_to_matrix
+from .kinematics import frame_history, quaternion_rate, quaternion_to_matrix
 from .model import FlexibleBodyModel
 from .motion import FrameState
 
@@ -46,6 +47,7 @@ __all__ = [
     "SimulationResult",
     "PRESCRIBED_METHODS",
     "FREE_METHODS",
+    "PATHS",
     "RIGID_SPEED_NAMES",
     "simulate_prescribed",
     "simulate_free",
@@ -56,6 +58,8 @@ __all__ = [
 PRESCRIBED_METHODS = ("generalized-alpha", *SCIPY_METHODS)
 #: Integration methods of :func:`simulate_free`.
 FREE_METHODS = ("implicit-midpoint", *SCIPY_METHODS)
+#: Code paths: ``fast`` (batched, the default) and ``reference`` (step by step).
+PATHS = ("fast", "reference")
 #: Names accepted in ``prescribed_axes`` (index 0..5 also accepted).
 RIGID_SPEED_NAMES = ("v1", "v2", "v3", "w1", "w2", "w3")
 
@@ -155,6 +159,12 @@ def _check_method(method: str, allowed: Sequence[str]) -> str:
     return method
 
 
+def _check_path(path: str) -> str:
+    if path not in PATHS:
+        raise SceneError(f"unknown code path {path!r}; choose one of {list(PATHS)}")
+    return path
+
+
 def _check_model(model) -> None:
     if not isinstance(model, FlexibleBodyModel):
         raise SceneError(f"model must be a FlexibleBodyModel, got {type(model).__name__}")
@@ -223,6 +233,7 @@ def simulate_prescribed(
     qdot0=None,
     output_interval: float | None = None,
     modal_force: Callable[[float], np.ndarray] | None = None,
+    path: str = "fast",
 ) -> SimulationResult:
     """Response of the body to a prescribed motion of its frame B.
 
@@ -253,6 +264,14 @@ def simulate_prescribed(
         Spacing of stored output [time] (default: every step).
     modal_force : callable ``t -> (ν,)`` or None
         External modal forces ``Φᵀ f_ext``.
+    path : str
+        ``"fast"``: the motion, every time-dependent matrix and the
+        generalized-α step maps built for all steps at once
+        (:func:`~dynamics.integrators.generalized_alpha_affine`), outputs
+        vectorized; ``"reference"``: the step-by-step path
+        (:func:`~dynamics.integrators.generalized_alpha_linear`, one
+        ``motion.state`` and one ``prescribed_modal_system`` per step).  Same
+        scheme, same answers to round-off (tested).
 
     Returns
     -------
@@ -271,6 +290,7 @@ def simulate_prescribed(
     dt = _check_positive("dt", dt, allow_none=True)
     output_interval = _check_positive("output_interval", output_interval, allow_none=True)
     method = _check_method(method, PRESCRIBED_METHODS)
+    path = _check_path(path)
     if not (isinstance(rho_inf, int | float) and 0.0 <= rho_inf <= 1.0):
         raise SceneError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
     rtol = _check_positive("rtol", rtol)
@@ -302,14 +322,30 @@ def simulate_prescribed(
         "n_modes": nu,
         "damping_ratio": zeta.tolist(),
     }
+    def forces_at(tb: np.ndarray) -> np.ndarray | None:
+        if modal_force is None:
+            return None
+        return np.array([qforce(float(x)) for x in tb]).reshape(-1, nu)
+
+    def system_batch(tb: np.ndarray):
+        return eqs.prescribed_modal_system_batch(terms, frame_history(motion, tb), forces_at(tb))
+
+    outputs = _prescribed_outputs if path == "reference" else _prescribed_outputs_batch
+    info["path"] = path
     if method == "generalized-alpha":
         times = time_grid(t_end, dt)
-        q, qd, qdd = generalized_alpha_linear(system, times, q_init, qd_init, rho_inf)
         info.update(dt=float(times[1] - times[0]), rho_inf=float(rho_inf))
         info.update(n_steps=times.shape[0] - 1, n_rhs_evaluations=times.shape[0])
         idx = _subsample(times.shape[0], _output_stride(output_interval, info["dt"]))
-        times, q, qd, qdd = times[idx], q[idx], qd[idx], qdd[idx]
-        hub_f, hub_t, extra = _prescribed_outputs(terms, motion, times, q, qd, qdd, qforce)
+        if path == "reference":
+            q, qd, qdd = generalized_alpha_linear(system, times, q_init, qd_init, rho_inf)
+            q, qd, qdd = q[idx], qd[idx], qdd[idx]
+        else:
+            q, qd, qdd = generalized_alpha_affine(
+                system_batch, times, q_init, qd_init, rho_inf, keep=idx
+            )
+        times = times[idx]
+        hub_f, hub_t, extra = outputs(terms, motion, times, q, qd, qdd, qforce)
         energy = _prescribed_energy_fixed(times, extra)
         idx = np.arange(times.shape[0])
     else:
@@ -331,17 +367,21 @@ def simulate_prescribed(
         y0 = np.concatenate([q_init, qd_init, np.zeros(3)])
         y, nfev = solve_ivp_reference(rhs, t_end, y0, times, method=method, rtol=rtol, atol=atol)
         q, qd = y[:, :nu], y[:, nu : 2 * nu]
-        qdd = np.array(
-            [
-                eqs.prescribed_modal_accelerations(
-                    terms, motion.state(float(t)), q[i], qd[i], qforce(float(t))
-                )
-                for i, t in enumerate(times)
-            ]
-        )
+        if path == "reference":
+            qdd = np.array(
+                [
+                    eqs.prescribed_modal_accelerations(
+                        terms, motion.state(float(t)), q[i], qd[i], qforce(float(t))
+                    )
+                    for i, t in enumerate(times)
+                ]
+            )
+        else:
+            g_all, k_all, r_all = system_batch(times)
+            qdd = r_all - np.einsum("nij,nj->ni", g_all, qd) - np.einsum("nij,nj->ni", k_all, q)
         info.update(dt=None, output_dt=float(times[1] - times[0]), rtol=rtol, atol=atol)
         info.update(n_steps=times.shape[0] - 1, n_rhs_evaluations=nfev)
-        hub_f, hub_t, extra = _prescribed_outputs(terms, motion, times, q, qd, qdd, qforce)
+        hub_f, hub_t, extra = outputs(terms, motion, times, q, qd, qdd, qforce)
         extra["work_hub"] = y[:, 2 * nu]
         extra["work_applied"] = y[:, 2 * nu + 1]
         extra["dissipated"] = y[:, 2 * nu + 2]
@@ -383,6 +423,30 @@ def _prescribed_outputs(terms, motion, times, q, qd, qdd, qforce):
     extra = {
         "kinetic": kinetic,
         "strain": strain,
+        "work_hub": _cumulative_trapezoid(times, p_hub),
+        "work_applied": _cumulative_trapezoid(times, p_app),
+        "dissipated": _cumulative_trapezoid(times, p_damp),
+        "linear_momentum": lin,
+        "angular_momentum": ang,
+    }
+    return hub_f, hub_t, extra
+
+
+def _prescribed_outputs_batch(terms, motion, times, q, qd, qdd, qforce):
+    """:func:`_prescribed_outputs` with every sample at once."""
+    hist = frame_history(motion, times)
+    hub_f, hub_t, kinetic, lin, ang = eqs.frame_outputs_batch(terms, hist, q, qd, qdd)
+    p_hub = np.einsum("na,na->n", hub_f, hist.velocity) + np.einsum(
+        "na,na->n", hub_t, hist.angular_velocity
+    )
+    p_app = np.zeros(times.shape[0])
+    if qforce(float(times[0])) is not None:
+        fq = np.array([qforce(float(t)) for t in times])
+        p_app = np.einsum("ni,ni->n", fq, qd)
+    p_damp = np.sum(terms.damping * qd * qd, axis=1)
+    extra = {
+        "kinetic": kinetic,
+        "strain": 0.5 * np.sum(terms.stiffness * q * q, axis=1),
         "work_hub": _cumulative_trapezoid(times, p_hub),
         "work_applied": _cumulative_trapezoid(times, p_app),
         "dissipated": _cumulative_trapezoid(times, p_damp),
