@@ -77,14 +77,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
             scene, integrator=dataclasses.replace(scene.integrator, dt=args.dt)
         )
     # Imported only now so that `--help`, `inspect` and scene errors need
-    # neither the engine nor matplotlib.
-    from .plotting import write_plots
+    # neither the engine nor matplotlib (imported only when plotting).
     from .report import format_run_summary
     from .results import run_scene, write_results
 
     run = run_scene(scene)
     files = write_results(args.output, run)
-    files.update(write_plots(args.output, run))
+    if not args.no_plots:
+        from .plotting import write_plots
+
+        files.update(write_plots(args.output, run))
     print(format_run_summary(run, files))
     return 0
 
@@ -144,6 +146,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--dt", type=float, help="override the scene's [integrator] dt (fixed-step methods)"
+    )
+    p.add_argument(
+        "--no-plots", action="store_true", help="write results only (no PNGs, no matplotlib)"
     )
     p.set_defaults(handler=_cmd_run)
 

@@ -58,6 +58,7 @@ __all__ = [
     "hub_loads",
     "frame_outputs",
     "frame_outputs_batch",
+    "mass_and_right_hand_side_batch",
 ]
 
 _I3 = np.eye(3)
@@ -626,23 +627,9 @@ def frame_outputs_batch(
     w = np.asarray(history.angular_velocity, dtype=float)
     v_rate = np.asarray(history.velocity_rate, dtype=float)
     alpha = np.asarray(history.angular_acceleration, dtype=float)
-    bqd = np.einsum("nai,ni->na", cfg.b, qd)
-    hqd = np.einsum("nai,ni->na", cfg.h, qd)
-    wxv = np.cross(w, v)
-    n_v = terms.mass * wxv + np.cross(w, np.cross(w, cfg.s)) + 2.0 * np.cross(w, bqd)
-    jdot = np.einsum("ni,niab->nab", qd, cfg.dj)  # Σ_i q̇_i ∂J/∂q_i
-    jw = np.einsum("nab,nb->na", cfg.j, w)
-    n_w = (
-        np.cross(cfg.s, wxv)
-        + np.cross(w, jw)
-        + np.einsum("nab,nb->na", jdot, w)
-        + np.cross(w, hqd)
-    )
-    if terms.motion_stiffness is not None:
-        sqd = (qd @ _stacked(terms.motion_stiffness, 2)).reshape(qd.shape[0], 21, -1)
-        qsq = np.einsum("nki,ni->nk", sqd, qd)  # q̇ᵀ S_k q̇
-        n_v = n_v + qsq[:, 0:3]
-        n_w = n_w + _angular_map(qsq)
+    u = np.concatenate([v, w, qd], axis=1)
+    n_all, jw, bqd, hqd = _velocity_terms_batch(terms, q, u, cfg, modal_rows=False)
+    n_v, n_w = n_all[:, 0:3], n_all[:, 3:6]
     # M[0:3] u̇ = m v̇ − s × α + B q̈ ;  M[3:6] u̇ = s × v̇ + J α + H q̈
     hub_f = (
         terms.mass * v_rate
@@ -665,3 +652,84 @@ def frame_outputs_batch(
         + np.einsum("ni,ni->n", qd, modal)
     )
     return hub_f, hub_t, kinetic, lin, ang
+
+
+def _mass_batch(terms: BodyTerms, cfg: _Config) -> np.ndarray:
+    """:func:`_mass_from_config` for a batched configuration, (n, 6+ν, 6+ν)."""
+    nu = terms.n_modes
+    n = cfg.s.shape[0]
+    m = np.zeros((n, 6 + nu, 6 + nu))
+    m[:, 0:3, 0:3] = terms.mass * _I3
+    sx = np.zeros((n, 3, 3))
+    sx[:, 0, 1], sx[:, 0, 2], sx[:, 1, 2] = -cfg.s[:, 2], cfg.s[:, 1], -cfg.s[:, 0]
+    sx[:, 1, 0], sx[:, 2, 0], sx[:, 2, 1] = cfg.s[:, 2], -cfg.s[:, 1], cfg.s[:, 0]
+    m[:, 0:3, 3:6] = -sx
+    m[:, 3:6, 0:3] = sx
+    m[:, 0:3, 6:] = cfg.b
+    m[:, 6:, 0:3] = np.swapaxes(cfg.b, 1, 2)
+    m[:, 3:6, 3:6] = cfg.j
+    m[:, 3:6, 6:] = cfg.h
+    m[:, 6:, 3:6] = np.swapaxes(cfg.h, 1, 2)
+    m[:, 6:, 6:] = np.eye(nu)
+    return m
+
+
+def _velocity_terms_batch(
+    terms: BodyTerms, q: np.ndarray, u: np.ndarray, cfg: _Config, modal_rows: bool = True
+):
+    """:func:`_velocity_terms` for n states at once, (n, 6+ν) (or (n, 6) rigid rows only)."""
+    nu = terms.n_modes
+    v, w, qd = u[:, 0:3], u[:, 3:6], u[:, 6:]
+    bqd = np.einsum("nai,ni->na", cfg.b, qd)
+    hqd = np.einsum("nai,ni->na", cfg.h, qd)
+    wxv = np.cross(w, v)
+    n_v = terms.mass * wxv + np.cross(w, np.cross(w, cfg.s)) + 2.0 * np.cross(w, bqd)
+    jdot = np.einsum("ni,niab->nab", qd, cfg.dj)  # Σ_i q̇_i ∂J/∂q_i
+    jw = np.einsum("nab,nb->na", cfg.j, w)
+    n_w = (
+        np.cross(cfg.s, wxv)
+        + np.cross(w, jw)
+        + np.einsum("nab,nb->na", jdot, w)
+        + np.cross(w, hqd)
+    )
+    if terms.motion_stiffness is not None:
+        sqd = (qd @ _stacked(terms.motion_stiffness, 2)).reshape(qd.shape[0], 21, nu)
+        qsq = np.einsum("nki,ni->nk", sqd, qd)  # q̇ᵀ S_k q̇
+        n_v = n_v + qsq[:, 0:3]
+        n_w = n_w + _angular_map(qsq)
+    if not modal_rows:
+        return np.concatenate([n_v, n_w], axis=1), jw, bqd, hqd
+    # 2 Σ_j (ω·g_ji) q̇_j + B_i·(ω × v) − ½ ωᵀ ∂J/∂q_i ω
+    g_t = np.swapaxes(terms.modal_cross_moment, 0, 1).reshape(nu * nu, 3)
+    gyro = 2.0 * (w @ g_t.T).reshape(-1, nu, nu)
+    n_q = np.einsum("nij,nj->ni", gyro, qd) + np.einsum("nai,na->ni", cfg.b, wxv)
+    n_q = n_q - 0.5 * np.einsum("niab,na,nb->ni", cfg.dj, w, w, optimize=True)
+    n_q = n_q + terms.stiffness * q + terms.damping * qd
+    return np.concatenate([n_v, n_w, n_q], axis=1), jw, bqd, hqd
+
+
+def mass_and_right_hand_side_batch(
+    terms: BodyTerms, q, speeds, *, generalized_forces=None
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`mass_and_right_hand_side` for n states at once.
+
+    Parameters
+    ----------
+    terms : BodyTerms
+    q : (n, ν)
+    speeds : (n, 6+ν)
+    generalized_forces : (6+ν,) or (n, 6+ν) or None
+        ``(F, τ_O, Q)``: external force, torque about O and modal forces.
+
+    Returns
+    -------
+    M : (n, 6+ν, 6+ν)
+    f : (n, 6+ν)
+    """
+    q = np.asarray(q, dtype=float)
+    u = np.asarray(speeds, dtype=float)
+    cfg = _configuration_batch(terms, q)
+    f = -_velocity_terms_batch(terms, q, u, cfg)[0]
+    if generalized_forces is not None:
+        f = f + generalized_forces
+    return _mass_batch(terms, cfg), f

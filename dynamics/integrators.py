@@ -32,6 +32,7 @@ __all__ = [
     "generalized_alpha_affine",
     "AFFINE_MAX_MODES",
     "implicit_midpoint",
+    "implicit_midpoint_newton",
     "cayley_attitude",
     "cayley_position",
     "solve_ivp_reference",
@@ -369,6 +370,103 @@ def implicit_midpoint(
             )
         y[step + 1] = y_new
     return y, nfev
+
+
+def implicit_midpoint_newton(
+    fun: Callable[[float, np.ndarray], np.ndarray],
+    jacobian: Callable[[float, np.ndarray], np.ndarray],
+    times: np.ndarray,
+    y0: np.ndarray,
+    *,
+    tol: float = 1e-12,
+    max_iter: int = 12,
+) -> tuple[np.ndarray, int, int]:
+    """Implicit midpoint rule with a supplied Jacobian and a reused LU factorization.
+
+    The same scheme and convergence test as :func:`implicit_midpoint`; the
+    work per step is cut by (i) the Jacobian ``∂f/∂y`` from ``jacobian``
+    (the caller evaluates it in one vectorized call), (ii) one LU
+    factorization of ``U − (h/2) J`` kept across iterations and steps while
+    Newton converges in at most 4 iterations (refreshed, once per step, when
+    it does not), and (iii) the start of each step's iteration extrapolated
+    from the previous step (no extra ``fun`` call for a predictor).
+
+    Parameters
+    ----------
+    fun : callable ``(t, y) -> ẏ``
+    jacobian : callable ``(t, y) -> (n, n)``
+        ``∂f/∂y`` at (t, y); any accuracy that lets Newton converge (the
+        converged answer does not depend on it).
+    times : (nt,) array
+    y0 : (n,) array
+    tol : float
+        Convergence when ``max|Δy| ≤ tol · max(1, |y|)``.
+    max_iter : int
+
+    Returns
+    -------
+    y : (nt, n) array
+    n_evaluations : int
+        Calls of ``fun``.
+    n_jacobians : int
+        Calls of ``jacobian`` (= LU factorizations).
+
+    Raises
+    ------
+    RuntimeError
+        If Newton's method does not converge (reduce the step).
+    """
+    from scipy.linalg import lu_factor, lu_solve
+
+    nt = times.shape[0]
+    n = y0.shape[0]
+    y = np.empty((nt, n))
+    y[0] = y0
+    nfev = 0
+    njev = 0
+    eye = np.eye(n)
+    lu = None
+    lu_h = None
+    for step in range(nt - 1):
+        h = float(times[step + 1] - times[step])
+        tm = float(times[step]) + 0.5 * h
+        y_old = y[step]
+        scale = max(1.0, float(np.max(np.abs(y_old))))
+        if step == 0:
+            start = y_old + h * fun(tm, y_old)
+            nfev += 1
+        elif step == 1:
+            start = 2.0 * y_old - y[step - 1]
+        else:  # quadratic extrapolation through the last three (uniform) steps
+            start = 3.0 * (y_old - y[step - 1]) + y[step - 2]
+        for attempt in range(2):
+            if lu is None or attempt == 1 or abs(h - lu_h) > 1e-9 * h:
+                lu = lu_factor(eye - 0.5 * h * jacobian(tm, y_old))
+                lu_h = h
+                njev += 1
+            y_new = start.copy()
+            converged = False
+            n_iter = 0
+            for _ in range(max_iter):
+                n_iter += 1
+                res = y_new - y_old - h * fun(tm, 0.5 * (y_old + y_new))
+                nfev += 1
+                delta = lu_solve(lu, -res, check_finite=False)
+                y_new += delta
+                if np.max(np.abs(delta)) <= tol * scale:
+                    converged = True
+                    break
+            if converged:
+                if n_iter > 4:
+                    lu = None
+                break
+        else:
+            raise RuntimeError(
+                f"implicit midpoint: Newton did not converge at t = {times[step]:.6g} "
+                f"(step {h:.3g}); reduce dt"
+            )
+        y[step + 1] = y_new
+    return y, nfev, njev
 
 
 def cayley_attitude(

@@ -21,7 +21,13 @@ from .atomic import AtomicFileSet
 from .results import SceneRun
 from .scene import THEORY_CONVENTIONAL, THEORY_PRESENT
 
-__all__ = ["THEORY_STYLE", "displacement_figure", "hub_torque_figure", "write_plots"]
+__all__ = [
+    "THEORY_STYLE",
+    "decimate_for_plot",
+    "displacement_figure",
+    "hub_torque_figure",
+    "write_plots",
+]
 
 #: Line style and legend label of each theory.
 THEORY_STYLE: dict[str, dict[str, str]] = {
@@ -31,10 +37,59 @@ THEORY_STYLE: dict[str, dict[str, str]] = {
 _COMPONENTS = ("x", "y", "z")
 
 
+_FIGURE_WIDTH_IN = 8.0
+#: Samples per curve kept by :func:`decimate_for_plot`: two (min, max) per
+#: horizontal pixel of the 8 in × 120 dpi axes.
+_PLOT_BUCKETS = 960
+
+
 def _new_figure(n_rows: int) -> Figure:
-    fig = Figure(figsize=(8.0, 2.2 * n_rows + 1.0), layout="constrained")
+    # fixed margins: constrained layout lays out (draws) each figure twice
+    height = 2.2 * n_rows + 1.0
+    fig = Figure(figsize=(_FIGURE_WIDTH_IN, height))
+    fig.subplots_adjust(left=0.11, right=0.98, bottom=0.9 / height, top=1.0 - 0.75 / height)
     FigureCanvasAgg(fig)
     return fig
+
+
+def decimate_for_plot(t, y, buckets: int = _PLOT_BUCKETS) -> tuple[np.ndarray, np.ndarray]:
+    """Thin a curve to what the figure can show, keeping every extreme.
+
+    The samples are split into ``buckets`` runs of consecutive points; of each
+    run the first point, its minimum and its maximum are kept (in time
+    order), so the drawn envelope — peaks included — is that of the full
+    curve at the figure's resolution.  NaN and Inf are kept where they occur
+    (a run containing one keeps it).  Curves of up to ``3 · buckets`` samples
+    are returned as they are.
+
+    Parameters
+    ----------
+    t : (n,) array  [time]
+    y : (n,) array
+    buckets : int
+        Number of runs (≈ horizontal pixels of the axes).
+
+    Returns
+    -------
+    t_kept, y_kept : (m,) arrays, m ≤ n
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = t.shape[0]
+    if n <= 3 * buckets:
+        return t, y
+    size = -(-n // buckets)  # samples per run (the last run may be short)
+    padded = np.full(buckets * size, np.nan)
+    padded[:n] = y
+    runs = padded.reshape(buckets, size)
+    finite = np.isfinite(runs)
+    starts = np.arange(buckets) * size
+    lo = starts + np.argmin(np.where(finite, runs, np.inf), axis=1)
+    hi = starts + np.argmax(np.where(finite, runs, -np.inf), axis=1)
+    starts, lo, hi = (np.minimum(idx, n - 1) for idx in (starts, lo, hi))
+    bad = np.nonzero(~np.isfinite(y))[0]
+    keep = np.unique(np.concatenate([starts, lo, hi, bad, [n - 1]]))
+    return t[keep], y[keep]
 
 
 #: A theory whose peak exceeds this multiple of the present theory's is drawn off scale.
@@ -96,8 +151,9 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
         theory_run = run.runs[theory]
         for c, ax in enumerate(axes):
             ax.plot(
-                theory_run.result.t,
-                theory_run.point_displacement[:, point_index, c],
+                *decimate_for_plot(
+                    theory_run.result.t, theory_run.point_displacement[:, point_index, c]
+                ),
                 linewidth=1.2,
                 **THEORY_STYLE[theory],
             )
@@ -136,7 +192,9 @@ def hub_torque_figure(run: SceneRun) -> Figure:
         res = run.runs[theory].result
         torque = np.asarray(res.hub_torque)
         for c, ax in enumerate(axes):
-            ax.plot(res.t, torque[:, c], linewidth=1.2, **THEORY_STYLE[theory])
+            ax.plot(
+                *decimate_for_plot(res.t, torque[:, c]), linewidth=1.2, **THEORY_STYLE[theory]
+            )
     unit = f"{units.force}·{units.length}"
     for c, ax in enumerate(axes):
         ax.set_ylabel(f"T_{c + 1} [{unit}]")

@@ -36,6 +36,7 @@ from .integrators import (
     generalized_alpha_affine,
     generalized_alpha_linear,
     implicit_midpoint,
+    implicit_midpoint_newton,
     solve_ivp_reference,
     time_grid,
 )
@@ -516,6 +517,7 @@ def simulate_free(
     rtol: float = 1e-8,
     atol: float = 1e-10,
     output_interval: float | None = None,
+    path: str = "fast",
 ) -> SimulationResult:
     """Motion of the body with B's speeds unknown (all or some of them).
 
@@ -558,6 +560,14 @@ def simulate_free(
         Tolerances of the scipy methods.
     output_interval : float or None
         Spacing of stored output.
+    path : str
+        ``"fast"``: implicit midpoint by
+        :func:`~dynamics.integrators.implicit_midpoint_newton` (Jacobian from
+        one vectorized evaluation of all perturbed states, LU reused across
+        steps, work and dissipation integrated afterwards from the midpoint
+        states, outputs vectorized); ``"reference"``: the step-by-step path
+        (:func:`~dynamics.integrators.implicit_midpoint`).  Both converge
+        each step to the same tolerance (agreement tested).
 
     Returns
     -------
@@ -574,6 +584,7 @@ def simulate_free(
     dt = _check_positive("dt", dt, allow_none=True)
     output_interval = _check_positive("output_interval", output_interval, allow_none=True)
     method = _check_method(method, FREE_METHODS)
+    path = _check_path(path)
     rtol = _check_positive("rtol", rtol)
     atol = _check_positive("atol", atol)
     nu = model.n_modes
@@ -664,6 +675,68 @@ def simulate_free(
             [quaternion_to_matrix(att) @ u[0:3], quaternion_rate(att, u[3:6]), zdot]
         )
 
+    ax_list, free_list = list(axes), list(free)
+
+    def generalized_forces(t: float) -> np.ndarray | None:
+        force = _call_vector("external_force", external_force, t, 3)
+        torque = _call_vector("external_torque", external_torque, t, 3)
+        fq = _call_vector("modal_force", modal_force, t, nu)
+        if force is None and torque is None and fq is None:
+            return None
+        gen = np.zeros(6 + nu)
+        for part, lo in ((force, 0), (torque, 3), (fq, 6)):
+            if part is not None:
+                gen[lo : lo + part.shape[0]] = part
+        return gen
+
+    def prescribed_batch(tb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if prescribed_motion is None:
+            shape = (tb.shape[0], len(axes))
+            return np.broadcast_to(held, shape), np.zeros(shape)
+        hist = frame_history(prescribed_motion, tb)
+        val = np.concatenate([hist.velocity, hist.angular_velocity], axis=1)
+        rate = np.concatenate([hist.velocity_rate, hist.angular_acceleration], axis=1)
+        return val[:, ax_list], rate[:, ax_list]
+
+    def evaluate_batch(tb: np.ndarray, w: np.ndarray, gen=None):
+        """Batched :func:`evaluate` without the accumulators: rows of (q, u)."""
+        q = w[:, 0:nu]
+        u = w[:, nu:].copy()
+        rate = None
+        if axes:
+            val, rate = prescribed_batch(tb)
+            u[:, ax_list] = val
+        m, f = eqs.mass_and_right_hand_side_batch(terms, q, u, generalized_forces=gen)
+        reaction = np.zeros((tb.shape[0], 6))
+        if axes:
+            ud = np.empty_like(u)
+            ud[:, ax_list] = rate
+            m_ff = m[:, free_list][:, :, free_list]
+            m_fa = m[:, free_list][:, :, ax_list]
+            rhs = f[:, free_list] - np.einsum("nij,nj->ni", m_fa, rate)
+            ud[:, free_list] = np.linalg.solve(m_ff, rhs[:, :, None])[:, :, 0]
+            reaction[:, ax_list] = np.einsum("nij,nj->ni", m[:, ax_list], ud) - f[:, ax_list]
+        else:
+            ud = np.linalg.solve(m, f[:, :, None])[:, :, 0]
+        return np.concatenate([u[:, 6:], ud], axis=1), u, reaction, m
+
+    def jacobian_fast(t: float, w: np.ndarray) -> np.ndarray:
+        steps = 1e-7 * np.maximum(1.0, np.abs(w))
+        rows = np.vstack([w, w + np.diag(steps)])
+        tb = np.full(rows.shape[0], t)
+        f_all = evaluate_batch(tb, rows, generalized_forces(t))[0]
+        return ((f_all[1:] - f_all[0]) / steps[:, None]).T
+
+    def powers_batch(tb: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """(applied, hub, damping) power at rows (tb, w), (m, 3)."""
+        gens = [generalized_forces(float(x)) for x in tb]
+        gen = None if gens[0] is None else np.array(gens)
+        _, u, reaction, _ = evaluate_batch(tb, w, gen)
+        p_app = np.zeros(tb.shape[0]) if gen is None else np.einsum("ni,ni->n", gen, u)
+        p_hub = np.einsum("ni,ni->n", reaction, u[:, 0:6])
+        p_damp = np.einsum("ni,ni->n", u[:, 6:] * terms.damping, u[:, 6:])
+        return np.column_stack([p_app, p_hub, p_damp])
+
     if dt is None:
         dt = default_time_step(model, t_end, float(np.linalg.norm(u0[3:6])))
     z0 = np.concatenate([q_init, u0, np.zeros(3)])
@@ -677,7 +750,30 @@ def simulate_free(
         "prescribed_axes": [RIGID_SPEED_NAMES[i] for i in axes],
     }
     start = time.perf_counter()
-    if method == "implicit-midpoint":
+    info["path"] = path
+    n_state = 6 + 2 * nu
+    if method == "implicit-midpoint" and path == "fast":
+        times = time_grid(t_end, dt)
+        w, nfev, njev = implicit_midpoint_newton(
+            lambda t, w: evaluate(t, w)[0][:n_state], jacobian_fast, times, z0[:n_state]
+        )
+        info["n_jacobians"] = njev
+        # work and dissipation by the midpoint rule from the converged midpoint states
+        mid = 0.5 * (w[1:] + w[:-1])
+        t_mid = 0.5 * (times[1:] + times[:-1])
+        acc = np.zeros((times.shape[0], 3))
+        acc[1:] = np.cumsum(np.diff(times)[:, None] * powers_batch(t_mid, mid), axis=0)
+        z = np.column_stack([w, acc])
+        u_all = w[:, nu:].copy()
+        if axes:
+            u_all[:, list(axes)] = prescribed_batch(times)[0]
+        att = cayley_attitude(times, att0, u_all[:, 3:6])
+        pos = cayley_position(times, pos0, att, u_all[:, 0:3], u_all[:, 3:6])
+        y = np.column_stack([pos, att, z])
+        idx = _subsample(times.shape[0], _output_stride(output_interval, times[1] - times[0]))
+        info.update(dt=float(times[1] - times[0]), n_steps=times.shape[0] - 1)
+        info["attitude_update"] = "Cayley steps with the midpoint ω (momentum-consistent)"
+    elif method == "implicit-midpoint":
         times = time_grid(t_end, dt)
         z, nfev = implicit_midpoint(dynamics, times, z0)
         u_all = np.array(
@@ -702,17 +798,25 @@ def simulate_free(
     info["n_rhs_evaluations"] = nfev
     times, y = times[idx], y[idx]
     nt = times.shape[0]
-    speeds = np.empty((nt, 6 + nu))
-    reactions = np.empty((nt, 6))
-    kinetic = np.empty(nt)
-    lin_b = np.empty((nt, 3))
-    ang_b = np.empty((nt, 3))
-    for i, t in enumerate(times):
-        _, u, reactions[i], m = evaluate(float(t), y[i, 7:])
-        speeds[i] = u
-        mu = m @ u
-        kinetic[i] = 0.5 * u @ mu
-        lin_b[i], ang_b[i] = mu[0:3], mu[3:6]
+    if path == "fast":
+        gens = [generalized_forces(float(x)) for x in times]
+        gen = None if gens[0] is None else np.array(gens)
+        _, speeds, reactions, m_all = evaluate_batch(times, y[:, 7 : 7 + n_state], gen)
+        mu_all = np.einsum("nij,nj->ni", m_all, speeds)
+        kinetic = 0.5 * np.einsum("ni,ni->n", speeds, mu_all)
+        lin_b, ang_b = mu_all[:, 0:3], mu_all[:, 3:6]
+    else:
+        speeds = np.empty((nt, 6 + nu))
+        reactions = np.empty((nt, 6))
+        kinetic = np.empty(nt)
+        lin_b = np.empty((nt, 3))
+        ang_b = np.empty((nt, 3))
+        for i, t in enumerate(times):
+            _, u, reactions[i], m = evaluate(float(t), y[i, 7:])
+            speeds[i] = u
+            mu = m @ u
+            kinetic[i] = 0.5 * u @ mu
+            lin_b[i], ang_b[i] = mu[0:3], mu[3:6]
     info["wall_time_s"] = time.perf_counter() - start
     pos = y[:, 0:3]
     att = y[:, 3:7] / np.linalg.norm(y[:, 3:7], axis=1, keepdims=True)
