@@ -385,10 +385,12 @@ def implicit_midpoint_newton(
 
     The same scheme and convergence test as :func:`implicit_midpoint`; the
     work per step is cut by (i) the Jacobian ``∂f/∂y`` from ``jacobian``
-    (the caller evaluates it in one vectorized call), (ii) one LU
-    factorization of ``U − (h/2) J`` kept across iterations and steps while
-    Newton converges in at most 4 iterations (refreshed, once per step, when
-    it does not), and (iii) the start of each step's iteration extrapolated
+    (the caller evaluates it in one vectorized call) at the midpoint of the
+    predicted step, (ii) one LU factorization of ``U − (h/2) J`` kept across
+    iterations and steps while Newton converges in at most 4 iterations
+    (refreshed when it needs more; a step where the kept factorization fails
+    is redone by full Newton from the predictor, the Jacobian at each
+    iterate), and (iii) the start of each step's iteration extrapolated
     from the previous step (no extra ``fun`` call for a predictor).
 
     Parameters
@@ -439,16 +441,22 @@ def implicit_midpoint_newton(
             start = 2.0 * y_old - y[step - 1]
         else:  # quadratic extrapolation through the last three (uniform) steps
             start = 3.0 * (y_old - y[step - 1]) + y[step - 2]
+        y_new = start.copy()
         for attempt in range(2):
+            if attempt == 1:
+                y_new = start.copy()
             if lu is None or attempt == 1 or abs(h - lu_h) > 1e-9 * h:
-                lu = lu_factor(eye - 0.5 * h * jacobian(tm, y_old))
+                # the residual's Jacobian is U − (h/2) ∂f/∂y at the midpoint
+                lu = lu_factor(eye - 0.5 * h * jacobian(tm, 0.5 * (y_old + y_new)))
                 lu_h = h
                 njev += 1
-            y_new = start.copy()
             converged = False
             n_iter = 0
             for _ in range(max_iter):
                 n_iter += 1
+                if attempt == 1 and n_iter > 1:  # full Newton: Jacobian at each iterate
+                    lu = lu_factor(eye - 0.5 * h * jacobian(tm, 0.5 * (y_old + y_new)))
+                    njev += 1
                 res = y_new - y_old - h * fun(tm, 0.5 * (y_old + y_new))
                 nfev += 1
                 delta = lu_solve(lu, -res, check_finite=False)

@@ -1,0 +1,192 @@
+"""The fast (batched) code paths against the step-by-step reference paths (issue 17).
+
+``simulate_prescribed(..., path="fast")`` builds the motion, every time-dependent
+matrix and the generalized-α step maps for all steps at once; ``path="reference"``
+calls ``motion.state`` and ``prescribed_modal_system`` once per step and solves
+each step on its own (``generalized_alpha_linear``).  ``simulate_free`` fast and
+reference differ in the Newton iteration (batched Jacobian, reused LU,
+extrapolated start) and in how the work integrals and outputs are evaluated.
+
+Tolerance 1e-10 of each history's peak: both paths evaluate the same scheme, so
+they differ by round-off (reassociated sums, ~1e-16 per operation, growing with
+the step count) and, for the free case, by the Newton tolerance 1e-12 per step;
+the measured differences are 1e-15 … 1e-12.  A wrong coefficient or a step map
+off by one step shows as O(dt) = 1e-3 or more.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from dynamics import equations as eqs
+from dynamics import integrators
+from dynamics.kinematics import frame_history
+from dynamics.motion import ConstantRates, FrameState, SpinUp, TabulatedMotion
+from dynamics.simulate import simulate_free, simulate_prescribed
+
+from . import beam_reference
+from .test_equations import _particle_body
+
+TOL = 1e-10
+
+
+def _close(fast: np.ndarray, ref: np.ndarray, tol: float = TOL) -> None:
+    scale = max(float(np.max(np.abs(ref))), 1e-300)
+    assert np.max(np.abs(fast - ref)) <= tol * scale
+
+
+def _compare(fast, ref, fields=("t", "q", "qdot", "hub_force", "hub_torque")) -> None:
+    for name in fields:
+        _close(np.asarray(getattr(fast, name)), np.asarray(getattr(ref, name)))
+    assert fast.energy.keys() == ref.energy.keys()
+    for key in ref.energy:
+        if key == "balance":  # a difference of large terms: compare on the work's scale
+            scale = max(np.max(np.abs(ref.energy["kinetic"])), np.max(np.abs(ref.energy["work"])))
+            assert np.max(np.abs(fast.energy[key] - ref.energy[key])) <= TOL * scale
+        else:
+            _close(fast.energy[key], ref.energy[key])
+
+
+def _beam(n_modes_per_plane: int = 2):
+    return beam_reference.cantilever(
+        n_elements=8, n_modes_per_plane=n_modes_per_plane, ei_chord=1.0, ei_flap=2.0
+    ).model
+
+
+class _Wobble:
+    """A motion the batched kinematics does not know: sampled via ``state(t)``."""
+
+    def state(self, t: float) -> FrameState:
+        w = np.array([0.2 * np.sin(t), 0.1 * np.cos(2 * t), 1.0 + 0.3 * t])
+        dw = np.array([0.2 * np.cos(t), -0.2 * np.sin(2 * t), 0.3])
+        v = np.array([0.1 * t, 0.0, 0.05 * np.sin(t)])
+        dv = np.array([0.1, 0.0, 0.05 * np.cos(t)])
+        return FrameState(v, dv, w, dw)
+
+
+@pytest.mark.parametrize("motion_stiffness", [True, False])
+def test_prescribed_spin_up_fast_equals_reference(motion_stiffness):
+    # the spin-up of test_spinup (Ω = 1.5 ω₁: the conventional theory diverges)
+    model = _beam()
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.5 * model.omega[0], rise_time=10.0)
+    common = dict(dt=0.01, output_interval=0.05, motion_stiffness=motion_stiffness)
+    fast = simulate_prescribed(model, motion, 15.0, **common)
+    ref = simulate_prescribed(model, motion, 15.0, path="reference", **common)
+    assert fast.info["path"] == "fast" and ref.info["path"] == "reference"
+    _compare(fast, ref)
+
+
+def test_prescribed_general_motion_damping_and_forces_fast_equals_reference(monkeypatch):
+    # a body with all 21 sets, a 6-DOF motion known only through state(t), modal
+    # damping and modal forces; also with the per-step-solve loop of many modes
+    model, _ = _particle_body()
+    kw = dict(
+        dt=0.005,
+        damping_ratio=[0.01, 0.02, 0.0],
+        modal_force=lambda t: np.array([np.sin(t), 0.0, 0.1]),
+        q0=[0.01, -0.02, 0.0],
+        qdot0=[0.0, 0.1, 0.0],
+    )
+    ref = simulate_prescribed(model, _Wobble(), 3.0, path="reference", **kw)
+    _compare(simulate_prescribed(model, _Wobble(), 3.0, **kw), ref)
+    monkeypatch.setattr(integrators, "AFFINE_MAX_MODES", 0)
+    _compare(simulate_prescribed(model, _Wobble(), 3.0, **kw), ref)
+
+
+def test_prescribed_scipy_method_outputs_fast_equal_reference():
+    model, _ = _particle_body()
+    kw = dict(method="DOP853", dt=0.05, rtol=1e-9, atol=1e-11)
+    fast = simulate_prescribed(model, _Wobble(), 2.0, **kw)
+    ref = simulate_prescribed(model, _Wobble(), 2.0, path="reference", **kw)
+    _compare(fast, ref)
+
+
+def _free_beam():
+    m = _beam()
+    return dataclasses.replace(m, mass=m.mass + 0.5, inertia=m.inertia + 0.05 * np.eye(3))
+
+
+@pytest.mark.parametrize(
+    "axes, motion",
+    [
+        ((), None),
+        (("v1", "v2", "v3", "w1", "w2"), None),
+        (("v1", "v2", "v3"), ConstantRates(velocity=[0.01, 0, 0], angular_velocity=[0, 0, 0])),
+    ],
+)
+def test_free_motion_fast_equals_reference(axes, motion):
+    # torque-free spinning body with nutation and initial bending; the same body
+    # on a hinge about b3 through O (free spin, hub loads); O carried at constant
+    # velocity, attitude free
+    model = _free_beam()
+    kw = dict(
+        initial_speeds=[0.01, 0.0, 0.0, 0.02, 0.01, 2.0],
+        dt=0.01,
+        q0=[0.01, 0.0, 0.005, 0.0],
+        prescribed_axes=axes,
+        prescribed_motion=motion,
+    )
+    fast = simulate_free(model, 2.0, **kw)
+    ref = simulate_free(model, 2.0, path="reference", **kw)
+    _compare(fast, ref, fields=("t", "q", "qdot", "hub_force", "hub_torque", "speeds"))
+    _close(fast.attitude, ref.attitude)
+    _close(fast.position + 1.0, ref.position + 1.0)
+    assert fast.info["n_rhs_evaluations"] < ref.info["n_rhs_evaluations"]
+
+
+def test_frame_history_equals_state():
+    times = np.array([-1.0, 0.0, 0.3, 1.7, 2.0, 2.5])
+    table = TabulatedMotion(
+        time=[0.0, 0.5, 1.0, 2.0],
+        velocity=[[0, 0, 0], [1, 0, 0], [1, 2, 0], [0, 0, 3]],
+        angular_velocity=[[0, 0, 0], [0, 1, 0], [0.5, 0, 0], [0, 0, 1]],
+    )
+    for motion in (
+        SpinUp(axis=[1, 2, 2], final_rate=3.0, rise_time=2.0),
+        ConstantRates(velocity=[1, 2, 3], angular_velocity=[0.1, 0.2, 0.3]),
+        table,
+        _Wobble(),
+    ):
+        hist = frame_history(motion, times)
+        for i, t in enumerate(times):
+            st = motion.state(float(t))
+            for name in ("velocity", "velocity_rate", "angular_velocity", "angular_acceleration"):
+                np.testing.assert_allclose(
+                    getattr(hist, name)[i], getattr(st, name), rtol=1e-14, atol=1e-14
+                )
+            np.testing.assert_allclose(
+                hist.origin_acceleration[i], st.origin_acceleration, rtol=1e-14, atol=1e-14
+            )
+
+
+def test_batched_equations_equal_per_instant():
+    # the batched assemblies against the per-instant functions, all 21 sets,
+    # random states: same sums, round-off only (1e-12 relative)
+    model, _ = _particle_body()
+    rng = np.random.default_rng(3)
+    for stiffening in (True, False):
+        terms = eqs.body_terms(model, motion_stiffness=stiffening, damping_ratio=0.05)
+        n = 5
+        hist_arrays = [rng.normal(size=(n, 3)) for _ in range(4)]
+        q, qd, qdd = (rng.normal(size=(n, 3)) for _ in range(3))
+        from dynamics.kinematics import FrameHistory
+
+        hist = FrameHistory(*hist_arrays)
+        g, k, r = eqs.prescribed_modal_system_batch(terms, hist)
+        out = eqs.frame_outputs_batch(terms, hist, q, qd, qdd)
+        speeds = np.concatenate([hist.velocity, hist.angular_velocity, qd], axis=1)
+        m_b, f_b = eqs.mass_and_right_hand_side_batch(terms, q, speeds)
+        for i in range(n):
+            st = FrameState(*(a[i] for a in hist_arrays))
+            g1, k1, r1 = eqs.prescribed_modal_system(terms, st)
+            np.testing.assert_allclose(g[i], g1, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(k[i], k1, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(r[i], r1, rtol=1e-12, atol=1e-12)
+            for batched, single in zip(out, eqs.frame_outputs(terms, st, q[i], qd[i], qdd[i])):
+                np.testing.assert_allclose(batched[i], single, rtol=1e-12, atol=1e-12)
+            m1, f1 = eqs.mass_and_right_hand_side(terms, q[i], speeds[i])
+            np.testing.assert_allclose(m_b[i], m1, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(f_b[i], f1, rtol=1e-12, atol=1e-12)
