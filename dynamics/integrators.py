@@ -263,19 +263,27 @@ def generalized_alpha_affine(
             mine = rows >= 0
             out[rows[mine]] = block[mine]
         else:
-            solve = np.linalg.solve
+            from scipy.linalg.lapack import dgesv
+
+            c_q = h * h * (0.5 - par.beta)
+            c_v = h * (1.0 - par.gamma)
             for j in range(stop - start):
                 n = start + j
-                a_new = solve(lhs[j], r[j] - coupling[j] @ x)
-                hn = steps[n]
-                q_new = x[:nu] + hn * x[nu : 2 * nu] + (hn * hn * (0.5 - par.beta)) * x[2 * nu :]
-                q_new += beta_h2[n] * a_new
-                v_new = x[nu : 2 * nu] + (hn * (1.0 - par.gamma)) * x[2 * nu :]
-                v_new += gamma_h[n] * a_new
-                x = np.concatenate([q_new, v_new, a_new])
-                s_ = slot[n + 1]
-                if s_ >= 0:
-                    out[s_] = x
+                _, _, a_new, fail = dgesv(lhs[j], r[j] - coupling[j] @ x)
+                if fail != 0:
+                    raise np.linalg.LinAlgError(
+                        f"generalized-α: singular step matrix at t = {times[n]:.6g}"
+                    )
+                q, v, a = x[:nu], x[nu : 2 * nu], x[2 * nu :]
+                x = np.concatenate(
+                    [
+                        q + h[j] * v + c_q[j] * a + beta_h2[n] * a_new,
+                        v + c_v[j] * a + gamma_h[n] * a_new,
+                        a_new,
+                    ]
+                )
+                if slot[n + 1] >= 0:
+                    out[slot[n + 1]] = x
     return out[:, 0:nu], out[:, nu : 2 * nu], out[:, 2 * nu :]
 
 

@@ -99,7 +99,8 @@ class SimulationResult:
     info : dict
         ``method``, ``dt`` (None for adaptive methods), ``motion_stiffness``,
         ``theory`` (``present``/``conventional``), ``n_modes``, ``n_steps``,
-        ``n_rhs_evaluations``, ``wall_time_s``, ``rtol``/``atol`` or
+        ``n_rhs_evaluations``, ``wall_time_s`` (prescribed motion: split
+        into ``integration_s`` and ``outputs_s``), ``path``, ``rtol``/``atol`` or
         ``rho_inf``, ``damping_ratio``, ``formulation``.
     speeds : (nt, 6) or None
         ``u1..u6 = (v, ω)`` for free motion.
@@ -346,6 +347,7 @@ def simulate_prescribed(
                 system_batch, times, q_init, qd_init, rho_inf, keep=idx
             )
         times = times[idx]
+        info["integration_s"] = time.perf_counter() - start
         hub_f, hub_t, extra = outputs(terms, motion, times, q, qd, qdd, qforce)
         energy = _prescribed_energy_fixed(times, extra)
         idx = np.arange(times.shape[0])
@@ -382,6 +384,7 @@ def simulate_prescribed(
             qdd = r_all - np.einsum("nij,nj->ni", g_all, qd) - np.einsum("nij,nj->ni", k_all, q)
         info.update(dt=None, output_dt=float(times[1] - times[0]), rtol=rtol, atol=atol)
         info.update(n_steps=times.shape[0] - 1, n_rhs_evaluations=nfev)
+        info["integration_s"] = time.perf_counter() - start
         hub_f, hub_t, extra = outputs(terms, motion, times, q, qd, qdd, qforce)
         extra["work_hub"] = y[:, 2 * nu]
         extra["work_applied"] = y[:, 2 * nu + 1]
@@ -389,6 +392,7 @@ def simulate_prescribed(
         energy = _prescribed_energy_fixed(times, extra)
         idx = np.arange(times.shape[0])
     info["wall_time_s"] = time.perf_counter() - start
+    info["outputs_s"] = info["wall_time_s"] - info["integration_s"]
     energy = {key: val[idx] for key, val in energy.items()}
     return SimulationResult(
         t=times[idx],
