@@ -117,7 +117,10 @@ def integration(repeats: int, ref_repeats: int, n_steps: int) -> dict:
             totals.setdefault(key, []).append(res.info["wall_time_s"])
             tip = res.q @ model.phi[-1].T
             peaks[key] = float(np.max(np.abs(tip)))
-    out = {k: {"integration_s": _stats(v), "with_outputs_s": _stats(totals[k])} for k, v in runs.items()}
+    out = {
+        k: {"integration_s": _stats(v), "with_outputs_s": _stats(totals[k])}
+        for k, v in runs.items()
+    }
     for theory in ("present", "conventional"):
         fast = out[f"fast/{theory}"]["integration_s"]
         ref = out[f"reference/{theory}"]["integration_s"]
@@ -162,7 +165,11 @@ def _write_scene(folder: Path, n_steps: int) -> Path:
     scene = folder / "spin_beam.toml"
     scene.write_text(
         _SCENE.format(
-            duration=RISE_TIME, rate=FINAL_RATE, rise=RISE_TIME, dt=RISE_TIME / n_steps, length=LENGTH
+            duration=RISE_TIME,
+            rate=FINAL_RATE,
+            rise=RISE_TIME,
+            dt=RISE_TIME / n_steps,
+            length=LENGTH,
         )
     )
     return scene
@@ -187,7 +194,9 @@ def whole_run(repeats: int, n_steps: int) -> dict:
                     raise RuntimeError(f"dynamics run failed: {proc.stderr}")
                 times[key].append(elapsed)
             code = "import dynamics.cli, dynamics.results, dynamics.scene, dynamics.report"
-            elapsed, _ = _timed(lambda code=code: subprocess.run([python, "-c", code], env=env, check=True))
+            elapsed, _ = _timed(
+                lambda code=code: subprocess.run([python, "-c", code], env=env, check=True)
+            )
             times["imports_s"].append(elapsed)
         split = _split_in_process(scene, repeats, folder)
     return {key: _stats(v) for key, v in times.items()} | {"split": split}
@@ -251,7 +260,9 @@ def per_step(modes: list[int], step_counts: list[int], repeats: int) -> dict:
                 for _ in range(repeats):
                     for loop, limit in loops:
                         integrators.AFFINE_MAX_MODES = limit
-                        res = simulate_prescribed(model, motion, t_end, dt=dt, output_interval=t_end)
+                        res = simulate_prescribed(
+                            model, motion, t_end, dt=dt, output_interval=t_end
+                        )
                         cost[loop].append(res.info["integration_s"] / res.info["n_steps"])
                 integrators.AFFINE_MAX_MODES = saved
                 ref = simulate_prescribed(
@@ -300,9 +311,7 @@ def scipy_methods(n_steps: int) -> dict:
             "integration_s": res.info["integration_s"],
             "n_rhs_evaluations": res.info["n_rhs_evaluations"],
             "over_generalized_alpha": res.info["integration_s"] / fast.info["integration_s"],
-            "tip_peak_difference_rel": float(
-                np.max(np.abs(tip - ga_at)) / np.max(np.abs(tip_ga))
-            ),
+            "tip_peak_difference_rel": float(np.max(np.abs(tip - ga_at)) / np.max(np.abs(tip_ga))),
         }
     return out
 
@@ -375,7 +384,8 @@ _EXUDYN_WORKER = textwrap.dedent(
     def angle(t):  # integral of Eq. 1
         if t >= T:
             return OMEGA * (t - T / 2.0)
-        return OMEGA / T * (t * t / 2.0 + (T / (2 * np.pi)) ** 2 * (np.cos(2 * np.pi * t / T) - 1.0))
+        s = 2 * np.pi * t / T
+        return OMEGA / T * (t * t / 2.0 + (T / (2 * np.pi)) ** 2 * (np.cos(s) - 1.0))
 
     def run():
         t0 = time.perf_counter()
@@ -507,10 +517,17 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     quick = args.quick
     steps = 2000 if quick else N_STEPS
-    result: dict = {"scene": {
-        "length_m": LENGTH, "E_Pa": YOUNG, "rho_kg_m3": DENSITY, "area_m2": AREA,
-        "I_m4": SECOND_MOMENT, "rise_time_s": RISE_TIME, "final_rate_rad_s": FINAL_RATE,
-    }}
+    result: dict = {
+        "scene": {
+            "length_m": LENGTH,
+            "E_Pa": YOUNG,
+            "rho_kg_m3": DENSITY,
+            "area_m2": AREA,
+            "I_m4": SECOND_MOMENT,
+            "rise_time_s": RISE_TIME,
+            "final_rate_rad_s": FINAL_RATE,
+        }
+    }
     started = time.perf_counter()
     print("1. integration, fast vs reference", flush=True)
     result["integration"] = integration(2 if quick else 5, 1 if quick else 2, steps)

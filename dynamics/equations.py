@@ -631,12 +631,7 @@ def frame_outputs_batch(
     n_all, jw, bqd, hqd = _velocity_terms_batch(terms, q, u, cfg, modal_rows=False)
     n_v, n_w = n_all[:, 0:3], n_all[:, 3:6]
     # M[0:3] u̇ = m v̇ − s × α + B q̈ ;  M[3:6] u̇ = s × v̇ + J α + H q̈
-    hub_f = (
-        terms.mass * v_rate
-        - np.cross(cfg.s, alpha)
-        + np.einsum("nai,ni->na", cfg.b, qdd)
-        + n_v
-    )
+    hub_f = terms.mass * v_rate - np.cross(cfg.s, alpha) + np.einsum("nai,ni->na", cfg.b, qdd) + n_v
     hub_t = (
         np.cross(cfg.s, v_rate)
         + np.einsum("nab,nb->na", cfg.j, alpha)
@@ -687,10 +682,7 @@ def _velocity_terms_batch(
     jdot = np.einsum("ni,niab->nab", qd, cfg.dj)  # Σ_i q̇_i ∂J/∂q_i
     jw = np.einsum("nab,nb->na", cfg.j, w)
     n_w = (
-        np.cross(cfg.s, wxv)
-        + np.cross(w, jw)
-        + np.einsum("nab,nb->na", jdot, w)
-        + np.cross(w, hqd)
+        np.cross(cfg.s, wxv) + np.cross(w, jw) + np.einsum("nab,nb->na", jdot, w) + np.cross(w, hqd)
     )
     if terms.motion_stiffness is not None:
         sqd = (qd @ _stacked(terms.motion_stiffness, 2)).reshape(qd.shape[0], 21, nu)

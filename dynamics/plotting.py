@@ -192,9 +192,7 @@ def hub_torque_figure(run: SceneRun) -> Figure:
         res = run.runs[theory].result
         torque = np.asarray(res.hub_torque)
         for c, ax in enumerate(axes):
-            ax.plot(
-                *decimate_for_plot(res.t, torque[:, c]), linewidth=1.2, **THEORY_STYLE[theory]
-            )
+            ax.plot(*decimate_for_plot(res.t, torque[:, c]), linewidth=1.2, **THEORY_STYLE[theory])
     unit = f"{units.force}·{units.length}"
     for c, ax in enumerate(axes):
         ax.set_ylabel(f"T_{c + 1} [{unit}]")

@@ -324,6 +324,7 @@ def simulate_prescribed(
         "n_modes": nu,
         "damping_ratio": zeta.tolist(),
     }
+
     def forces_at(tb: np.ndarray) -> np.ndarray | None:
         if modal_force is None:
             return None

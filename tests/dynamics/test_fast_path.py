@@ -185,7 +185,8 @@ def test_batched_equations_equal_per_instant():
             np.testing.assert_allclose(g[i], g1, rtol=1e-12, atol=1e-12)
             np.testing.assert_allclose(k[i], k1, rtol=1e-12, atol=1e-12)
             np.testing.assert_allclose(r[i], r1, rtol=1e-12, atol=1e-12)
-            for batched, single in zip(out, eqs.frame_outputs(terms, st, q[i], qd[i], qdd[i])):
+            single_out = eqs.frame_outputs(terms, st, q[i], qd[i], qdd[i])
+            for batched, single in zip(out, single_out, strict=True):
                 np.testing.assert_allclose(batched[i], single, rtol=1e-12, atol=1e-12)
             m1, f1 = eqs.mass_and_right_hand_side(terms, q[i], speeds[i])
             np.testing.assert_allclose(m_b[i], m1, rtol=1e-12, atol=1e-12)
