@@ -136,8 +136,8 @@ def generalized_alpha_linear(
 #: Up to this many modes :func:`generalized_alpha_affine` forms each step's
 #: (3ν × 3ν) affine map; above it the loop solves each step's ν × ν system
 #: with the batch-built matrices (measured crossover: benchmarks/dynamics_speed.py).
-AFFINE_MAX_MODES = 16
-_CHUNK_BYTES = 32 * 2**20
+AFFINE_MAX_MODES = 12
+_CHUNK_BYTES = 4 * 2**20
 
 
 def _step_matrices(g, k, h, par: GeneralizedAlphaParameters):
@@ -188,7 +188,7 @@ def generalized_alpha_affine(
     (``L_n [X_n | y_n] = [−coupling_n | r_n]``), then applied in a tight loop
     (ν ≤ :data:`AFFINE_MAX_MODES`).  With more modes forming Φ costs more
     than solving, so the loop solves ``L_n a_{n+1} = r_n − coupling_n x_n``
-    with the batch-built ``L_n``, ``coupling_n``, ``r_n``.  Matrices are built
+    with the batch-built ``L_n``, ``G_n``, ``K_n``, ``r_n``.  Matrices are built
     in chunks of steps (memory stays bounded for any step count).
 
     Parameters
@@ -222,7 +222,7 @@ def generalized_alpha_affine(
     steps = np.diff(times)
     t_f = times[1:] - par.alpha_f * steps
     affine = nu <= AFFINE_MAX_MODES
-    per_step = 8 * (nu * nu * (4 + (9 if affine else 0)) + 4 * nu)
+    per_step = 8 * (nu * nu * (13 if affine else 5) + 4 * nu)
     chunk = max(16, _CHUNK_BYTES // per_step)
     beta_h2 = par.beta * steps * steps
     gamma_h = par.gamma * steps
@@ -231,27 +231,41 @@ def generalized_alpha_affine(
         stop = min(nt - 1, start + chunk)
         h = steps[start:stop]
         g, k, r = system_batch(t_f[start:stop])
-        lhs, coupling = _step_matrices(g, k, h, par)
         if affine:
-            rhs = np.concatenate([-coupling, r[:, :, None]], axis=2)
-            sol = np.linalg.solve(lhs, rhs)  # (n, ν, 3ν+1): a_{n+1} = X x_n + y
             m = stop - start
             d = 3 * nu
-            # augmented maps [[Φ, c], [0, 1]] acting on (x, 1)
-            phi = np.zeros((m, d + 1, d + 1))
-            eye = np.eye(nu)
-            bh2 = beta_h2[start:stop, None, None]
-            gh = gamma_h[start:stop, None, None]
+            am, af = par.alpha_m, par.alpha_f
             hh = h[:, None, None]
-            phi[:, 0:nu, 0:nu] = eye
-            phi[:, 0:nu, nu : 2 * nu] = hh * eye
-            phi[:, 0:nu, 2 * nu : d] = hh * hh * (0.5 - par.beta) * eye
-            phi[:, nu : 2 * nu, nu : 2 * nu] = eye
-            phi[:, nu : 2 * nu, 2 * nu : d] = hh * (1.0 - par.gamma) * eye
-            phi[:, 0:nu, :] += bh2 * sol
-            phi[:, nu : 2 * nu, :] += gh * sol
+            lhs = (1.0 - af) * par.gamma * hh * g
+            lhs += ((1.0 - af) * par.beta) * (hh * hh) * k
+            lhs[:, range(nu), range(nu)] += 1.0 - am
+            # right-hand sides [−K, −(G + (1−α_f)h K), −(α_m U + (1−α_f)h(1−γ) G
+            # + (1−α_f)h²(½−β) K), r]  (_step_matrices, written into one buffer)
+            rhs = np.empty((m, nu, d + 1))
+            np.negative(k, out=rhs[:, :, 0:nu])
+            blk = rhs[:, :, nu : 2 * nu]
+            np.multiply(-(1.0 - af) * hh, k, out=blk)
+            blk -= g
+            blk = rhs[:, :, 2 * nu : d]
+            np.multiply(-(1.0 - af) * (0.5 - par.beta) * hh * hh, k, out=blk)
+            blk -= (1.0 - af) * (1.0 - par.gamma) * hh * g
+            blk[:, range(nu), range(nu)] -= am
+            rhs[:, :, d] = r
+            sol = np.linalg.solve(lhs, rhs)  # (m, ν, 3ν+1): a_{n+1} = X x_n + y
+            # augmented maps [[Φ, c], [0, 1]] acting on (x, 1): Φ = P + e ⊗ X with the
+            # predictor P = [[U, hU, h²(½−β)U], [0, U, h(1−γ)U], [0, 0, 0]], e = (βh², γh, 1)
+            phi = np.empty((m, d + 1, d + 1))
+            np.multiply(beta_h2[start:stop, None, None], sol, out=phi[:, 0:nu, :])
+            np.multiply(gamma_h[start:stop, None, None], sol, out=phi[:, nu : 2 * nu, :])
             phi[:, 2 * nu : d, :] = sol
+            phi[:, d, :] = 0.0
             phi[:, d, d] = 1.0
+            diag = np.arange(nu)
+            phi[:, diag, diag] += 1.0
+            phi[:, diag, nu + diag] += h[:, None]
+            phi[:, diag, 2 * nu + diag] += (h * h * (0.5 - par.beta))[:, None]
+            phi[:, nu + diag, nu + diag] += 1.0
+            phi[:, nu + diag, 2 * nu + diag] += (h * (1.0 - par.gamma))[:, None]
             xa = np.append(x, 1.0)
             states = []
             for step_map in list(phi):  # the tight loop: one small matvec per step
@@ -265,16 +279,23 @@ def generalized_alpha_affine(
         else:
             from scipy.linalg.lapack import dgesv
 
+            am, af = par.alpha_m, par.alpha_f
+            hh = h[:, None, None]
+            lhs = (1.0 - af) * (par.gamma * hh * g + par.beta * hh * hh * k)
+            lhs += (1.0 - am) * np.eye(nu)
             c_q = h * h * (0.5 - par.beta)
             c_v = h * (1.0 - par.gamma)
             for j in range(stop - start):
                 n = start + j
-                _, _, a_new, fail = dgesv(lhs[j], r[j] - coupling[j] @ x)
+                q, v, a = x[:nu], x[nu : 2 * nu], x[2 * nu :]
+                # r − K q_f − G v_f − α_m a  with the predictors at t_{n+1−α_f}
+                q_f = q + (1.0 - af) * (h[j] * v + c_q[j] * a)
+                v_f = v + (1.0 - af) * c_v[j] * a
+                _, _, a_new, fail = dgesv(lhs[j], r[j] - k[j] @ q_f - g[j] @ v_f - am * a)
                 if fail != 0:
                     raise np.linalg.LinAlgError(
                         f"generalized-α: singular step matrix at t = {times[n]:.6g}"
                     )
-                q, v, a = x[:nu], x[nu : 2 * nu], x[2 * nu :]
                 x = np.concatenate(
                     [
                         q + h[j] * v + c_q[j] * a + beta_h2[n] * a_new,
