@@ -17,6 +17,8 @@ off by one step shows as O(dt) = 1e-3 or more.
 from __future__ import annotations
 
 import dataclasses
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -25,8 +27,10 @@ from dynamics import equations as eqs
 from dynamics import integrators
 from dynamics.kinematics import frame_history
 from dynamics.motion import ConstantRates, FrameState, SpinUp, TabulatedMotion
+from dynamics.plotting import decimate_for_plot
 from dynamics.simulate import simulate_free, simulate_prescribed
 
+from . import _scene_models as helpers
 from . import beam_reference
 from .test_equations import _particle_body
 
@@ -191,3 +195,59 @@ def test_batched_equations_equal_per_instant():
             m1, f1 = eqs.mass_and_right_hand_side(terms, q[i], speeds[i])
             np.testing.assert_allclose(m_b[i], m1, rtol=1e-12, atol=1e-12)
             np.testing.assert_allclose(f_b[i], f1, rtol=1e-12, atol=1e-12)
+
+
+def test_decimated_plot_keeps_every_extreme():
+    # a chirp with isolated spikes and a NaN: the kept samples must contain the
+    # full curve's max and min, the NaN, both ends, and stay in time order
+    t = np.linspace(0.0, 10.0, 50_001)
+    y = np.sin(3.0 * t * t)
+    y[12_345], y[40_000], y[777] = 5.0, -7.0, np.nan
+    tk, yk = decimate_for_plot(t, y)
+    assert tk.shape[0] < 5_000
+    assert np.nanmax(yk) == 5.0 and np.nanmin(yk) == -7.0
+    assert np.isnan(yk).sum() == 1
+    assert tk[0] == t[0] and tk[-1] == t[-1] and np.all(np.diff(tk) > 0)
+    # every run of 53 samples keeps its own extremes (envelope at pixel resolution)
+    size = -(-t.shape[0] // 960)
+    for start in range(0, t.shape[0], size * 97):
+        run = y[start : start + size]
+        inside = (tk >= t[start]) & (tk <= t[min(start + size, t.shape[0]) - 1])
+        assert np.nanmax(yk[inside]) == np.nanmax(run)
+        assert np.nanmin(yk[inside]) == np.nanmin(run)
+    short_t, short_y = decimate_for_plot(t[:100], y[:100])
+    assert short_t.shape[0] == 100
+
+
+def test_run_no_plots_writes_results_without_matplotlib(tmp_path):
+    helpers.write_models(tmp_path)
+    scene = helpers.write_scene(
+        tmp_path,
+        """
+        [scene]
+        name = "no_plots"
+        model = "one_mode.h5"
+        duration = 1.0
+        [motion]
+        type = "constant"
+        velocity = [0, 0, 0]
+        angular_velocity = [0, 0, 0.5]
+        [integrator]
+        method = "generalized-alpha"
+        dt = 0.01
+        [[output.points]]
+        name = "tip"
+        position = [1.0, 0.0, 0.0]
+        """,
+    )
+    out = tmp_path / "out"
+    code = (
+        "import sys; from dynamics.cli import main; "
+        f"rc = main(['run', {str(scene)!r}, '-o', {str(out)!r}, '--no-plots']); "
+        "print('MPL' if 'matplotlib' in sys.modules else 'NOMPL'); sys.exit(rc)"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().endswith("NOMPL")
+    assert (out / "results.h5").is_file() and (out / "results.csv").is_file()
+    assert not list(out.glob("*.png"))
