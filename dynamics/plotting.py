@@ -38,8 +38,8 @@ _COMPONENTS = ("x", "y", "z")
 
 
 _FIGURE_WIDTH_IN = 8.0
-#: Samples per curve kept by :func:`decimate_for_plot`: two (min, max) per
-#: horizontal pixel of the 8 in × 120 dpi axes.
+#: Runs of samples :func:`decimate_for_plot` reduces a curve to (first, min and max of
+#: each): one per horizontal pixel of the 8 in × 120 dpi figure.
 _PLOT_BUCKETS = 960
 
 
