@@ -4,12 +4,17 @@
   for ``M(t) q̈ + G(t) q̇ + K(t) q = r(t)`` (the prescribed-motion modal
   system): one ν×ν linear solve per step, second-order accurate, high
   frequencies damped to the spectral radius ``rho_inf``.
+* :func:`generalized_alpha_affine` — the same scheme with every step's
+  matrices built in batch and the step written as an affine map of
+  ``(q, q̇, q̈)`` (stacked LAPACK solves, then a tight loop): the fast path.
 * :func:`implicit_midpoint` — fixed-step implicit midpoint rule for a
   nonlinear first-order system ``ẏ = f(t, y)`` (the free-motion equations),
   solved by Newton's method with a finite-difference Jacobian.  It is
   symplectic and conserves every quadratic invariant (here: the quaternion
   norm, and for a rigid body the kinetic energy and ``|H|``) to the Newton
   tolerance.
+* :func:`implicit_midpoint_newton` — the same rule with a caller-supplied
+  (vectorized) Jacobian and one LU factorization reused across steps.
 * :func:`solve_ivp_reference` — scipy's adaptive solvers (RK45, DOP853,
   Radau, BDF, LSODA) for reference solutions.
 
@@ -22,7 +27,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 __all__ = [
     "SCIPY_METHODS",
@@ -610,6 +614,8 @@ def solve_ivp_reference(
     """
     if method not in SCIPY_METHODS:
         raise ValueError(f"unknown scipy method {method!r}; use one of {SCIPY_METHODS}")
+    from scipy.integrate import solve_ivp  # only the adaptive methods need it
+
     sol = solve_ivp(
         fun,
         (0.0, t_end),

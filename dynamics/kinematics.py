@@ -18,6 +18,9 @@ and the inertia couple on a nodal rigid body with central inertia ``dI``,
 with ``A13..15 = α``, ``A16 = ω1ω2``, ``A17 = ω2ω3``, ``A18 = ω3ω1``,
 ``A19 = ω1² − ω2²``, ``A20 = ω2² − ω3²``, ``A21 = ω3² − ω1²`` (paper Eq. 35).
 Both expansions are exact identities (see :func:`unit_couple_sets`).
+
+:func:`frame_history` evaluates a prescribed motion at many instants at once
+(:class:`FrameHistory`), for the batched equations of the fast path.
 """
 
 from __future__ import annotations
