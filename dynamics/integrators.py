@@ -144,34 +144,6 @@ AFFINE_MAX_MODES = 12
 _CHUNK_BYTES = 4 * 2**20
 
 
-def _step_matrices(g, k, h, par: GeneralizedAlphaParameters):
-    """Per-step matrices of generalized-α for ``q̈ + G q̇ + K q = r`` (M = I).
-
-    With ``x_n = (q_n, v_n, a_n)`` the balance at ``t_{n+1−α_f}`` reads
-    ``L a_{n+1} = r − [K, G_v, G_a] x_n`` (see ``docs/performance.md``).
-
-    Returns
-    -------
-    lhs : (n, ν, ν)
-        ``L = (1−α_m) U + (1−α_f)(γ h G + β h² K)``.
-    coupling : (n, ν, 3ν)
-        ``[K, G + (1−α_f) h K, α_m U + (1−α_f) h (1−γ) G + (1−α_f) h² (½−β) K]``.
-    """
-    am, af, gamma, beta = par.alpha_m, par.alpha_f, par.gamma, par.beta
-    nu = g.shape[-1]
-    eye = np.eye(nu)
-    hh = h[:, None, None]
-    lhs = (1.0 - af) * (gamma * hh * g + beta * hh * hh * k)
-    lhs += (1.0 - am) * eye
-    coupling = np.empty((g.shape[0], nu, 3 * nu))
-    coupling[:, :, 0:nu] = k
-    coupling[:, :, nu : 2 * nu] = g + (1.0 - af) * hh * k
-    coupling[:, :, 2 * nu :] = (
-        am * eye + (1.0 - af) * hh * (1.0 - gamma) * g + (1.0 - af) * hh * hh * (0.5 - beta) * k
-    )
-    return lhs, coupling
-
-
 def generalized_alpha_affine(
     system_batch: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]],
     times: np.ndarray,
@@ -189,9 +161,12 @@ def generalized_alpha_affine(
         x_{n+1} = Φ_n x_n + c_n,
 
     ``Φ_n``, ``c_n`` from one stacked LAPACK solve per chunk of steps
-    (``L_n [X_n | y_n] = [−coupling_n | r_n]``), then applied in a tight loop
+    (``L_n [X_n | y_n] = [−C_n | r_n]`` with ``L_n = (1−α_m) U + (1−α_f)(γ h G_n
+    + β h² K_n)`` and the coupling ``C_n = [K_n, G_n + (1−α_f) h K_n, α_m U +
+    (1−α_f) h (1−γ) G_n + (1−α_f) h² (½−β) K_n]``; derivation in
+    ``docs/performance.md``), then applied in a tight loop
     (ν ≤ :data:`AFFINE_MAX_MODES`).  With more modes forming Φ costs more
-    than solving, so the loop solves ``L_n a_{n+1} = r_n − coupling_n x_n``
+    than solving, so the loop solves ``L_n a_{n+1} = r_n − C_n x_n``
     with the batch-built ``L_n``, ``G_n``, ``K_n``, ``r_n``.  Matrices are built
     in chunks of steps (memory stays bounded for any step count).
 
@@ -244,7 +219,7 @@ def generalized_alpha_affine(
             lhs += ((1.0 - af) * par.beta) * (hh * hh) * k
             lhs[:, range(nu), range(nu)] += 1.0 - am
             # right-hand sides [−K, −(G + (1−α_f)h K), −(α_m U + (1−α_f)h(1−γ) G
-            # + (1−α_f)h²(½−β) K), r]  (_step_matrices, written into one buffer)
+            # + (1−α_f)h²(½−β) K), r]: the coupling of a_{n+1} to x_n, in one buffer
             rhs = np.empty((m, nu, d + 1))
             np.negative(k, out=rhs[:, :, 0:nu])
             blk = rhs[:, :, nu : 2 * nu]

@@ -251,3 +251,14 @@ def test_run_no_plots_writes_results_without_matplotlib(tmp_path):
     assert proc.stdout.strip().endswith("NOMPL")
     assert (out / "results.h5").is_file() and (out / "results.csv").is_file()
     assert not list(out.glob("*.png"))
+
+
+def test_unknown_path_is_refused_with_the_choices():
+    from dynamics.errors import SceneError
+
+    model = _beam(1)
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
+    with pytest.raises(SceneError, match=r"unknown code path 'gpu'.*'fast', 'reference'"):
+        simulate_prescribed(model, motion, 1.0, path="gpu")
+    with pytest.raises(SceneError, match=r"unknown code path"):
+        simulate_free(model, 1.0, initial_speeds=[0.0] * 6, path="")
