@@ -154,6 +154,9 @@ method = "generalized-alpha"
 dt = {dt}
 rho_inf = 0.9
 
+[output]
+second_order = false  # the synthetic beam model carries no second-order point matrices
+
 [[output.points]]
 name = "tip"
 position = [{length}, 0.0, 0.0]

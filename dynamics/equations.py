@@ -536,9 +536,12 @@ def prescribed_modal_system_batch(
     d_mat[:, 1, 2] -= alpha[:, 0]
     d_mat[:, 2, 0] -= alpha[:, 1]
     d_mat[:, 2, 1] += alpha[:, 0]
-    # G_ij = 2 ω·g_ji + damping δ_ij
+    # G_ij = 2 ω·g_ji + damping δ_ij.  Coefficients that vanish at every instant
+    # (a spin about one axis excites 1 of the 3 ω and about 12 of the 30 A_k)
+    # are left out of the products: the same sums, a fraction of the work.
     g_t = np.swapaxes(terms.modal_cross_moment, 0, 1).reshape(nu * nu, 3)
-    g = 2.0 * (w @ g_t.T).reshape(n, nu, nu)
+    w_on = np.any(w != 0.0, axis=0)
+    g = 2.0 * (w[:, w_on] @ g_t[:, w_on].T).reshape(n, nu, nu)
     diag = np.arange(nu)
     g[:, diag, diag] += terms.damping
     coeff = d_mat.reshape(n, 9)
@@ -552,7 +555,8 @@ def prescribed_modal_system_batch(
             ],
             axis=1,
         )
-    k = (coeff @ terms.stiffness_basis).reshape(n, nu, nu)
+    on = np.any(coeff != 0.0, axis=0)
+    k = (coeff[:, on] @ terms.stiffness_basis[on]).reshape(n, nu, nu)
     k[:, diag, diag] += terms.stiffness
     r = -a0 @ terms.modal_momentum.T - alpha @ terms.modal_angular_momentum.T
     r = r - centripetal.reshape(n, 9) @ terms.modal_first_moment.reshape(nu, 9).T
