@@ -298,6 +298,12 @@ def _jacobian(fun, t: float, y: np.ndarray, f0: np.ndarray) -> np.ndarray:
     return jac
 
 
+def _not_converged(t: float, h: float) -> RuntimeError:
+    return RuntimeError(
+        f"implicit midpoint: Newton did not converge at t = {t:.6g} (step {h:.3g}); reduce dt"
+    )
+
+
 def implicit_midpoint(
     fun: Callable[[float, np.ndarray], np.ndarray],
     times: np.ndarray,
@@ -372,10 +378,7 @@ def implicit_midpoint(
                     jac = None
                 break
         else:
-            raise RuntimeError(
-                f"implicit midpoint: Newton did not converge at t = {times[step]:.6g} "
-                f"(step {h:.3g}); reduce dt"
-            )
+            raise _not_converged(float(times[step]), h)
         y[step + 1] = y_new
     return y, nfev
 
@@ -477,10 +480,7 @@ def implicit_midpoint_newton(
                     lu = None
                 break
         else:
-            raise RuntimeError(
-                f"implicit midpoint: Newton did not converge at t = {times[step]:.6g} "
-                f"(step {h:.3g}); reduce dt"
-            )
+            raise _not_converged(float(times[step]), h)
         y[step + 1] = y_new
     return y, nfev, njev
 
