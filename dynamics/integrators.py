@@ -4,12 +4,17 @@
   for ``M(t) q̈ + G(t) q̇ + K(t) q = r(t)`` (the prescribed-motion modal
   system): one ν×ν linear solve per step, second-order accurate, high
   frequencies damped to the spectral radius ``rho_inf``.
+* :func:`generalized_alpha_affine` — the same scheme with every step's
+  matrices built in batch and the step written as an affine map of
+  ``(q, q̇, q̈)`` (stacked LAPACK solves, then a tight loop): the fast path.
 * :func:`implicit_midpoint` — fixed-step implicit midpoint rule for a
   nonlinear first-order system ``ẏ = f(t, y)`` (the free-motion equations),
   solved by Newton's method with a finite-difference Jacobian.  It is
   symplectic and conserves every quadratic invariant (here: the quaternion
   norm, and for a rigid body the kinetic energy and ``|H|``) to the Newton
   tolerance.
+* :func:`implicit_midpoint_newton` — the same rule with a caller-supplied
+  (vectorized) Jacobian and one LU factorization reused across steps.
 * :func:`solve_ivp_reference` — scipy's adaptive solvers (RK45, DOP853,
   Radau, BDF, LSODA) for reference solutions.
 
@@ -22,14 +27,16 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 __all__ = [
     "SCIPY_METHODS",
     "GeneralizedAlphaParameters",
     "generalized_alpha_parameters",
     "generalized_alpha_linear",
+    "generalized_alpha_affine",
+    "AFFINE_MAX_MODES",
     "implicit_midpoint",
+    "implicit_midpoint_newton",
     "cayley_attitude",
     "cayley_position",
     "solve_ivp_reference",
@@ -130,6 +137,156 @@ def generalized_alpha_linear(
     return q, v, a
 
 
+#: Up to this many modes :func:`generalized_alpha_affine` forms each step's
+#: (3ν × 3ν) affine map; above it the loop solves each step's ν × ν system
+#: with the batch-built matrices (measured crossover: benchmarks/dynamics_speed.py).
+AFFINE_MAX_MODES = 12
+_CHUNK_BYTES = 4 * 2**20
+
+
+def generalized_alpha_affine(
+    system_batch: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]],
+    times: np.ndarray,
+    q0: np.ndarray,
+    qdot0: np.ndarray,
+    rho_inf: float = 0.9,
+    *,
+    keep: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Generalized-α for ``q̈ + G(t) q̇ + K(t) q = r(t)`` with all steps built in batch.
+
+    The same scheme as :func:`generalized_alpha_linear` (with M = U), written
+    as an affine map of the state ``x_n = (q_n, q̇_n, q̈_n)``::
+
+        x_{n+1} = Φ_n x_n + c_n,
+
+    ``Φ_n``, ``c_n`` from one stacked LAPACK solve per chunk of steps
+    (``L_n [X_n | y_n] = [−C_n | r_n]`` with ``L_n = (1−α_m) U + (1−α_f)(γ h G_n
+    + β h² K_n)`` and the coupling ``C_n = [K_n, G_n + (1−α_f) h K_n, α_m U +
+    (1−α_f) h (1−γ) G_n + (1−α_f) h² (½−β) K_n]``; derivation in
+    ``docs/performance.md``), then applied in a tight loop
+    (ν ≤ :data:`AFFINE_MAX_MODES`).  With more modes forming Φ costs more
+    than solving, so the loop solves ``L_n a_{n+1} = r_n − C_n x_n``
+    with the batch-built ``L_n``, ``G_n``, ``K_n``, ``r_n``.  Matrices are built
+    in chunks of steps (memory stays bounded for any step count).
+
+    Parameters
+    ----------
+    system_batch : callable ``t (n,) -> (G (n, ν, ν), K (n, ν, ν), r (n, ν))``
+        The system at many times (M = U).
+    times : (nt,) array
+        Step times (any spacing), starting at the initial time.
+    q0, qdot0 : (ν,) arrays
+    rho_inf : float
+    keep : (m,) int array or None
+        Indices of ``times`` whose states are returned (default all).
+
+    Returns
+    -------
+    q, qdot, qddot : (m, ν) arrays
+        At ``times[keep]``.
+    """
+    par = generalized_alpha_parameters(rho_inf)
+    times = np.asarray(times, dtype=float)
+    nt = times.shape[0]
+    nu = q0.shape[0]
+    keep = np.arange(nt) if keep is None else np.asarray(keep, dtype=int)
+    out = np.empty((keep.shape[0], 3 * nu))
+    g0, k0, r0 = system_batch(times[:1])
+    x = np.concatenate([q0, qdot0, r0[0] - g0[0] @ qdot0 - k0[0] @ q0])
+    slot = np.full(nt, -1)
+    slot[keep] = np.arange(keep.shape[0])
+    if slot[0] >= 0:
+        out[slot[0]] = x
+    steps = np.diff(times)
+    t_f = times[1:] - par.alpha_f * steps
+    affine = nu <= AFFINE_MAX_MODES
+    per_step = 8 * (nu * nu * (13 if affine else 5) + 4 * nu)
+    chunk = max(16, _CHUNK_BYTES // per_step)
+    beta_h2 = par.beta * steps * steps
+    gamma_h = par.gamma * steps
+    # predictor parts of the map: q + h v + h²(½−β) a ; v + h(1−γ) a
+    for start in range(0, nt - 1, chunk):
+        stop = min(nt - 1, start + chunk)
+        h = steps[start:stop]
+        g, k, r = system_batch(t_f[start:stop])
+        if affine:
+            m = stop - start
+            d = 3 * nu
+            am, af = par.alpha_m, par.alpha_f
+            hh = h[:, None, None]
+            lhs = (1.0 - af) * par.gamma * hh * g
+            lhs += ((1.0 - af) * par.beta) * (hh * hh) * k
+            lhs[:, range(nu), range(nu)] += 1.0 - am
+            # right-hand sides [−K, −(G + (1−α_f)h K), −(α_m U + (1−α_f)h(1−γ) G
+            # + (1−α_f)h²(½−β) K), r]: the coupling of a_{n+1} to x_n, in one buffer
+            rhs = np.empty((m, nu, d + 1))
+            np.negative(k, out=rhs[:, :, 0:nu])
+            blk = rhs[:, :, nu : 2 * nu]
+            np.multiply(-(1.0 - af) * hh, k, out=blk)
+            blk -= g
+            blk = rhs[:, :, 2 * nu : d]
+            np.multiply(-(1.0 - af) * (0.5 - par.beta) * hh * hh, k, out=blk)
+            blk -= (1.0 - af) * (1.0 - par.gamma) * hh * g
+            blk[:, range(nu), range(nu)] -= am
+            rhs[:, :, d] = r
+            sol = np.linalg.solve(lhs, rhs)  # (m, ν, 3ν+1): a_{n+1} = X x_n + y
+            # augmented maps [[Φ, c], [0, 1]] acting on (x, 1): Φ = P + e ⊗ X with the
+            # predictor P = [[U, hU, h²(½−β)U], [0, U, h(1−γ)U], [0, 0, 0]], e = (βh², γh, 1)
+            phi = np.empty((m, d + 1, d + 1))
+            np.multiply(beta_h2[start:stop, None, None], sol, out=phi[:, 0:nu, :])
+            np.multiply(gamma_h[start:stop, None, None], sol, out=phi[:, nu : 2 * nu, :])
+            phi[:, 2 * nu : d, :] = sol
+            phi[:, d, :] = 0.0
+            phi[:, d, d] = 1.0
+            diag = np.arange(nu)
+            phi[:, diag, diag] += 1.0
+            phi[:, diag, nu + diag] += h[:, None]
+            phi[:, diag, 2 * nu + diag] += (h * h * (0.5 - par.beta))[:, None]
+            phi[:, nu + diag, nu + diag] += 1.0
+            phi[:, nu + diag, 2 * nu + diag] += (h * (1.0 - par.gamma))[:, None]
+            xa = np.append(x, 1.0)
+            states = []
+            for step_map in list(phi):  # the tight loop: one small matvec per step
+                xa = step_map.dot(xa)
+                states.append(xa)
+            block = np.array(states)[:, :d]
+            x = block[-1].copy()
+            rows = slot[start + 1 : stop + 1]
+            mine = rows >= 0
+            out[rows[mine]] = block[mine]
+        else:
+            from scipy.linalg.lapack import dgesv
+
+            am, af = par.alpha_m, par.alpha_f
+            hh = h[:, None, None]
+            lhs = (1.0 - af) * (par.gamma * hh * g + par.beta * hh * hh * k)
+            lhs += (1.0 - am) * np.eye(nu)
+            c_q = h * h * (0.5 - par.beta)
+            c_v = h * (1.0 - par.gamma)
+            for j in range(stop - start):
+                n = start + j
+                q, v, a = x[:nu], x[nu : 2 * nu], x[2 * nu :]
+                # r − K q_f − G v_f − α_m a  with the predictors at t_{n+1−α_f}
+                q_f = q + (1.0 - af) * (h[j] * v + c_q[j] * a)
+                v_f = v + (1.0 - af) * c_v[j] * a
+                _, _, a_new, fail = dgesv(lhs[j], r[j] - k[j] @ q_f - g[j] @ v_f - am * a)
+                if fail != 0:
+                    raise np.linalg.LinAlgError(
+                        f"generalized-α: singular step matrix at t = {times[n]:.6g}"
+                    )
+                x = np.concatenate(
+                    [
+                        q + h[j] * v + c_q[j] * a + beta_h2[n] * a_new,
+                        v + c_v[j] * a + gamma_h[n] * a_new,
+                        a_new,
+                    ]
+                )
+                if slot[n + 1] >= 0:
+                    out[slot[n + 1]] = x
+    return out[:, 0:nu], out[:, nu : 2 * nu], out[:, 2 * nu :]
+
+
 def _jacobian(fun, t: float, y: np.ndarray, f0: np.ndarray) -> np.ndarray:
     n = y.shape[0]
     jac = np.empty((n, n))
@@ -139,6 +296,12 @@ def _jacobian(fun, t: float, y: np.ndarray, f0: np.ndarray) -> np.ndarray:
         yp[i] += step
         jac[:, i] = (fun(t, yp) - f0) / step
     return jac
+
+
+def _not_converged(t: float, h: float) -> RuntimeError:
+    return RuntimeError(
+        f"implicit midpoint: Newton did not converge at t = {t:.6g} (step {h:.3g}); reduce dt"
+    )
 
 
 def implicit_midpoint(
@@ -215,12 +378,111 @@ def implicit_midpoint(
                     jac = None
                 break
         else:
-            raise RuntimeError(
-                f"implicit midpoint: Newton did not converge at t = {times[step]:.6g} "
-                f"(step {h:.3g}); reduce dt"
-            )
+            raise _not_converged(float(times[step]), h)
         y[step + 1] = y_new
     return y, nfev
+
+
+def implicit_midpoint_newton(
+    fun: Callable[[float, np.ndarray], np.ndarray],
+    jacobian: Callable[[float, np.ndarray], np.ndarray],
+    times: np.ndarray,
+    y0: np.ndarray,
+    *,
+    tol: float = 1e-12,
+    max_iter: int = 12,
+) -> tuple[np.ndarray, int, int]:
+    """Implicit midpoint rule with a supplied Jacobian and a reused LU factorization.
+
+    The same scheme and convergence test as :func:`implicit_midpoint`; the
+    work per step is cut by (i) the Jacobian ``∂f/∂y`` from ``jacobian``
+    (the caller evaluates it in one vectorized call) at the midpoint of the
+    predicted step, (ii) one LU factorization of ``U − (h/2) J`` kept across
+    iterations and steps while Newton converges in at most 4 iterations
+    (refreshed when it needs more; a step where the kept factorization fails
+    is redone by full Newton from the predictor, the Jacobian at each
+    iterate), and (iii) the start of each step's iteration extrapolated
+    from the previous step (no extra ``fun`` call for a predictor).
+
+    Parameters
+    ----------
+    fun : callable ``(t, y) -> ẏ``
+    jacobian : callable ``(t, y) -> (n, n)``
+        ``∂f/∂y`` at (t, y); any accuracy that lets Newton converge (the
+        converged answer does not depend on it).
+    times : (nt,) array
+    y0 : (n,) array
+    tol : float
+        Convergence when ``max|Δy| ≤ tol · max(1, |y|)``.
+    max_iter : int
+
+    Returns
+    -------
+    y : (nt, n) array
+    n_evaluations : int
+        Calls of ``fun``.
+    n_jacobians : int
+        Calls of ``jacobian`` (= LU factorizations).
+
+    Raises
+    ------
+    RuntimeError
+        If Newton's method does not converge (reduce the step).
+    """
+    from scipy.linalg import lu_factor, lu_solve
+
+    nt = times.shape[0]
+    n = y0.shape[0]
+    y = np.empty((nt, n))
+    y[0] = y0
+    nfev = 0
+    njev = 0
+    eye = np.eye(n)
+    lu = None
+    lu_h = None
+    for step in range(nt - 1):
+        h = float(times[step + 1] - times[step])
+        tm = float(times[step]) + 0.5 * h
+        y_old = y[step]
+        scale = max(1.0, float(np.max(np.abs(y_old))))
+        if step == 0:
+            start = y_old + h * fun(tm, y_old)
+            nfev += 1
+        elif step == 1:
+            start = 2.0 * y_old - y[step - 1]
+        else:  # quadratic extrapolation through the last three (uniform) steps
+            start = 3.0 * (y_old - y[step - 1]) + y[step - 2]
+        y_new = start.copy()
+        for attempt in range(2):
+            if attempt == 1:
+                y_new = start.copy()
+            if lu is None or attempt == 1 or abs(h - lu_h) > 1e-9 * h:
+                # the residual's Jacobian is U − (h/2) ∂f/∂y at the midpoint
+                lu = lu_factor(eye - 0.5 * h * jacobian(tm, 0.5 * (y_old + y_new)))
+                lu_h = h
+                njev += 1
+            converged = False
+            n_iter = 0
+            for _ in range(max_iter):
+                n_iter += 1
+                if attempt == 1 and n_iter > 1:  # full Newton: Jacobian at each iterate
+                    lu = lu_factor(eye - 0.5 * h * jacobian(tm, 0.5 * (y_old + y_new)))
+                    njev += 1
+                res = y_new - y_old - h * fun(tm, 0.5 * (y_old + y_new))
+                nfev += 1
+                delta = lu_solve(lu, -res, check_finite=False)
+                y_new += delta
+                if np.max(np.abs(delta)) <= tol * scale:
+                    converged = True
+                    break
+            if converged:
+                if n_iter > 4:
+                    lu = None
+                break
+        else:
+            raise _not_converged(float(times[step]), h)
+        y[step + 1] = y_new
+    return y, nfev, njev
 
 
 def cayley_attitude(
@@ -327,6 +589,8 @@ def solve_ivp_reference(
     """
     if method not in SCIPY_METHODS:
         raise ValueError(f"unknown scipy method {method!r}; use one of {SCIPY_METHODS}")
+    from scipy.integrate import solve_ivp  # only the adaptive methods need it
+
     sol = solve_ivp(
         fun,
         (0.0, t_end),
