@@ -214,7 +214,7 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
     import time
 
     from dynamics.simulate import simulate_prescribed
-    from preprocess.fidelity import choose_fidelity
+    from preprocess.auto.fidelity import choose_fidelity
 
     start = time.perf_counter()
     choice = choose_fidelity(
@@ -230,7 +230,7 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
         "mesh": level,
         "n_dofs": int(choice.report.n_dofs),
         "n_modes": int(model.n_modes),
-        "n_vibration_modes": int(model.metadata.get("n_vibration_modes", model.n_modes)),
+        "n_vibration_modes": model.n_vibration_modes,
         "static_correction": [
             x for x in str(model.metadata.get("static_correction_sets", "")).split(",") if x
         ],
@@ -350,17 +350,16 @@ def _warm_up(scene: Scene) -> None:
 
 def _frequency_convergence(scene: Scene) -> list[dict]:
     """ω₁, ω₂ and the cell count on each of ``scene.convergence_meshes`` (meshed once each)."""
+    from preprocess.family import discretize
     from preprocess.mesh import mesh_body
-    from preprocess.modes import compute_modes
-    from preprocess.pipeline import solid_eigenproblem
+    from preprocess.modal import compute_modes
     from preprocess.spec import ModesSpec
 
     rows = []
     for kwargs in scene.convergence_meshes:
         spec = scene.spec(kwargs, 2)
         body = mesh_body(spec.mesh, spec.clamp)
-        stiffness, mass, momentum_rows = solid_eigenproblem(spec, body)
-        omega = compute_modes(stiffness, mass, ModesSpec(count=2), momentum_rows).omega
+        omega = compute_modes(discretize(spec, body), ModesSpec(count=2)).omega
         rows.append(
             {
                 "mesh": kwargs,
@@ -799,7 +798,7 @@ def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], 
         f'**`fidelity = "auto"`** (issue 7, tolerance {AUTO_TOLERANCE:.0%}) is timed from the',
         "spec to the finished simulation: its preprocessing is the whole `choose_fidelity` call",
         "(motion sampling, the mesh study, the one model build). Auto chooses the mesh itself",
-        "(`preprocess.mesh_study`): for the plate's `[mesh] size` gmsh remeshes the CAD, for",
+        "(`preprocess.auto.mesh_study`): for the plate's `[mesh] size` gmsh remeshes the CAD, for",
         "the cantilever's structured script the `[mesh] density_parameters` (its element",
         "counts) are scaled together. Modes on two probe meshes give a Richardson estimate",
         "e(N) of the frequency error relative to the *converged* solution, and the coarsest",

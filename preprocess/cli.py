@@ -17,11 +17,13 @@ _SUBCOMMANDS = ("build", "inspect", "reference", "mesh-check", "mesh-convergence
 
 
 def _build(args: argparse.Namespace) -> int:
+    from .family import require_family
     from .pipeline import build_model
     from .report import summary_table
     from .spec import load_spec
 
     spec = load_spec(args.spec)
+    require_family(spec)  # a solid spec without DOLFINx: one line, before any work
     output = args.output or f"{spec.name}.h5"
     print(f"preprocess {args.spec} -> {output}", file=sys.stderr)
     load_sets, reason = None, ""
@@ -69,7 +71,7 @@ def _inspect(args: argparse.Namespace) -> int:
 def _mesh_check(args: argparse.Namespace) -> int:
     from dynamics.errors import InputError
 
-    from .mesh_study import choose_mesh, resizable
+    from .auto.mesh_study import choose_mesh, resizable
     from .spec import load_spec, parameter_values
 
     if not 0 < args.tolerance < 1:
@@ -109,7 +111,7 @@ def _mesh_check(args: argparse.Namespace) -> int:
 
 
 def _mesh_convergence(args: argparse.Namespace) -> int:
-    from .mesh_study import convergence_table
+    from .auto.mesh_study import convergence_table
     from .spec import load_spec
 
     spec = load_spec(args.spec)
@@ -148,7 +150,7 @@ def _checked_cutoff(args: argparse.Namespace) -> float:
     if args.scene:
         from dynamics.scene import load_scene_motion
 
-        from .fidelity import mode_cutoff
+        from .auto.fidelity import mode_cutoff
 
         motion, duration = load_scene_motion(args.scene)
         cutoff, why = mode_cutoff(motion, duration)
@@ -164,7 +166,7 @@ def _checked_cutoff(args: argparse.Namespace) -> float:
 
 
 def _reference(args: argparse.Namespace) -> int:
-    from .reference_scene import load_reference_scene, run_reference_scene, write_reference
+    from .reference.scene import load_reference_scene, run_reference_scene, write_reference
 
     scene = load_reference_scene(args.scene, dt=args.dt)
     print(

@@ -21,9 +21,10 @@ from preprocess.external import STATUS_NO_STRESS, main
 @pytest.fixture()
 def tet_box(tmp_path, box_spec_dict):
     """A P1-tetrahedron box: native model, and its K, M, nodes, cells, clamp on disk."""
-    from preprocess import fem, forms, mesh
-    from preprocess.invariants import petsc_to_scipy
+    from preprocess import mesh
     from preprocess.pipeline import build_model
+    from preprocess.solid import fem, forms
+    from preprocess.solid.invariants import petsc_to_scipy
     from preprocess.spec import spec_from_dict
 
     data = copy.deepcopy(box_spec_dict)

@@ -22,7 +22,7 @@ The choices and the reasoning behind them:
    truncation error of :mod:`preprocess.truncation`).
 4. **Mesh** — chosen *before* the one model build wherever the spec says how to
    resize its mesh (``[mesh] size``, ``elements_per_feature`` or a script's
-   ``density_parameters`` / ``size_parameters``; :mod:`preprocess.mesh_study`): the
+   ``density_parameters`` / ``size_parameters``; :mod:`preprocess.auto.mesh_study`): the
    modes below ω_c on two probe meshes (scales 1/2, 1/4, … of the spec's) give a
    Richardson estimate e(N) ≈ c N^{−q} (q from the element families: 2p/3 for
    solids of degree p, 1 for shells, 4 for beams) of the relative frequency error of
@@ -49,8 +49,10 @@ from dynamics.kinematics import load_coefficients
 from dynamics.model import LOAD_SET_NAMES
 from dynamics.pruning import active_from_coefficients
 
+from ..discretization import family_traits
+from ..spec import ModesSpec, PreprocessSpec
 from .mesh_study import choose_mesh, mesh_error_estimate, resizable
-from .spec import ModesSpec, PreprocessSpec
+from .stiffened_truncation import quasi_static_difference, stiffening_share
 
 __all__ = [
     "FidelityChoice",
@@ -210,6 +212,58 @@ def excited_modes(
     return np.nonzero(excited)[0]
 
 
+#: Largest number of basis doublings of the stiffened-truncation check.
+_MAX_BASIS_DOUBLINGS = 3
+
+
+def _check_stiffened_truncation(
+    build, spec, report, table, motion, duration, coefficients, tolerance, reasons
+):
+    """Grow the basis (doubling the vibration modes) until the stiffened quasi-static
+    response agrees with that of a basis twice as large within half the tolerance
+    (:mod:`.stiffened_truncation`); skipped where stiffening moves no kept ω² by more
+    than the tolerance."""
+    from dynamics.errors import InputError
+
+    share = stiffening_share(report.model, coefficients)
+    if share <= tolerance:
+        reasons.append(
+            f"modes: motion stiffening shifts no kept ω² by more than {share:.2%} → the "
+            "unstiffened truncation criteria suffice"
+        )
+        return spec, report
+    for _ in range(_MAX_BASIS_DOUBLINGS):
+        nu = report.model.n_vibration_modes
+        larger_modes = ModesSpec(count=max(2 * nu, nu + 4))
+        try:
+            larger_spec, larger = build(larger_modes, table)
+        except InputError as exc:
+            reasons.append(
+                f"modes: WARNING — the stiffened truncation could not be checked ({exc})"
+            )
+            return spec, report
+        diff = quasi_static_difference(report.model, larger.model, motion, duration)
+        n_larger = larger.model.n_vibration_modes
+        if diff <= 0.5 * tolerance or n_larger <= nu:
+            reasons.append(
+                f"modes: with motion stiffness (up to {share:.3g}·ω² on a kept mode) the "
+                f"quasi-static response on {nu} vibration modes is within {diff:.2%} of that "
+                f"on {n_larger} (≤ half the tolerance)"
+            )
+            return spec, report
+        reasons.append(
+            f"modes: with motion stiffness the quasi-static response on {nu} vibration modes "
+            f"differs by {diff:.2%} from that on {n_larger} (> half the tolerance) → "
+            f"{n_larger} modes"
+        )
+        spec, report = larger_spec, larger
+    reasons.append(
+        f"modes: WARNING — the stiffened truncation did not converge in "
+        f"{_MAX_BASIS_DOUBLINGS} doublings; the tolerance is not guaranteed"
+    )
+    return spec, report
+
+
 def choose_fidelity(
     spec: PreprocessSpec,
     motion,
@@ -253,7 +307,7 @@ def choose_fidelity(
     """
     from dynamics.errors import InputError
 
-    from .pipeline import build_model
+    from ..pipeline import build_model
 
     reasons: list[str] = []
     samples = sample_motion(motion, duration)
@@ -263,7 +317,7 @@ def choose_fidelity(
     cutoff, why = mode_cutoff(motion, duration, samples)
     reasons.append(why)
     below = ModesSpec(count=None, max_frequency_hz=cutoff / (2 * np.pi))
-    structural = bool(spec.groups)
+    traits = family_traits(spec)
     load_sets_table = dict(spec.load_sets)
     mesh_choice = None
     if check_mesh and resizable(spec):
@@ -283,7 +337,7 @@ def choose_fidelity(
             quiet=True,
             load_sets=load_sets,
             load_set_reason="A_k = 0 throughout the scene",
-            static_correction_tolerance=None if structural else tolerance,
+            static_correction_tolerance=tolerance,
             body=None if mesh_choice is None else mesh_choice.body,
             output_points=output_points,
         )
@@ -293,7 +347,7 @@ def choose_fidelity(
     except InputError:
         chosen_spec, report = build(ModesSpec(count=1), load_sets_table)
         reasons.append("no mode lies below ω_c: keeping the first one")
-    n_vibration = int(report.model.metadata.get("n_vibration_modes", report.model.n_modes))
+    n_vibration = report.model.n_vibration_modes
     omega = report.model.omega
     reasons.append(f"modes: {n_vibration} below ω_c (never splitting a repeated pair)")
     sets = [s for s in str(report.model.metadata.get("static_correction_sets", "")).split(",") if s]
@@ -303,11 +357,11 @@ def choose_fidelity(
             + ", ".join(sets)
             + f" (their static responses are missed by more than {tolerance:.1%})"
         )
-    elif not structural:
+    else:
         reasons.append("no static correction needed (every excited set within tolerance)")
     rotary_share = float(report.checks.get("rotary_modal_mass_max", 0.0))
-    if not structural:
-        reasons.append("load sets: solid elements carry no rotary inertia → the 12 force sets")
+    if not traits.has_couple_sets:
+        reasons.append(f"load sets: {traits.elements} carry no rotary inertia → the 12 force sets")
     elif "count" in load_sets_table:
         reasons.append(f"load sets: {load_sets_table['count']} as the spec forces")
     else:
@@ -320,21 +374,25 @@ def choose_fidelity(
         )
         if count == 12:
             chosen_spec, report = build(below, load_sets_table)
+    chosen_spec, report = _check_stiffened_truncation(
+        build,
+        chosen_spec,
+        report,
+        load_sets_table,
+        motion,
+        duration,
+        samples[1],
+        tolerance,
+        reasons,
+    )
     # keep only modes the scene can excite (directly or by coupling)
     keep = excited_modes(
         report.model, np.abs(samples[1]).max(axis=0), np.abs(samples[2]).max(axis=0)
     )
     if keep.size < report.model.n_modes:
         dropped = report.model.n_modes - keep.size
-        correction_flags = str(report.model.metadata.get("static_correction_modes", ""))
-        old = [str(i + 1) for i in keep]
-        model = report.model.select_modes(keep)
-        model.metadata["static_correction_modes"] = ",".join(
-            str(new + 1) for new, o in enumerate(old) if o in correction_flags.split(",")
-        )
-        n_vibration = int(
-            keep.size - len([x for x in model.metadata["static_correction_modes"].split(",") if x])
-        )
+        model = report.model.select_modes(keep)  # maps the static-correction indices
+        n_vibration = model.n_vibration_modes
         model.metadata["n_vibration_modes"] = n_vibration
         report.model = model
         reasons.append(
@@ -342,10 +400,7 @@ def choose_fidelity(
             f"{n_vibration} vibration modes"
         )
     vibration = [
-        i
-        for i in range(report.model.n_modes)
-        if str(i + 1)
-        not in str(report.model.metadata.get("static_correction_modes", "")).split(",")
+        i for i in range(report.model.n_modes) if i not in report.model.static_correction_modes
     ]
     mesh_error = None
     if mesh_choice is not None:
