@@ -8,7 +8,7 @@ instead of showing a traceback.
 
 from __future__ import annotations
 
-__all__ = ["FlexbodyError", "ModelFileError", "SceneError", "InputError"]
+__all__ = ["FlexbodyError", "ModelFileError", "SceneError", "InputError", "OutputPathError"]
 
 
 class FlexbodyError(Exception):
@@ -25,3 +25,7 @@ class SceneError(FlexbodyError):
 
 class InputError(FlexbodyError):
     """Invalid input to preprocessing (mesh, material, spec)."""
+
+
+class OutputPathError(FlexbodyError):
+    """An output path is unusable or would overwrite an input (checked before any work)."""

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +21,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .atomic import remove_stale_temporaries, temporary_path
 from .errors import ModelFileError
 
 __all__ = [
@@ -37,6 +37,8 @@ __all__ = [
     "angular_momentum_from_first_moment",
     "STATUS_COMPUTED",
     "STATUS_NO_ROTARY",
+    "SYMMETRY_TOLERANCE",
+    "motion_stiffness_asymmetry",
 ]
 
 FORMAT_NAME = "flexbody-model"
@@ -407,6 +409,135 @@ _DATASETS: dict[str, str] = {
 _REQUIRED = (*_DATASETS, "/inertia/m", "/motion_stiffness/status")
 
 
+#: Relative asymmetry ``max|S − Sᵀ| / max|S|`` above which a file's S⁽ᵏ⁾ is refused.
+#: ``S⁽ᵏ⁾ = Φᵀ K_G⁽ᵏ⁾ Φ`` with symmetric ``K_G`` is symmetric up to round-off of
+#: the assembly and projection, which is ~1e-12 relative in double precision.
+SYMMETRY_TOLERANCE = 1e-8
+
+
+def motion_stiffness_asymmetry(stiffness: np.ndarray) -> np.ndarray:
+    """Relative asymmetry of each ``S⁽ᵏ⁾``.
+
+    Parameters
+    ----------
+    stiffness : (21, ν, ν) ndarray
+        The motion-stiffness matrices.
+
+    Returns
+    -------
+    (21,) ndarray
+        ``max|S − Sᵀ| / max|S|`` per load set; 0 where ``S⁽ᵏ⁾`` is all zeros.
+    """
+    s = np.asarray(stiffness, dtype=float)
+    if s.shape[1] == 0:
+        return np.zeros(s.shape[0])
+    scale = np.max(np.abs(s), axis=(1, 2))
+    skew = np.max(np.abs(s - np.transpose(s, (0, 2, 1))), axis=(1, 2))
+    return np.divide(skew, scale, out=np.zeros_like(skew), where=scale > 0)
+
+
+def _numeric(path: Path, dataset, shape: tuple[int | None, ...]) -> np.ndarray:
+    """A dataset's values as float64 after checking dtype and shape, naming the dataset."""
+    name = dataset.name
+    kind = dataset.dtype.kind
+    if kind not in "fiu":
+        what = {
+            "S": "strings",
+            "O": "strings or objects",
+            "U": "strings",
+            "c": "complex numbers",
+            "b": "booleans",
+            "V": "a compound type",
+        }.get(kind, f"dtype {dataset.dtype}")
+        raise ModelFileError(
+            f"{path}: dataset {name!r} holds {what} (dtype {dataset.dtype}), expected real "
+            "numbers (float64); fix: rebuild the model with preprocess"
+        )
+    actual = tuple(dataset.shape)
+    if len(actual) != len(shape) or any(
+        want is not None and want != got for want, got in zip(shape, actual, strict=False)
+    ):
+        want = "(" + ", ".join("·" if s is None else str(s) for s in shape) + ")"
+        raise ModelFileError(
+            f"{path}: dataset {name!r} has shape {actual}, expected {want}; fix: rebuild the "
+            "model with preprocess"
+        )
+    values = np.asarray(dataset[()], dtype=float)
+    if not np.all(np.isfinite(values)):
+        raise ModelFileError(f"{path}: dataset {name!r} contains NaN or Inf")
+    return values
+
+
+def _checked_datasets(path: Path, f) -> dict[str, np.ndarray]:
+    """Every array of the schema, dtype and shape checked; S⁽ᵏ⁾ and J symmetric."""
+    for dset in ("/mesh/nodes", "/modes/omega"):
+        if not isinstance(f[dset], h5py.Dataset):
+            raise ModelFileError(f"{path}: {dset!r} is a group, expected a dataset")
+    n = f["/mesh/nodes"].shape[0] if len(f["/mesh/nodes"].shape) == 2 else None
+    nu = f["/modes/omega"].shape[0] if len(f["/modes/omega"].shape) == 1 else None
+    shapes = {
+        "/mesh/nodes": (None, 3),
+        "/modes/omega": (None,),
+        "/modes/phi": (n, 3, nu),
+        "/modes/psi": (n, 3, nu),
+        "/inertia/c": (3,),
+        "/inertia/J": (3, 3),
+        "/inertia/C": (nu, 3),
+        "/inertia/Gamma": (nu, 3),
+        "/inertia/D": (nu, 3, 3),
+        "/inertia/E": (nu, nu, 3, 3),
+        "/inertia/g": (nu, nu, 3),
+        "/motion_stiffness/S": (N_LOAD_SETS, nu, nu),
+        "/loads/modal_forcing": (nu, N_LOAD_SETS),
+    }
+    values = {}
+    for dset, attr in _DATASETS.items():
+        if not isinstance(f[dset], h5py.Dataset):
+            raise ModelFileError(f"{path}: {dset!r} is a group, expected a dataset")
+        values[attr] = _numeric(path, f[dset], shapes[dset])
+    omega = values["omega"]
+    if np.any(omega < 0) or np.any(np.diff(omega) < 0):
+        raise ModelFileError(
+            f"{path}: dataset '/modes/omega' must be non-negative and ascending, got "
+            f"{np.array2string(omega[:8], precision=6)}; fix: rebuild the model with preprocess"
+        )
+    asymmetry = motion_stiffness_asymmetry(values["motion_stiffness"])
+    for k in np.nonzero(asymmetry > SYMMETRY_TOLERANCE)[0][:1]:
+        raise ModelFileError(
+            f"{path}: dataset '/motion_stiffness/S' set {k + 1} ({LOAD_SET_NAMES[k]}) is not "
+            f"symmetric: max|S − Sᵀ|/max|S| = {asymmetry[k]:.3g} (allowed "
+            f"{SYMMETRY_TOLERANCE:g}); the schema promises S⁽ᵏ⁾ = Φᵀ K_G⁽ᵏ⁾ Φ symmetric; fix: "
+            "rebuild the model with preprocess"
+        )
+    inertia = values["inertia"]
+    if np.max(np.abs(inertia - inertia.T)) > SYMMETRY_TOLERANCE * np.max(np.abs(inertia)):
+        raise ModelFileError(
+            f"{path}: dataset '/inertia/J' is not symmetric; fix: rebuild the model"
+        )
+    return values
+
+
+def _checked_status(path: Path, dataset) -> tuple[str, ...]:
+    """The 21 load-set status strings, refusing numbers or a wrong count."""
+    if not isinstance(dataset, h5py.Dataset) or dataset.dtype.kind not in "SOU":
+        raise ModelFileError(
+            f"{path}: dataset '/motion_stiffness/status' must hold {N_LOAD_SETS} strings; fix: "
+            "rebuild the model with preprocess"
+        )
+    raw = dataset[()]
+    if np.ndim(raw) != 1 or len(raw) != N_LOAD_SETS:
+        raise ModelFileError(
+            f"{path}: dataset '/motion_stiffness/status' has shape {np.shape(raw)}, expected "
+            f"({N_LOAD_SETS},); fix: rebuild the model with preprocess"
+        )
+    try:
+        return tuple(s.decode() if isinstance(s, bytes) else str(s) for s in raw)
+    except UnicodeDecodeError as exc:
+        raise ModelFileError(
+            f"{path}: dataset '/motion_stiffness/status' is not UTF-8 text"
+        ) from exc
+
+
 def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
     """Write ``model`` to ``path`` atomically (temporary file, then rename).
 
@@ -420,8 +551,8 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    remove_stale_temporaries(path)
+    tmp = temporary_path(path)  # NAME.<pid>-<hex>.tmp: a later run can tell it is stale
     try:
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT_NAME
@@ -443,9 +574,6 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             for key, value in model.metadata.items():
                 meta.attrs[key] = value
             f.flush()
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual file mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -473,43 +601,56 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
         f = h5py.File(path, "r")
     except OSError as exc:
         raise ModelFileError(f"{path}: not an HDF5 file ({exc})") from exc
-    with f:
-        fmt = f.attrs.get("format")
-        if isinstance(fmt, bytes):
-            fmt = fmt.decode()
-        if fmt != FORMAT_NAME:
-            raise ModelFileError(
-                f"{path}: root attribute 'format' is {fmt!r}, expected {FORMAT_NAME!r} "
-                "(not a flexbody model file)"
-            )
-        version = f.attrs.get("format_version")
-        if isinstance(version, bytes):
-            version = version.decode()
-        major = str(version).split(".")[0]
-        if major != FORMAT_VERSION.split(".")[0]:
-            raise ModelFileError(
-                f"{path}: format_version {version!r} is not supported; this flexbody reads "
-                f"major version {FORMAT_VERSION.split('.')[0]} (rebuild the model with this "
-                "version of preprocess)"
-            )
-        for name in _REQUIRED:
-            if name not in f:
-                raise ModelFileError(f"{path}: required dataset {name!r} is missing")
-        values = {attr: f[dset][()] for dset, attr in _DATASETS.items()}
-        raw_status = f["/motion_stiffness/status"][()]
-        status = tuple(s.decode() if isinstance(s, bytes) else str(s) for s in raw_status)
-        metadata = {}
-        if "/metadata" in f:
-            for key, value in f["/metadata"].attrs.items():
-                if isinstance(value, bytes):
-                    value = value.decode()
-                elif isinstance(value, np.generic):
-                    value = value.item()
-                metadata[key] = value
-        system = f.attrs.get("unit_system", "SI")
-        if isinstance(system, bytes):
-            system = system.decode()
-        mass = float(f["/inertia/m"][()])
+    try:
+        with f:
+            return _read_open(path, f)
+    except ModelFileError:
+        raise
+    except (OSError, KeyError, ValueError, TypeError, AttributeError, UnicodeDecodeError) as exc:
+        # a damaged file (truncated, a dataset of another kind): say so, never a traceback
+        raise ModelFileError(
+            f"{path}: cannot be read as a flexbody model ({type(exc).__name__}: {exc}); fix: "
+            "rebuild the model with preprocess"
+        ) from exc
+
+
+def _read_open(path: Path, f) -> FlexibleBodyModel:
+    """The model in the open HDF5 file ``f`` (see :func:`read_model`)."""
+    fmt = f.attrs.get("format")
+    if isinstance(fmt, bytes):
+        fmt = fmt.decode()
+    if fmt != FORMAT_NAME:
+        raise ModelFileError(
+            f"{path}: root attribute 'format' is {fmt!r}, expected {FORMAT_NAME!r} "
+            "(not a flexbody model file)"
+        )
+    version = f.attrs.get("format_version")
+    if isinstance(version, bytes):
+        version = version.decode()
+    major = str(version).split(".")[0]
+    if major != FORMAT_VERSION.split(".")[0]:
+        raise ModelFileError(
+            f"{path}: format_version {version!r} is not supported; this flexbody reads "
+            f"major version {FORMAT_VERSION.split('.')[0]} (rebuild the model with this "
+            "version of preprocess)"
+        )
+    for name in _REQUIRED:
+        if name not in f:
+            raise ModelFileError(f"{path}: required dataset {name!r} is missing")
+    values = _checked_datasets(path, f)
+    status = _checked_status(path, f["/motion_stiffness/status"])
+    metadata = {}
+    if "/metadata" in f:
+        for key, value in f["/metadata"].attrs.items():
+            if isinstance(value, bytes):
+                value = value.decode()
+            elif isinstance(value, np.generic):
+                value = value.item()
+            metadata[key] = value
+    system = f.attrs.get("unit_system", "SI")
+    if isinstance(system, bytes):
+        system = system.decode()
+    mass = float(_numeric(path, f["/inertia/m"], ()))
     try:
         return FlexibleBodyModel(
             **values,

@@ -13,7 +13,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .model import LOAD_SET_NAMES, FlexibleBodyModel
+from .model import (
+    LOAD_SET_NAMES,
+    SYMMETRY_TOLERANCE,
+    FlexibleBodyModel,
+    motion_stiffness_asymmetry,
+)
 
 if TYPE_CHECKING:  # the engine is not needed to describe a model file
     from .results import SceneRun
@@ -25,26 +30,6 @@ __all__ = [
     "format_model_summary",
     "format_run_summary",
 ]
-
-#: Relative asymmetry ``max|S − Sᵀ| / max|S|`` above which a set is flagged.
-#: ``S⁽ᵏ⁾ = Φᵀ K_G⁽ᵏ⁾ Φ`` with symmetric ``K_G`` is symmetric up to round-off of
-#: the assembly and projection, which is ~1e-12 relative in double precision.
-SYMMETRY_TOLERANCE = 1e-8
-
-
-def motion_stiffness_asymmetry(model: FlexibleBodyModel) -> np.ndarray:
-    """Relative asymmetry of each ``S⁽ᵏ⁾``.
-
-    Returns
-    -------
-    (21,) ndarray
-        ``max|S − Sᵀ| / max|S|`` per load set; 0 where ``S⁽ᵏ⁾`` is all zeros.
-    """
-    s = model.motion_stiffness
-    scale = np.max(np.abs(s), axis=(1, 2))
-    skew = np.max(np.abs(s - np.transpose(s, (0, 2, 1))), axis=(1, 2))
-    return np.divide(skew, scale, out=np.zeros_like(skew), where=scale > 0)
-
 
 def frequency_clusters(model: FlexibleBodyModel, cluster_tol: float = 1e-3) -> list[list[int]]:
     """Groups (0-based mode indices) of adjacent modes with near-equal frequencies.
@@ -94,7 +79,7 @@ def format_model_summary(model: FlexibleBodyModel, path: str | Path) -> str:
     if u.time != "s":
         lines.append(f"(f in cycles per {u.time})")
 
-    asym = motion_stiffness_asymmetry(model)
+    asym = motion_stiffness_asymmetry(model.motion_stiffness)
     lines += ["", "load sets (motion stiffness S^(k), Eq. 38):"]
     lines.append(f"  {'k':>2}  {'name':<10}  {'max|S|':>12}  {'asymmetry':>10}  status")
     for k, (name, status) in enumerate(zip(LOAD_SET_NAMES, model.load_set_status, strict=True)):

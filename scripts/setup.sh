@@ -57,11 +57,11 @@ if [ ! -f "$STAMP" ] || [ "$ROOT/pyproject.toml" -nt "$STAMP" ]; then
   # recognise (e.g. h5py._debian_h5py_serial), so installing the project's declared
   # dependencies would pull PyPI wheels built against another HDF5/numpy.  Install
   # the project itself without dependencies, then only the test tools.
-  echo "flexbody setup: pip install --no-deps -e . ; pip install pytest ruff"
+  echo "flexbody setup: pip install --no-deps -e . ; pip install pytest ruff hypothesis"
   "$VENV/bin/python" -m pip uninstall -q -y h5py >/dev/null 2>&1 || true
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check --no-deps -e "$ROOT"
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check \
-    -c "$CONSTRAINTS" "pytest>=7" "ruff>=0.4"
+    -c "$CONSTRAINTS" "pytest>=7" "ruff>=0.4" "hypothesis>=6"
   touch "$STAMP"
 fi
 "$VENV/bin/python" -c "import numpy, h5py, dolfinx; assert h5py.__file__.startswith('/usr/lib'), h5py.__file__; print(f'flexbody setup: ok (numpy {numpy.__version__}, dolfinx {dolfinx.__version__})')"

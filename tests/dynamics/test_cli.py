@@ -71,11 +71,12 @@ def test_inspect_flags_asymmetric_motion_stiffness(tmp_path: Path, capsys) -> No
             load_set_status=("computed",) * 12 + ("not computed (no rotational inertia)",) * 9,
         ),
     )
-    code, out, _ = run_cli(capsys, "inspect", str(path))
-    assert code == 0
-    assert "S symmetry check FAILED (relative asymmetry > 1e-08) for k = 5" in out
-    assert "computed: 12 of 21 load sets" in out
-    assert "not computed (no rotational inertia)" in out
+    # issue 19 item 6: the schema promises S⁽ᵏ⁾ symmetric, so a file that breaks the
+    # promise is refused on read (it used to be described with a FAILED line)
+    code, out, err = run_cli(capsys, "inspect", str(path))
+    assert code == 2
+    assert out == ""
+    assert "dataset '/motion_stiffness/S' set 5 (D_21) is not symmetric" in err
 
 
 # ------------------------------------------------------------------- errors
