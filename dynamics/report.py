@@ -31,6 +31,7 @@ __all__ = [
     "format_run_summary",
 ]
 
+
 def frequency_clusters(model: FlexibleBodyModel, cluster_tol: float = 1e-3) -> list[list[int]]:
     """Groups (0-based mode indices) of adjacent modes with near-equal frequencies.
 

@@ -1,0 +1,96 @@
+"""The largest time step that still resolves a scene (refused above it unless forced).
+
+Generalized-α is unconditionally stable, so a too-large step never blows up — it
+quietly returns a wrong answer: its relative period error is ≈ (ω dt)²/12
+(docs/theory.md; ``preprocess.fidelity.steps_per_period`` uses the same formula),
+i.e. 3.3 % per period at :data:`MIN_STEPS_PER_PERIOD` = 10 steps and 100 % at
+2π/√12 ≈ 1.8 steps.  A step is accepted when it gives at least 10 steps per
+period of the fastest thing the run must follow:
+
+- the fastest kept *vibration* mode (static-correction vectors respond
+  quasi-statically and are not counted; the model's metadata names them);
+- the largest spin rate |ω| of B over the scene (gyroscopic coupling 2 ω·g q̇
+  moves the modal frequencies by up to |ω|, as ``simulate.default_time_step``
+  also assumes);
+- for a spin-up (Eq. 1) the rise time T: ω̇ = (Ω/T)(1 − cos 2πt/T) has period T.
+
+The adaptive scipy methods choose their own steps (``dt`` only spaces the output),
+so no limit applies to them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .model import FlexibleBodyModel
+from .motion import SpinUp
+
+__all__ = ["MIN_STEPS_PER_PERIOD", "peak_spin_rate", "time_step_limit", "vibration_modes"]
+
+#: Fewest steps per period of the fastest motion a fixed-step run must resolve.
+MIN_STEPS_PER_PERIOD = 10
+
+
+def vibration_modes(model: FlexibleBodyModel) -> np.ndarray:
+    """0-based indices of the model's vibration modes (not static-correction vectors)."""
+    listed = str(model.metadata.get("static_correction_modes", "")).split(",")
+    static = {int(s) - 1 for s in listed if s.strip().isdigit()}
+    return np.array([i for i in range(model.n_modes) if i not in static], dtype=int)
+
+
+def peak_spin_rate(motion, duration: float, n_samples: int = 2001) -> float:
+    """max |ω(t)| of B over [0, duration] (a table's own sample times included) [rad/time]."""
+    times = np.linspace(0.0, float(duration), int(n_samples))
+    table_times = getattr(motion, "time", None)
+    if table_times is not None:
+        inside = table_times[(table_times >= 0) & (table_times <= duration)]
+        times = np.concatenate([times, inside])
+    return max(float(np.linalg.norm(motion.state(float(t)).angular_velocity)) for t in times)
+
+
+def time_step_limit(
+    model: FlexibleBodyModel, motion, duration: float, method: str = "generalized-alpha"
+) -> tuple[float | None, str]:
+    """Largest fixed step that resolves ``model`` under ``motion``, and what sets it.
+
+    Parameters
+    ----------
+    model : FlexibleBodyModel
+        The model as simulated (truncated to the scene's modes).
+    motion : SpinUp, ConstantRates or TabulatedMotion
+    duration : float
+        Scene duration [time].
+    method : str
+        Integrator; only ``"generalized-alpha"`` steps with ``dt``.
+
+    Returns
+    -------
+    (dt_max, why) : (float or None, str)
+        ``None`` when no limit applies (adaptive methods, nothing moves).
+    """
+    if method != "generalized-alpha":
+        return None, "an adaptive method (it chooses its own steps)"
+    candidates: list[tuple[float, str]] = []
+    modes = vibration_modes(model)
+    if modes.size:
+        k = int(modes[np.argmax(model.omega[modes])])
+        w = float(model.omega[k])
+        if w > 0:
+            candidates.append((w, f"mode {k + 1} (ω = {w:.4g} rad/{model.units.time})"))
+    rate = peak_spin_rate(motion, duration)
+    if rate > 0:
+        candidates.append((rate, f"the peak spin rate |ω| = {rate:.4g} rad/{model.units.time}"))
+    if isinstance(motion, SpinUp) and motion.final_rate != 0:
+        w = 2 * math.pi / motion.rise_time
+        candidates.append((w, f"the spin-up's rise time T = {motion.rise_time:g}"))
+    if not candidates:
+        return None, "nothing that moves"
+    fastest, what = max(candidates)
+    period = 2 * math.pi / fastest
+    limit = period / MIN_STEPS_PER_PERIOD
+    return limit, (
+        f"generalized-α for {what}: {MIN_STEPS_PER_PERIOD} steps per period {period:.4g} "
+        f"(period error (ω dt)²/12 ≤ {(2 * math.pi / MIN_STEPS_PER_PERIOD) ** 2 / 12:.1%})"
+    )
