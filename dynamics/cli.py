@@ -7,9 +7,13 @@ Subcommands (each handler only parses, calls the library and prints):
 - ``example simple -o OUTDIR``: the paper's Sec. II two-rod example;
 - ``campbell MODEL.h5 --spin-axis X Y Z --max-speed W [--n-speeds N] -o OUTDIR``.
 
-Every :class:`~dynamics.errors.FlexbodyError` (and an OS error such as an
-unwritable output folder) is printed as one line on stderr with exit code 2;
-no traceback is shown.
+Output paths are checked before any work (an input is never overwritten, an
+unusable ``-o`` is refused with the path and the reason).  Every
+:class:`~dynamics.errors.FlexbodyError` and OS error is printed as one line on
+stderr with exit code 2, Ctrl-C as one line with exit code 130
+(:mod:`dynamics.cli_support`); no traceback is shown.  ``--dt`` is validated
+exactly like ``[integrator] dt`` and, like it, refused above the resolution
+limit of the method (:mod:`dynamics.step_limit`) unless ``--force``.
 """
 
 from __future__ import annotations
@@ -20,13 +24,23 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .errors import FlexbodyError, SceneError
+from .cli_support import EXIT_INTERRUPTED, EXIT_USER_ERROR, run_guarded
 
-__all__ = ["EXIT_USER_ERROR", "build_parser", "main"]
+__all__ = [
+    "EXIT_INTERRUPTED",
+    "EXIT_USER_ERROR",
+    "RESULT_FILES",
+    "add_subcommands",
+    "add_time_step_arguments",
+    "call_handler",
+    "build_parser",
+    "main",
+    "run_scene_command",
+]
 
-#: Exit code for invalid input (same as argparse's usage errors).
-EXIT_USER_ERROR = 2
 _PROG = "flexbody-dynamics"
+#: Files ``run`` always writes into its output folder (plots come next to them).
+RESULT_FILES = ("results.h5", "results.csv")
 
 
 def _finite_float(text: str) -> float:
@@ -64,18 +78,23 @@ def _print_companion_plot(path: Path) -> None:
         print(f"  and {plot}")
 
 
-def _cmd_run(args: argparse.Namespace) -> int:
-    from .scene import load_scene
+def run_scene_command(scene_path: Path, output: Path, *, dt=None, force: bool = False) -> int:
+    """Simulate a scene and write results and plots to ``output``; prints the summary.
 
-    scene = load_scene(args.scene)
-    if args.dt is not None:
-        import dataclasses
+    The output folder is checked before the model is read; ``dt`` overrides
+    ``[integrator] dt`` under the same rules; ``force`` accepts a ``dt`` above the
+    resolution limit (and says so).
+    """
+    from .atomic import check_output_folder
+    from .scene import bind_scene
+    from .scene_file import load_scene_file, override_integrator
 
-        if not args.dt > 0:
-            raise SceneError(f"--dt must be > 0, got {args.dt}")
-        scene = dataclasses.replace(
-            scene, integrator=dataclasses.replace(scene.integrator, dt=args.dt)
-        )
+    scene_file = override_integrator(load_scene_file(scene_path), dt=dt)
+    inputs = [scene_file.path, scene_file.model_path, scene_file.motion_file, scene_file.spec_path]
+    check_output_folder(output, inputs=inputs, names=RESULT_FILES)
+    scene = bind_scene(scene_file, force=force)
+    if scene.time_step_note:
+        print(f"warning: {scene.time_step_note} (--force)", file=sys.stderr)
     # Imported only now so that `--help`, `inspect` and scene errors need
     # neither the engine nor matplotlib.
     from .plotting import write_plots
@@ -83,10 +102,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .results import run_scene, write_results
 
     run = run_scene(scene)
-    files = write_results(args.output, run)
-    files.update(write_plots(args.output, run))
+    files = write_results(output, run)
+    files.update(write_plots(output, run))
     print(format_run_summary(run, files))
     return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    return run_scene_command(args.scene, args.output, dt=args.dt, force=args.force)
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
@@ -98,7 +121,10 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 
 
 def _cmd_example(args: argparse.Namespace) -> int:
+    from .atomic import check_output_folder
     from .examples import write_simple_example
+
+    check_output_folder(args.output)
 
     path = write_simple_example(args.output)
     print(f"example {args.name}: wrote {path}")
@@ -114,6 +140,9 @@ def _cmd_campbell(args: argparse.Namespace) -> int:
     axis = np.array(args.spin_axis, dtype=float)
     if not np.any(axis):
         raise argparse.ArgumentTypeError("--spin-axis must not be the zero vector")
+    from .atomic import check_output_folder
+
+    check_output_folder(args.output, inputs=[args.model])
     model = read_model(args.model)
 
     from .campbell import write_campbell
@@ -126,15 +155,11 @@ def _cmd_campbell(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------- parser
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with the four subcommands."""
-    parser = argparse.ArgumentParser(
-        prog=_PROG,
-        description="Simulate flexible bodies in large motion with motion stiffness "
-        "(Banerjee & Dickens 1990). Also available as `python -m dynamics`.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+def add_subcommands(sub) -> None:
+    """Add ``run``, ``inspect``, ``example`` and ``campbell`` to an argparse subparsers object.
 
+    Shared by ``python -m dynamics`` and the umbrella ``flexbody`` command.
+    """
     p = sub.add_parser("run", help="simulate a scene file, write results and plots")
     p.add_argument(
         "scene", type=Path, metavar="SCENE.toml", help="scene file (docs/scene-format.md)"
@@ -142,9 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "-o", "--output", type=Path, required=True, metavar="OUTDIR", help="output folder"
     )
-    p.add_argument(
-        "--dt", type=float, help="override the scene's [integrator] dt (fixed-step methods)"
-    )
+    add_time_step_arguments(p)
     p.set_defaults(handler=_cmd_run)
 
     p = sub.add_parser("inspect", help="describe a model file")
@@ -165,11 +188,51 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-speeds", type=_count, default=None, metavar="N")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUTDIR")
     p.set_defaults(handler=_cmd_campbell)
+
+
+def add_time_step_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--dt`` (checked like ``[integrator] dt``) and ``--force``."""
+    parser.add_argument(
+        "--dt",
+        type=_finite_float,
+        help="override the scene's [integrator] dt (validated like the key: > 0, ≤ duration, "
+        "within the resolution limit)",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="run a dt above the resolution limit of the method anyway (says so)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with the four subcommands."""
+    parser = argparse.ArgumentParser(
+        prog=_PROG,
+        description="Simulate flexible bodies in large motion with motion stiffness "
+        "(Banerjee & Dickens 1990). Also available as `python -m dynamics` and `flexbody`.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    add_subcommands(sub)
     return parser
 
 
+def call_handler(prog: str, parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """Run ``args.handler`` guarded; an ``ArgumentTypeError`` becomes a usage error."""
+
+    def handler() -> int:
+        try:
+            return int(args.handler(args))
+        except argparse.ArgumentTypeError as exc:
+            parser.print_usage(sys.stderr)
+            print(f"{prog}: error: {exc}", file=sys.stderr)
+            return EXIT_USER_ERROR
+
+    return run_guarded(prog, handler)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (0 success, 2 invalid input).
+    """Run the command line; returns the exit code (0 success, 2 invalid input, 130 Ctrl-C).
 
     Parameters
     ----------
@@ -178,13 +241,4 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return int(args.handler(args))
-    except argparse.ArgumentTypeError as exc:
-        parser.print_usage(sys.stderr)
-        print(f"{_PROG}: error: {exc}", file=sys.stderr)
-    except FlexbodyError as exc:
-        print(f"{_PROG}: error: {exc}", file=sys.stderr)
-    except OSError as exc:
-        print(f"{_PROG}: error: {exc}", file=sys.stderr)
-    return EXIT_USER_ERROR
+    return call_handler(_PROG, parser, args)
