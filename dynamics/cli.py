@@ -30,7 +30,10 @@ __all__ = [
     "EXIT_INTERRUPTED",
     "EXIT_USER_ERROR",
     "RESULT_FILES",
-    "add_subcommands",
+    "add_campbell",
+    "add_example",
+    "add_inspect",
+    "add_run",
     "add_time_step_arguments",
     "call_handler",
     "build_parser",
@@ -155,11 +158,8 @@ def _cmd_campbell(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------- parser
-def add_subcommands(sub) -> None:
-    """Add ``run``, ``inspect``, ``example`` and ``campbell`` to an argparse subparsers object.
-
-    Shared by ``python -m dynamics`` and the umbrella ``flexbody`` command.
-    """
+def add_run(sub) -> None:
+    """``run SCENE -o OUTDIR [--dt DT] [--force]`` on an argparse subparsers object."""
     p = sub.add_parser("run", help="simulate a scene file, write results and plots")
     p.add_argument(
         "scene", type=Path, metavar="SCENE.toml", help="scene file (docs/scene-format.md)"
@@ -170,15 +170,24 @@ def add_subcommands(sub) -> None:
     add_time_step_arguments(p)
     p.set_defaults(handler=_cmd_run)
 
+
+def add_inspect(sub) -> None:
+    """``inspect MODEL.h5``."""
     p = sub.add_parser("inspect", help="describe a model file")
     p.add_argument("model", type=Path, metavar="MODEL.h5")
     p.set_defaults(handler=_cmd_inspect)
 
+
+def add_example(sub) -> None:
+    """``example simple -o OUTDIR``."""
     p = sub.add_parser("example", help="run a built-in example of the paper")
     p.add_argument("name", choices=["simple"], help="simple: the two-rod example of Sec. II")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUTDIR")
     p.set_defaults(handler=_cmd_example)
 
+
+def add_campbell(sub) -> None:
+    """``campbell MODEL.h5 --spin-axis X Y Z --max-speed W [--n-speeds N] -o OUTDIR``."""
     p = sub.add_parser("campbell", help="natural frequencies against spin speed")
     p.add_argument("model", type=Path, metavar="MODEL.h5")
     p.add_argument(
@@ -213,7 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
         "(Banerjee & Dickens 1990). Also available as `python -m dynamics` and `flexbody`.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    add_subcommands(sub)
+    for add in (add_run, add_inspect, add_example, add_campbell):
+        add(sub)
     return parser
 
 

@@ -1,54 +1,142 @@
 """Command line: ``python -m preprocess SPEC.toml -o MODEL.h5``, ``... inspect FILE``,
-``... mesh-check SPEC.toml`` and ``... reference SCENE.toml -o DIR``."""
+``... mesh-check SPEC.toml`` and ``... reference SCENE.toml -o DIR``.
+
+The public ``*_command`` functions are what the umbrella ``flexbody`` command
+calls (:mod:`flexbody.cli`); each checks its output path before any work
+(:func:`dynamics.atomic.check_output_file`: never an input, never an unusable
+location).  Errors, OS errors and Ctrl-C end as one line (exit 2 / 130,
+:func:`dynamics.cli_support.run_guarded`).
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 
-from dynamics.errors import FlexbodyError
+from dynamics.cli_support import run_guarded
 
-__all__ = ["main"]
+__all__ = [
+    "auto_build_command",
+    "build_command",
+    "inspect_command",
+    "main",
+    "reference_command",
+]
 
 _SUBCOMMANDS = ("build", "inspect", "reference", "mesh-check", "mesh-convergence")
 
 
-def _build(args: argparse.Namespace) -> int:
+def build_command(
+    spec_path: str | Path,
+    output: str | Path | None = None,
+    *,
+    scene: str | Path | None = None,
+    quiet: bool = False,
+) -> int:
+    """Build the model of ``spec_path`` into ``output`` (default ``<name>.h5``); exit code.
+
+    With ``scene`` only the load sets its motion excites are computed.
+    """
+    from dynamics.atomic import check_output_file
+
     from .pipeline import build_model
     from .report import summary_table
     from .spec import load_spec
 
-    spec = load_spec(args.spec)
-    output = args.output or f"{spec.name}.h5"
-    print(f"preprocess {args.spec} -> {output}", file=sys.stderr)
+    spec = load_spec(spec_path)
+    output = Path(output or f"{spec.name}.h5")
+    check_output_file(
+        output, inputs=[spec_path, spec.mesh.source, scene], what="model file", option="-o"
+    )
+    print(f"preprocess {spec_path} -> {output}", file=sys.stderr)
     load_sets, reason = None, ""
-    if args.scene:
+    if scene:
         from dynamics.model import LOAD_SET_NAMES
         from dynamics.pruning import active_load_sets
         from dynamics.scene import load_scene_motion
 
-        motion, duration = load_scene_motion(args.scene)
+        motion, duration = load_scene_motion(scene)
         load_sets = active_load_sets(motion, duration)
         names = [LOAD_SET_NAMES[k] for k in range(12) if load_sets[k]]
-        reason = f"A_k = 0 throughout scene {args.scene}"
-        print(
-            f"scene {args.scene} excites force sets {', '.join(names) or 'none'}", file=sys.stderr
-        )
-    report = build_model(
-        spec, output, quiet=args.quiet, load_sets=load_sets, load_set_reason=reason
-    )
+        reason = f"A_k = 0 throughout scene {scene}"
+        print(f"scene {scene} excites force sets {', '.join(names) or 'none'}", file=sys.stderr)
+    report = build_model(spec, output, quiet=quiet, load_sets=load_sets, load_set_reason=reason)
     print(summary_table(report))
     return 0
 
 
-def _inspect(args: argparse.Namespace) -> int:
+def auto_build_command(scene_path: str | Path, model_path: str | Path | None = None) -> float:
+    """``fidelity = "auto"``: choose the model for the scene, report why, build it.
+
+    Parameters
+    ----------
+    scene_path : path
+        Scene file with ``[scene] spec`` (its tolerance and motion drive the choice).
+    model_path : path, optional
+        Model file to write; default ``[scene] model``.
+
+    Returns
+    -------
+    float
+        The chosen time step (also stored as the model's ``auto_time_step``).
+    """
+    from dynamics.atomic import check_output_file
+    from dynamics.errors import SceneError
+    from dynamics.model import write_model
+    from dynamics.scene_file import load_scene_file
+
+    from .fidelity import choose_fidelity
+    from .report import summary_table
+    from .spec import load_spec
+
+    scene = load_scene_file(scene_path)
+    if scene.spec_path is None:
+        raise SceneError(
+            f"scene file {scene.path}: [scene] spec is missing; fix: name the preprocess spec "
+            'of the model (e.g. spec = "../meshes/cantilever.toml")'
+        )
+    spec = load_spec(scene.spec_path)
+    model_path = Path(model_path or scene.model_path)
+    check_output_file(
+        model_path,
+        inputs=[scene.path, scene.spec_path, spec.mesh.source],
+        what="model file",
+        option="[scene] model",
+    )
+    print(
+        f"fidelity = auto (tolerance {scene.tolerance:g}) for {scene.path.name}:", file=sys.stderr
+    )
+    choice = choose_fidelity(spec, scene.motion, scene.duration, scene.tolerance)
+    for line in choice.reasons:
+        print(f"  {line}", file=sys.stderr)
+    report = choice.report  # the model built with the chosen settings
+    model = report.model
+    model.metadata["fidelity"] = "auto"
+    model.metadata["auto_time_step"] = float(choice.time_step)
+    model.metadata["auto_reasons"] = " | ".join(choice.reasons)
+    report.output = write_model(model_path, model)
+    print(summary_table(report))
+    return float(choice.time_step)
+
+
+def _build(args: argparse.Namespace) -> int:
+    return build_command(args.spec, args.output, scene=args.scene, quiet=args.quiet)
+
+
+def inspect_command(file: str | Path) -> int:
+    """Print the volumes and faces of a CAD file (for clamp selectors); exit code."""
     from .inspect_geometry import format_entities, list_entities
 
-    print(format_entities(list_entities(args.file)))
+    print(format_entities(list_entities(file)))
     return 0
+
+
+def _inspect(args: argparse.Namespace) -> int:
+    return inspect_command(args.file)
 
 
 def _mesh_check(args: argparse.Namespace) -> int:
@@ -148,17 +236,25 @@ def _checked_cutoff(args: argparse.Namespace) -> float:
     return 0.0
 
 
-def _reference(args: argparse.Namespace) -> int:
+def reference_command(
+    scene_path: str | Path, output: str | Path, *, dt: float | None = None
+) -> int:
+    """The full-order nonlinear FE run of a scene into the folder ``output``; exit code."""
+    from dynamics.atomic import check_output_folder
+
     from .reference_scene import load_reference_scene, run_reference_scene, write_reference
 
-    scene = load_reference_scene(args.scene, dt=args.dt)
+    scene = load_reference_scene(scene_path, dt=dt)
+    check_output_folder(
+        output, inputs=[scene.path, scene.spec_path], names=("results.h5", "results.csv")
+    )
     print(
         f"full-order reference: {scene.name}, mesh of {scene.spec_path}, dt {scene.dt:g}, "
         f"{scene.duration:g} long",
         file=sys.stderr,
     )
     result = run_reference_scene(scene)
-    files = write_reference(args.output, scene, result)
+    files = write_reference(output, scene, result)
     for name in scene.points:
         peak = float(np.abs(result.displacements[name]).max())
         print(
@@ -174,6 +270,10 @@ def _reference(args: argparse.Namespace) -> int:
     for path in files.values():
         print(f"  wrote {path}")
     return 0
+
+
+def _reference(args: argparse.Namespace) -> int:
+    return reference_command(args.scene, args.output, dt=args.dt)
 
 
 def _add_cutoff_arguments(parser: argparse.ArgumentParser) -> None:
@@ -247,14 +347,10 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status (2 on a user error, with a message)."""
+    """Entry point; returns the exit status (2 on a user error, 130 on Ctrl-C, with a line)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] not in _SUBCOMMANDS and not argv[0].startswith("-"):
         argv.insert(0, "build")
     args = _parser().parse_args(argv)
     warnings.filterwarnings("ignore", message="Module .* was already imported")
-    try:
-        return args.handler(args)
-    except FlexbodyError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    return run_guarded("flexbody-preprocess", lambda: args.handler(args))

@@ -9,7 +9,6 @@ same files as ``python -m dynamics run``: ``results.h5`` (group ``full_order``:
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,7 +17,7 @@ import numpy as np
 
 from dynamics.atomic import AtomicFileSet
 from dynamics.errors import SceneError
-from dynamics.scene import load_scene_motion
+from dynamics.scene_file import load_scene_file, override_integrator
 
 __all__ = ["ReferenceScene", "load_reference_scene", "run_reference_scene", "write_reference"]
 
@@ -44,33 +43,28 @@ def load_reference_scene(path: str | Path, dt: float | None = None) -> Reference
     SceneError
         No ``[scene] spec`` (the full-order run needs the mesh), no output points.
     """
-    file = Path(path).resolve()
-    motion, duration = load_scene_motion(file)  # validates the motion and duration
-    raw = tomllib.loads(file.read_text())
-    scene = raw.get("scene", {})
-    if "spec" not in scene:
+    scene = override_integrator(load_scene_file(path), dt=dt)  # validated like the key
+    if scene.spec_path is None:
         raise SceneError(
-            f"scene file {file}: [scene] spec is missing; fix: name the preprocess spec of the "
-            'model (e.g. spec = "../meshes/cantilever.toml") — the full-order reference meshes it'
+            f"scene file {scene.path}: [scene] spec is missing; fix: name the preprocess spec "
+            'of the model (e.g. spec = "../meshes/cantilever.toml") — the full-order reference '
+            "meshes it"
         )
-    points = {}
-    for p in raw.get("output", {}).get("points", []):
-        points[str(p["name"])] = np.asarray(p["position"], dtype=float)
+    points = {p.name: p.position for p in scene.points}
     if not points:
-        raise SceneError(f"scene file {file}: no [[output.points]]; fix: add at least one")
-    step = dt if dt is not None else raw.get("integrator", {}).get("dt")
-    if step is None or not float(step) > 0:
+        raise SceneError(f"scene file {scene.path}: no [[output.points]]; fix: add at least one")
+    if scene.integrator.dt is None:
         raise SceneError(
-            f"scene file {file}: the reference needs a time step; fix: set [integrator] dt "
-            "or pass --dt"
+            f"scene file {scene.path}: the reference needs a time step; fix: set "
+            "[integrator] dt or pass --dt"
         )
     return ReferenceScene(
-        path=file,
-        name=str(scene.get("name", file.stem)),
-        spec_path=(file.parent / scene["spec"]).resolve(),
-        motion=motion,
-        duration=float(duration),
-        dt=float(step),
+        path=scene.path,
+        name=scene.name,
+        spec_path=scene.spec_path,
+        motion=scene.motion,
+        duration=float(scene.duration),
+        dt=float(scene.integrator.dt),
         points=points,
     )
 
