@@ -298,7 +298,7 @@ def _check_time_step(scene: SceneFile, model: FlexibleBodyModel, force: bool) ->
         scene,
         "--dt" if "dt" in scene.overrides else "[integrator] dt",
         problem,
-        f"use dt ≤ {limit:.4g} (or remove dt: the engine then chooses 1/30 of that period), "
+        f"use dt ≤ {limit:.4g} (or give no dt: the engine then chooses one), "
         "or pass --force to run anyway",
     )
 

@@ -1,0 +1,107 @@
+"""Issue 19 item 3: Ctrl-C ends with one line and exit 130; stale temporaries go.
+
+Real processes: a long run interrupted with SIGINT, and a temporary of a killed
+writer (a process id that no longer exists) that the next write removes.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dynamics.atomic import AtomicFileSet, remove_stale_temporaries, temporary_path
+from dynamics.model import read_model, write_model
+
+from . import _scene_models as helpers
+
+REPO = Path(__file__).resolve().parents[2]
+
+LONG_SCENE = """
+[scene]
+name = "long"
+model = "../models/one_mode.h5"
+duration = 20000.0
+[motion]
+type = "constant"
+angular_velocity = [0.0, 0.0, 0.5]
+[integrator]
+dt = 0.001
+"""
+
+
+def dead_pid() -> int:
+    """The id of a process that has exited (and was reaped)."""
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return proc.pid
+
+
+def test_bad_interrupt_exits_130_with_one_line(tmp_path: Path) -> None:
+    helpers.write_models(tmp_path / "models")
+    scene = helpers.write_scene(tmp_path / "scenes", LONG_SCENE)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "results.csv").write_text("earlier run\n")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dynamics", "run", str(scene), "-o", str(out)],
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(4.0)  # 2e7 steps: far from done, well past the imports
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err
+    assert err.strip().splitlines() == [
+        "flexbody-dynamics: interrupted; no output was half-written and files from earlier "
+        "runs are unchanged"
+    ]
+    assert (out / "results.csv").read_text() == "earlier run\n"
+    assert sorted(p.name for p in out.iterdir()) == ["results.csv"]
+
+
+def test_bad_stale_model_temporary_removed_and_reported(tmp_path: Path, capsys) -> None:
+    model = helpers.one_mode_model()
+    target = tmp_path / "model.h5"
+    stale = tmp_path / f"model.h5.{dead_pid()}-0123abcd.tmp"
+    stale.write_bytes(b"half a model")
+    live = temporary_path(target)  # this process is alive: its temporary is not stale
+    unrelated = tmp_path / "model.h5.notes.tmp"
+    unrelated.write_text("not ours")
+    write_model(target, model)
+    err = capsys.readouterr().err
+    assert not stale.exists()
+    assert f"removed stale temporary {stale} (left by an interrupted run)" in err
+    assert live.exists() and unrelated.exists()
+    np.testing.assert_array_equal(read_model(target).omega, model.omega)
+
+
+def test_bad_stale_results_temporary_removed(tmp_path: Path, capsys) -> None:
+    stale = tmp_path / f"results.csv.{dead_pid()}-deadbeef.tmp"
+    stale.write_text("t\n")
+    with AtomicFileSet(tmp_path) as files:
+        files.temporary("results.csv").write_text("t\n0\n")
+    assert not stale.exists()
+    assert (tmp_path / "results.csv").read_text() == "t\n0\n"
+    assert "removed stale temporary" in capsys.readouterr().err
+
+
+def test_bad_stale_legacy_temporary_only_when_old(tmp_path: Path) -> None:
+    fresh = tmp_path / "model.h5.abcd1234.tmp"  # the old mkstemp pattern
+    old = tmp_path / "model.h5.zz_y9x8w.tmp"
+    for path in (fresh, old):
+        path.write_text("x")
+    past = time.time() - 3600
+    os.utime(old, (past, past))
+    removed = remove_stale_temporaries(tmp_path / "model.h5", quiet=True)
+    assert removed == [old]
+    assert fresh.exists()
