@@ -1,0 +1,127 @@
+"""The ``flexbody`` command (issue 13 item 4) on synthetic model files (no FEniCSx).
+
+``flexbody run`` of a scene without a spec must give exactly what
+``python -m dynamics run`` gives (the same engine by another path), write by
+default into ``./<scene stem>`` of the current folder (not the project's out/),
+and ``scripts/pipeline.py`` must be an alias that needs no sys.path edits.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from dynamics.model import write_model
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tests" / "dynamics"))
+import _scene_models as helpers  # noqa: E402
+
+SCENE = """
+[scene]
+name = "spin"
+model = "model.h5"
+duration = 2.0
+compare = true
+[motion]
+type = "spin-up"
+axis = [0.0, 0.0, 1.0]
+final_rate = 1.0
+rise_time = 1.0
+[integrator]
+dt = 0.01
+[[output.points]]
+name = "tip"
+position = [1.0, 0.0, 0.0]
+"""
+
+
+def flexbody(*argv, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "flexbody", *map(str, argv)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def make_scene(folder: Path) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    write_model(folder / "model.h5", helpers.one_mode_model())
+    scene = folder / "spin.toml"
+    scene.write_text(textwrap.dedent(SCENE))
+    return scene
+
+
+def displacement(results: Path) -> dict[str, np.ndarray]:
+    with h5py.File(results, "r") as f:
+        return {t: f[f"{t}/point_displacement"][()] for t in f.attrs["theories"]}
+
+
+def test_run_defaults_to_the_current_folder_and_matches_dynamics_run(tmp_path: Path) -> None:
+    scene = make_scene(tmp_path / "case")
+    work = tmp_path / "work"
+    work.mkdir()
+    proc = flexbody("run", scene, cwd=work)
+    assert proc.returncode == 0, proc.stderr
+    assert (work / "spin" / "results.h5").is_file()
+    direct = subprocess.run(
+        [sys.executable, "-m", "dynamics", "run", str(scene), "-o", str(tmp_path / "direct")],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert direct.returncode == 0, direct.stderr
+    ours, theirs = (
+        displacement(work / "spin" / "results.h5"),
+        displacement(tmp_path / "direct" / "results.h5"),
+    )
+    assert set(ours) == {"present", "conventional"}
+    for theory in ours:
+        np.testing.assert_array_equal(ours[theory], theirs[theory])
+
+
+def test_pipeline_script_is_an_alias(tmp_path: Path) -> None:
+    scene = make_scene(tmp_path / "case")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            str(REPO / "scripts" / "pipeline.py"),
+            str(scene),
+            "-o",
+            str(tmp_path / "o"),
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "o" / "results.csv").is_file()
+    assert "sys.path" not in (REPO / "scripts" / "pipeline.py").read_text()
+
+
+def test_inspect_and_help(tmp_path: Path) -> None:
+    scene = make_scene(tmp_path)
+    proc = flexbody("inspect", scene.parent / "model.h5", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "computed: 21 of 21 load sets" in proc.stdout
+    proc = flexbody("--help", cwd=tmp_path)
+    for command in ("build", "run", "inspect", "campbell", "reference", "example"):
+        assert command in proc.stdout
+    assert "export" not in proc.stdout
+
+
+def test_bad_unknown_scene_name(tmp_path: Path) -> None:
+    proc = flexbody("run", "no_such_scene", cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert "no scene file 'no_such_scene'" in proc.stderr
+    assert "cantilever_spinup" in proc.stderr  # the checkout's scenes are offered

@@ -1,0 +1,69 @@
+"""``flexbody run`` builds a stale model from the scene's spec (issue 13 item 4).
+
+The shell plate of Fig. 7 (structural, ~3 s to build): the first run builds the
+model, the second finds it up to date, a newer spec rebuilds it; the model and
+the results equal what ``flexbody build`` + ``python -m dynamics run`` give.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from dynamics.model import read_model
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def call(*argv, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, *map(str, argv)], cwd=cwd, capture_output=True, text=True, timeout=600
+    )
+
+
+def test_run_builds_when_stale_and_matches_the_manual_steps(tmp_path: Path) -> None:
+    spec = tmp_path / "plate.toml"
+    spec.write_text((REPO / "meshes" / "fig7_plate.toml").read_text())
+    (tmp_path / "spin_plate.py").write_bytes((REPO / "meshes" / "spin_plate.py").read_bytes())
+    scene = tmp_path / "spin.toml"
+    text = (REPO / "scenes" / "fig7_plate_spinup.toml").read_text()
+    text = text.replace('"../out/fig7_plate.h5"', '"plate.h5"')
+    text = text.replace('"../meshes/fig7_plate.toml"', '"plate.toml"')
+    text = text.replace("duration = 60.0", "duration = 2.0").replace("compare = true", "")
+    scene.write_text(text)
+
+    first = call("-m", "flexbody", "run", scene, cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    assert f"building model {tmp_path / 'plate.h5'} (it does not exist)" in first.stderr
+    second = call("-m", "flexbody", "run", scene, "-o", tmp_path / "again", cwd=tmp_path)
+    assert second.returncode == 0 and "is up to date" in second.stderr
+    later = time.time() + 5
+    os.utime(spec, (later, later))
+    third = call("-m", "flexbody", "run", scene, "-o", tmp_path / "third", cwd=tmp_path)
+    assert third.returncode == 0 and f"({spec} changed)" in third.stderr
+
+    manual = call("-m", "flexbody", "build", spec, "-o", tmp_path / "manual.h5", "-q", cwd=tmp_path)
+    assert manual.returncode == 0, manual.stderr
+    np.testing.assert_allclose(
+        read_model(tmp_path / "plate.h5").omega,
+        read_model(tmp_path / "manual.h5").omega,
+        rtol=1e-12,
+    )
+    direct = call("-m", "dynamics", "run", scene, "-o", tmp_path / "direct", cwd=REPO)
+    assert direct.returncode == 0, direct.stderr
+    with (
+        h5py.File(tmp_path / "spin" / "results.h5") as a,
+        h5py.File(tmp_path / "direct" / "results.h5") as b,
+    ):
+        np.testing.assert_allclose(
+            a["present/point_displacement"][()],
+            b["present/point_displacement"][()],
+            rtol=1e-9,
+            atol=1e-12,
+        )
