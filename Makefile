@@ -10,7 +10,7 @@ setup:
 
 # The default scene end to end: build the model, run both theories, plot under out/.
 demo: setup
-	$(PY) scripts/pipeline.py $(SCENE) -o $(OUT)/cantilever_spinup
+	.venv/bin/flexbody run $(SCENE) -o $(OUT)/cantilever_spinup
 
 test: setup
 	$(PY) -m pytest -q

@@ -1,6 +1,7 @@
 # flexbody pipeline image: Debian 12 + Debian's FEniCSx stack, set up by the SAME
 # script the README and CI use (scripts/setup.sh), so what CI tests is what runs here.
 #   docker compose -f docker/compose.yaml run --rm pipeline cantilever_spinup
+# The entry point is `flexbody run` (results under ./out/<scene>).
 FROM debian:bookworm-slim
 
 ENV DEBIAN_FRONTEND=noninteractive \
@@ -18,10 +19,12 @@ COPY pyproject.toml README.md Makefile ./
 COPY scripts ./scripts
 COPY dynamics ./dynamics
 COPY preprocess ./preprocess
+COPY flexbody ./flexbody
 RUN bash scripts/setup.sh && rm -rf /var/lib/apt/lists/*
 COPY meshes ./meshes
 COPY scenes ./scenes
 
 VOLUME ["/opt/flexbody/out"]
-ENTRYPOINT ["/opt/flexbody/.venv/bin/python", "scripts/pipeline.py"]
+WORKDIR /opt/flexbody/out
+ENTRYPOINT ["/opt/flexbody/.venv/bin/flexbody", "run"]
 CMD ["cantilever_spinup"]

@@ -1,7 +1,7 @@
-# Run a scene through the whole pipeline (preprocess → dynamics) in the image:
+# Run a scene through the whole pipeline (`flexbody run`: build if stale → simulate → plot):
 #   docker compose -f docker/compose.yaml run --rm pipeline cantilever_spinup
 #   docker compose -f docker/compose.yaml run --rm pipeline scenes/my_scene.toml
-# Results land in ./out on the host.
+# Results land in ./out/<scene> on the host (the image's working folder is the out volume).
 services:
   pipeline:
     build:

@@ -4,18 +4,19 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 PY=.venv/bin/python
+FLEXBODY=.venv/bin/flexbody
 mkdir -p docs/figures
 make demo
 cp out/cantilever_spinup/displacement_tip.png docs/figures/cantilever_spinup_tip.png
-$PY -m dynamics campbell out/cantilever.h5 --spin-axis 0 0 1 --max-speed 300 -o out/campbell
+$FLEXBODY campbell out/cantilever.h5 --spin-axis 0 0 1 --max-speed 300 -o out/campbell
 cp out/campbell/campbell.png docs/figures/cantilever_campbell.png
-$PY -m dynamics example simple -o out/simple
+$FLEXBODY example simple -o out/simple
 cp out/simple/simple.png docs/figures/simple_example.png
-$PY scripts/pipeline.py fig7_plate_spinup
+$FLEXBODY run fig7_plate_spinup -o out/fig7_plate_spinup
 cp out/fig7_plate_spinup/displacement_corner.png docs/figures/fig7_plate_corner.png
-$PY scripts/pipeline.py antenna_spinup
+$FLEXBODY run antenna_spinup -o out/antenna_spinup
 $PY scripts/antenna_figures.py            # docs/figures/antenna_fig2.png, antenna_mode*.png
-$PY scripts/pipeline.py antenna_mixed_spinup
+$FLEXBODY run antenna_mixed_spinup -o out/antenna_mixed_spinup
 $PY scripts/antenna_figures.py --mixed    # docs/figures/antenna_mixed_fig2.png, antenna_mixed_mode*.png
 $PY benchmarks/fig6_reference.py          # docs/figures/fig6_beam_reference.png
 echo "figures written to docs/figures/"
