@@ -258,9 +258,10 @@ def check_output_file(
     fix = f"give {option} a new file name in a writable folder"
     for source in inputs:
         if source is not None and _same_file(path, Path(source)):
+            same = "" if str(path) == str(source) else f" ({source})"
             raise OutputPathError(
-                f"{what} {path} is also an input of this command ({Path(source)}); writing "
-                f"it would destroy the input; fix: give {option} a different file name"
+                f"{what} {path} is also an input of this command{same}; writing it would "
+                f"destroy the input; fix: give {option} a different file name"
             )
     if path.is_dir():
         raise OutputPathError(
