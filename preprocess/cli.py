@@ -11,6 +11,7 @@ location).  Errors, OS errors and Ctrl-C end as one line (exit 2 / 130,
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import warnings
 from pathlib import Path
@@ -30,6 +31,22 @@ __all__ = [
 _SUBCOMMANDS = ("build", "inspect", "reference", "mesh-check", "mesh-convergence")
 
 
+def _keep_ctrl_c_in_python() -> None:
+    """Give Ctrl-C back to Python after gmsh's module took it.
+
+    Importing gmsh (4.8) sets SIGINT to SIG_DFL, so Ctrl-C would kill the process
+    without a word (exit −2) until ``gmsh.finalize``.  Importing it here first and
+    restoring Python's handler makes Ctrl-C a KeyboardInterrupt as everywhere else
+    (one line, exit 130); during a gmsh call it takes effect when the call returns.
+    """
+    try:
+        import gmsh  # noqa: F401
+    except ImportError:  # no gmsh: nothing took the signal
+        return
+    if signal.getsignal(signal.SIGINT) is signal.SIG_DFL:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def build_command(
     spec_path: str | Path,
     output: str | Path | None = None,
@@ -41,6 +58,7 @@ def build_command(
 
     With ``scene`` only the load sets its motion excites are computed.
     """
+    _keep_ctrl_c_in_python()
     from dynamics.atomic import check_output_file
 
     from .pipeline import build_model
@@ -84,6 +102,7 @@ def auto_build_command(scene_path: str | Path, model_path: str | Path | None = N
     float
         The chosen time step (also stored as the model's ``auto_time_step``).
     """
+    _keep_ctrl_c_in_python()
     from dynamics.atomic import check_output_file
     from dynamics.errors import SceneError
     from dynamics.model import write_model
@@ -129,6 +148,7 @@ def _build(args: argparse.Namespace) -> int:
 
 def inspect_command(file: str | Path) -> int:
     """Print the volumes and faces of a CAD file (for clamp selectors); exit code."""
+    _keep_ctrl_c_in_python()
     from .inspect_geometry import format_entities, list_entities
 
     print(format_entities(list_entities(file)))
@@ -143,6 +163,8 @@ def _mesh_check(args: argparse.Namespace) -> int:
     from dynamics.errors import InputError
 
     from .mesh_study import choose_mesh, resizable
+
+    _keep_ctrl_c_in_python()
     from .spec import load_spec, parameter_values
 
     if not 0 < args.tolerance < 1:
@@ -184,6 +206,8 @@ def _mesh_check(args: argparse.Namespace) -> int:
 def _mesh_convergence(args: argparse.Namespace) -> int:
     from .mesh_study import convergence_table
     from .spec import load_spec
+
+    _keep_ctrl_c_in_python()
 
     spec = load_spec(args.spec)
     cutoff = _checked_cutoff(args)
@@ -240,6 +264,7 @@ def reference_command(
     scene_path: str | Path, output: str | Path, *, dt: float | None = None
 ) -> int:
     """The full-order nonlinear FE run of a scene into the folder ``output``; exit code."""
+    _keep_ctrl_c_in_python()
     from dynamics.atomic import check_output_folder
 
     from .reference_scene import load_reference_scene, run_reference_scene, write_reference
