@@ -64,12 +64,12 @@ def modal_tip_histories(
     """
     import dataclasses
 
-    from dynamics.scene import load_scene_motion
+    from dynamics.scene_file import load_scene_file
     from dynamics.simulate import simulate_prescribed
     from preprocess.pipeline import build_model
     from preprocess.spec import load_spec
 
-    scene = tomllib.loads(SCENE.read_text())
+    scene = load_scene_file(SCENE)
     start = time.perf_counter()
     spec = load_spec(SPEC)
     if n_modes is not None:
@@ -77,10 +77,10 @@ def modal_tip_histories(
     model = build_model(spec, quiet=True).model
     build_s = time.perf_counter() - start
     print(f"model built in {build_s:.1f} s; ω = {np.round(model.omega, 4)} rad/s")
-    motion, _ = load_scene_motion(SCENE)
-    tip_position = np.asarray(scene["output"]["points"][0]["position"])
+    motion = scene.motion
+    tip_position = scene.points[0].position
     tip = int(np.argmin(np.linalg.norm(model.nodes - tip_position, axis=1)))
-    integrator = scene["integrator"]
+    integrator = scene.integrator
     out = {}
     for name, present in (("present", True), ("conventional", False)):
         start = time.perf_counter()
@@ -89,9 +89,9 @@ def modal_tip_histories(
             motion,
             duration,
             motion_stiffness=present,
-            dt=integrator["dt"],
-            rho_inf=integrator["rho_inf"],
-            output_interval=integrator["output_interval"],
+            dt=integrator.dt,
+            rho_inf=integrator.rho_inf,
+            output_interval=integrator.output_interval,
         )
         out[name] = (result.t, result.q @ model.phi[tip, 1], time.perf_counter() - start)
     return out

@@ -122,6 +122,7 @@ def test_shipped_scene_is_the_papers_spin_up():
     """scenes/antenna_mixed_spinup.toml: Eq. 1 about b1 to π rad/s in 30 s, run 60 s, on
     this spec (issue 6's numbers, exactly)."""
     from dynamics.scene import load_scene_motion
+    from dynamics.scene_file import load_scene_file
 
     path = REPO / "scenes" / "antenna_mixed_spinup.toml"
     motion, duration = load_scene_motion(path)
@@ -129,7 +130,6 @@ def test_shipped_scene_is_the_papers_spin_up():
     np.testing.assert_array_equal(motion.axis, [1.0, 0.0, 0.0])
     assert motion.final_rate == pytest.approx(math.pi, rel=1e-15)
     assert motion.rise_time == 30.0
-    scene = tomllib.loads(path.read_text())
-    spec = (path.parent / scene["scene"]["spec"]).resolve()
-    assert spec == REPO / "meshes" / "antenna_mixed.toml"
-    assert scene["output"]["points"][0]["position"] == [255.6, 0.0, -89.0]
+    scene = load_scene_file(path)
+    assert scene.spec_path == REPO / "meshes" / "antenna_mixed.toml"
+    assert scene.points[0].position.tolist() == [255.6, 0.0, -89.0]
