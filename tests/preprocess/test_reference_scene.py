@@ -74,7 +74,10 @@ def test_reference_matches_reduced_model_and_writes_dynamics_format(tmp_path):
     scene.write_text(
         SCENE.format(duration=6 * period, rate=0.3 * omega1, rise=4 * period, dt=period / 60)
     )
-    assert dynamics_main(["run", str(scene), "-o", str(tmp_path / "reduced")]) == 0
+    # dt = T1/60 gives mode 6 (≈ 35 ω1) under 2 steps per period: below the resolution
+    # limit (issue 19 item 4), hence --force; the slow spin-up drives the high modes only
+    # quasi-statically, which is why the reduced model still matches the reference
+    assert dynamics_main(["run", str(scene), "-o", str(tmp_path / "reduced"), "--force"]) == 0
     assert preprocess_main(["reference", str(scene), "-o", str(tmp_path / "full")]) == 0
 
     rows = list(csv.reader((tmp_path / "full" / "results.csv").open()))
