@@ -137,7 +137,9 @@ def test_step_part_through_preprocess_and_dynamics(tmp_path):
     text = text.replace("duration = 0.3", "duration = 0.25").replace("dt = 2e-5", "dt = 5e-5")
     scene.write_text(text)
     out = tmp_path / "out"
-    assert dynamics_main(["run", str(scene), "-o", str(out)]) == 0
+    # dt = 5e-5 is 7.9 steps per period of mode 8 (1.59e4 rad/s), under the resolution
+    # limit of 10 (issue 19 item 4): --force, as this test checks boundedness, not accuracy
+    assert dynamics_main(["run", str(scene), "-o", str(out), "--force"]) == 0
     with h5py.File(out / "results.h5") as f:
         present = f["present/point_displacement"][()]
         conventional = f["conventional/point_displacement"][()]
