@@ -15,7 +15,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import re
 import shutil
 from pathlib import Path
 
@@ -30,6 +29,7 @@ from dynamics.errors import ModelFileError
 from dynamics.model import read_model
 
 from . import _scene_models as helpers
+from ._toml_text import toml_text
 
 FUZZ = settings(
     max_examples=25,
@@ -64,41 +64,6 @@ VALUES = st.sampled_from(
     ]
 )  # fmt: skip
 MUTATION = st.tuples(st.sampled_from(SECTIONS), st.sampled_from(KEYS), st.none() | VALUES)
-
-
-def toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return (
-            "nan"
-            if math.isnan(value)
-            else ("inf" if value > 0 else "-inf")
-            if math.isinf(value)
-            else repr(value)
-        )
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    return "{" + ", ".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
-
-
-def toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
-
-
-def toml_text(data: dict) -> str:
-    lines = []
-    for section, table in data.items():
-        if not isinstance(table, dict):
-            lines.append(f"{toml_key(section)} = {toml_value(table)}")
-            continue
-        lines.append(f"[{toml_key(section)}]")
-        lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in table.items()]
-    return "\n".join(lines) + "\n"
 
 
 def mutated(mutations) -> dict:

@@ -11,9 +11,9 @@ or the output path, with the spec file unchanged.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import json
 import math
-import re
 from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
@@ -22,6 +22,12 @@ from hypothesis import strategies as st
 from preprocess.cli import main
 
 REPO = Path(__file__).resolve().parents[2]
+_WRITER = importlib.util.spec_from_file_location(
+    "_toml_text", REPO / "tests" / "dynamics" / "_toml_text.py"
+)
+_toml = importlib.util.module_from_spec(_WRITER)
+_WRITER.loader.exec_module(_toml)
+toml_text = _toml.toml_text
 FUZZ = settings(
     max_examples=40,
     deadline=None,
@@ -57,34 +63,6 @@ VALUES = st.sampled_from(
     ]
 )  # fmt: skip
 MUTATION = st.tuples(st.sampled_from(SECTIONS), st.sampled_from(KEYS), st.none() | VALUES)
-
-
-def toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        return ("inf" if value > 0 else "-inf") if math.isinf(value) else repr(value)
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    return "{" + ", ".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
-
-
-def toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
-
-
-def toml_text(data: dict) -> str:
-    lines = []
-    for section, table in data.items():
-        lines.append(f"[{toml_key(section)}]")
-        lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in table.items()]
-    return "\n".join(lines) + "\n"
 
 
 def check(tmp_path: Path, text: str, capsys) -> None:
