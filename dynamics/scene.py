@@ -97,43 +97,15 @@ class Scene:
 
     Attributes
     ----------
-    path : Path
-        The scene file (absolute).
-    name : str
-        ``[scene] name``.
-    model_path : Path
-        The model file (absolute; given relative to the scene file's folder).
+    path, name, model_path, duration, motion_stiffness, compare, damping_ratio,
+    motion_type, motion, motion_file, integrator, source, spec_path, fidelity, tolerance
+        As in :class:`~dynamics.scene_file.SceneFile`.
     model : FlexibleBodyModel
         The model truncated to :attr:`n_modes` modes.
     n_modes_available : int
         Number of modes in the model file.
-    duration : float
-        Simulated time span from t = 0 [time].
-    motion_stiffness : bool
-        Primary theory: ``True`` present theory, ``False`` conventional.
-    compare : bool
-        Run both theories.
-    damping_ratio : float
-        Modal damping ratio ζ ≥ 0 applied to every mode.
-    motion_type : str
-        One of :data:`MOTION_TYPES`.
-    motion : SpinUp, ConstantRates or TabulatedMotion
-        Prescribed motion of B (``state(t) -> FrameState``).
-    motion_file : Path or None
-        The motion table file when ``type = "table"`` names one.
-    integrator : IntegratorSettings
     points : tuple of OutputPoint
-    source : str
-        The scene file's text as read (stored with the results for provenance).
-    spec_path : Path or None
-        ``[scene] spec``: the preprocess spec the model is built from (absolute),
-        used by ``flexbody run`` and the full-order reference; optional.
-    fidelity : str
-        ``"manual"`` (default: the spec as written) or ``"auto"`` (the pipeline
-        chooses load sets, modes, static correction, mesh and step,
-        ``preprocess.fidelity``).
-    tolerance : float
-        Target relative accuracy for ``fidelity = "auto"`` (default 0.01).
+        The requested points snapped to model nodes.
     file : SceneFile or None
         The validated scene file this scene was bound from.
     time_step_note : str
