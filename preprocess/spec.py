@@ -503,7 +503,9 @@ def load_spec(path: str | Path) -> PreprocessSpec:
     if not path.is_file():
         raise InputError(f"spec file {str(path)!r} does not exist")
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_bytes().decode("utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path}: not valid TOML ({exc})") from exc
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not UTF-8 text ({exc}); fix: save it as UTF-8") from exc
     return spec_from_dict(data, path.parent, path)

@@ -65,9 +65,12 @@ VALUES = st.sampled_from(
 MUTATION = st.tuples(st.sampled_from(SECTIONS), st.sampled_from(KEYS), st.none() | VALUES)
 
 
-def check(tmp_path: Path, text: str, capsys) -> None:
+def check(tmp_path: Path, text: str | bytes, capsys) -> None:
     spec = tmp_path / "fuzz.toml"
-    spec.write_text(text, encoding="utf-8")
+    if isinstance(text, bytes):
+        spec.write_bytes(text)
+    else:
+        spec.write_text(text, encoding="utf-8")
     before = hashlib.sha256(spec.read_bytes()).hexdigest()
     code = main([str(spec), "-o", str(tmp_path), "-q"])  # -o: an existing folder
     err = capsys.readouterr().err
@@ -101,3 +104,13 @@ def test_bad_random_spec_text_deletions(tmp_path: Path, capsys, data) -> None:
         i = data.draw(st.integers(0, len(text) - 1))
         text = text[:i] + text[i + 1 :]
     check(tmp_path, text, capsys)
+
+
+@FUZZ
+@given(data=st.data())
+def test_bad_random_spec_bytes(tmp_path: Path, capsys, data) -> None:
+    raw = toml_text(BASE).encode()
+    for _ in range(data.draw(st.integers(1, 3))):
+        i = data.draw(st.integers(0, len(raw)))
+        raw = raw[:i] + bytes([data.draw(st.integers(0x80, 0xFF))]) + raw[i:]
+    check(tmp_path, raw, capsys)
