@@ -79,15 +79,15 @@ def run_pipeline(
     dt, force
         As ``flexbody run --dt/--force`` (validated like ``[integrator] dt``).
     """
-    from preprocess.cli import auto_build_command, build_command
-    from preprocess.spec import load_spec
-
     scene = load_scene_file(resolve_scene(scene_name))
     output = Path(output) if output is not None else default_output(scene)
     inputs = [scene.path, scene.model_path, scene.motion_file, scene.spec_path]
     check_output_folder(output, inputs=inputs, names=RESULT_FILES)
     auto_dt = None
-    if scene.spec_path is not None:
+    if scene.spec_path is not None:  # preprocess only where there is something to build
+        from preprocess.cli import auto_build_command, build_command
+        from preprocess.spec import load_spec
+
         spec = load_spec(scene.spec_path)
         stale = stale_inputs(scene, spec.mesh.source)
         if rebuild or stale:

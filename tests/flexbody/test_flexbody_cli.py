@@ -125,3 +125,31 @@ def test_bad_unknown_scene_name(tmp_path: Path) -> None:
     assert "Traceback" not in proc.stderr
     assert "no scene file 'no_such_scene'" in proc.stderr
     assert "cantilever_spinup" in proc.stderr  # the checkout's scenes are offered
+
+
+def test_run_without_the_fe_stack(tmp_path: Path) -> None:
+    """A scene without [scene] spec needs only dynamics: dolfinx, gmsh, petsc4py and even
+    preprocess blocked, `flexbody run` still simulates (a plain `pip install .` machine)."""
+    scene = make_scene(tmp_path / "case")
+    script = textwrap.dedent(
+        f"""
+        import sys
+
+        BLOCKED = ("dolfinx", "petsc4py", "slepc4py", "gmsh", "ufl", "basix", "preprocess")
+
+        class Blocker:
+            def find_spec(self, name, path=None, target=None):
+                if name.split(".")[0] in BLOCKED:
+                    raise ImportError(name + " is blocked")
+                return None
+
+        sys.meta_path.insert(0, Blocker())
+        from flexbody.cli import main
+        sys.exit(main(["run", {str(scene)!r}, "-o", {str(tmp_path / "o")!r}]))
+        """
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", script], cwd=REPO, capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "o" / "results.h5").is_file()
