@@ -5,7 +5,8 @@ Subcommands (each handler only parses, calls the library and prints):
 - ``run SCENE.toml -o OUTDIR``: simulate a scene, write results and plots;
 - ``inspect MODEL.h5``: describe a model file;
 - ``example simple -o OUTDIR``: the paper's Sec. II two-rod example;
-- ``campbell MODEL.h5 --spin-axis X Y Z --max-speed W [--n-speeds N] -o OUTDIR``.
+- ``campbell MODEL.h5 --spin-axis X Y Z --max-speed W [--n-speeds N] -o OUTDIR``;
+- ``export MODEL.h5 --to mbdyn -o body.fem``: MBDyn's modal-element file.
 
 Output paths are checked before any work (an input is never overwritten, an
 unusable ``-o`` is refused with the path and the reason).  Every
@@ -32,6 +33,8 @@ __all__ = [
     "RESULT_FILES",
     "add_campbell",
     "add_example",
+    "add_export",
+    "add_paraview_arguments",
     "add_inspect",
     "add_run",
     "add_time_step_arguments",
@@ -81,12 +84,20 @@ def _print_companion_plot(path: Path) -> None:
         print(f"  and {plot}")
 
 
-def run_scene_command(scene_path: Path, output: Path, *, dt=None, force: bool = False) -> int:
+def run_scene_command(
+    scene_path: Path,
+    output: Path,
+    *,
+    dt=None,
+    force: bool = False,
+    paraview_frames: int | None = None,
+) -> int:
     """Simulate a scene and write results and plots to ``output``; prints the summary.
 
     The output folder is checked before the model is read; ``dt`` overrides
     ``[integrator] dt`` under the same rules; ``force`` accepts a ``dt`` above the
-    resolution limit (and says so).
+    resolution limit (and says so); ``paraview_frames`` also writes the ParaView
+    output with that many frames.
     """
     from .atomic import check_output_folder
     from .scene import bind_scene
@@ -105,14 +116,17 @@ def run_scene_command(scene_path: Path, output: Path, *, dt=None, force: bool = 
     from .results import run_scene, write_results
 
     run = run_scene(scene)
-    files = write_results(output, run)
+    files = write_results(output, run, paraview_frames=paraview_frames)
     files.update(write_plots(output, run))
     print(format_run_summary(run, files))
     return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    return run_scene_command(args.scene, args.output, dt=args.dt, force=args.force)
+    frames = args.paraview_frames if args.paraview else None
+    return run_scene_command(
+        args.scene, args.output, dt=args.dt, force=args.force, paraview_frames=frames
+    )
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
@@ -157,6 +171,28 @@ def _cmd_campbell(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from .atomic import check_output_file
+    from .interop.mbdyn import MBDYN_STRESS_STIFFENING_NAMES, write_mbdyn_fem
+    from .model import read_model
+
+    check_output_file(args.output, inputs=[args.model], what="export file")
+    model = read_model(args.model)
+    done = write_mbdyn_fem(
+        model,
+        args.output,
+        title=Path(args.model).name,
+        require_stress_stiffening=args.require_stress_stiffening,
+    )
+    print(
+        f"export mbdyn: wrote {done.path} ({done.n_nodes} nodes, {done.n_modes} modes, "
+        f"stress-stiffening tags {list(done.stress_stiffening_tags)})"
+    )
+    for tag, why in done.omitted_tags.items():
+        print(f"  warning: tag {tag} {MBDYN_STRESS_STIFFENING_NAMES[tag - 1]} left out: {why}")
+    return 0
+
+
 # ------------------------------------------------------------------- parser
 def add_run(sub) -> None:
     """``run SCENE -o OUTDIR [--dt DT] [--force]`` on an argparse subparsers object."""
@@ -168,6 +204,7 @@ def add_run(sub) -> None:
         "-o", "--output", type=Path, required=True, metavar="OUTDIR", help="output folder"
     )
     add_time_step_arguments(p)
+    add_paraview_arguments(p)
     p.set_defaults(handler=_cmd_run)
 
 
@@ -199,6 +236,32 @@ def add_campbell(sub) -> None:
     p.set_defaults(handler=_cmd_campbell)
 
 
+def add_export(sub) -> None:
+    """``export MODEL.h5 --to mbdyn -o FILE.fem [--require-stress-stiffening]``."""
+    p = sub.add_parser("export", help="write a model for another code (MBDyn's modal .fem)")
+    p.add_argument("model", type=Path, metavar="MODEL.h5")
+    p.add_argument("--to", choices=["mbdyn"], required=True, help="target format")
+    p.add_argument("-o", "--output", type=Path, required=True, metavar="FILE.fem")
+    p.add_argument(
+        "--require-stress-stiffening",
+        action="store_true",
+        help="fail instead of leaving out group-19 matrices the model cannot form",
+    )
+    p.set_defaults(handler=_cmd_export)
+
+
+def add_paraview_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--paraview`` and ``--paraview-frames N``."""
+    parser.add_argument(
+        "--paraview",
+        action="store_true",
+        help="also write body.xdmf + body.h5: the deformed body in its rigid motion",
+    )
+    parser.add_argument(
+        "--paraview-frames", type=_count, default=200, metavar="N", help="frames (default 200)"
+    )
+
+
 def add_time_step_arguments(parser: argparse.ArgumentParser) -> None:
     """``--dt`` (checked like ``[integrator] dt``) and ``--force``."""
     parser.add_argument(
@@ -215,14 +278,14 @@ def add_time_step_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with the four subcommands."""
+    """The argument parser with its subcommands."""
     parser = argparse.ArgumentParser(
         prog=_PROG,
         description="Simulate flexible bodies in large motion with motion stiffness "
         "(Banerjee & Dickens 1990). Also available as `python -m dynamics` and `flexbody`.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for add in (add_run, add_inspect, add_example, add_campbell):
+    for add in (add_run, add_inspect, add_example, add_campbell, add_export):
         add(sub)
     return parser
 

@@ -4,12 +4,13 @@ Subcommands, one handler each (they parse, call the library and print):
 
 - ``flexbody build SPEC.toml [-o MODEL.h5] [--scene SCENE.toml] [-q]``: build a model
   (= ``python -m preprocess``);
-- ``flexbody run SCENE [-o OUTDIR] [--rebuild] [--dt DT] [--force]``: build the model
+- ``flexbody run SCENE [-o OUTDIR] [--rebuild] [--dt DT] [--force] [--paraview]``: build the model
   if stale (``fidelity = "auto"`` chooses it), simulate, plot (:mod:`flexbody.pipeline`);
 - ``flexbody inspect FILE``: a model file (``.h5``) or the faces of a CAD/geometry file;
 - ``flexbody campbell MODEL.h5 --spin-axis X Y Z --max-speed W -o OUTDIR``;
 - ``flexbody reference SCENE.toml -o OUTDIR [--dt DT]``: the full-order FE truth;
-- ``flexbody example simple -o OUTDIR``.
+- ``flexbody example simple -o OUTDIR``;
+- ``flexbody export MODEL.h5 --to mbdyn -o FILE.fem`` (= ``python -m dynamics export``).
 
 A new subcommand is one ``add_<name>(subparsers)`` function that registers its
 parser with ``handler=`` and one entry in :data:`SUBCOMMANDS`.  The module CLIs
@@ -95,6 +96,7 @@ def add_run(sub) -> None:
     )
     p.add_argument("--rebuild", action="store_true", help="rebuild the model regardless")
     dynamics_cli.add_time_step_arguments(p)
+    dynamics_cli.add_paraview_arguments(p)
     p.set_defaults(handler=_cmd_run)
 
 
@@ -124,6 +126,7 @@ SUBCOMMANDS = (
     dynamics_cli.add_campbell,
     add_reference,
     dynamics_cli.add_example,
+    dynamics_cli.add_export,
 )
 
 

@@ -65,6 +65,7 @@ def run_pipeline(
     rebuild: bool = False,
     dt: float | None = None,
     force: bool = False,
+    paraview_frames: int | None = None,
 ) -> int:
     """Build if stale (auto fidelity where the scene asks), simulate, plot; exit code.
 
@@ -78,6 +79,8 @@ def run_pipeline(
         Rebuild the model even when it is up to date.
     dt, force
         As ``flexbody run --dt/--force`` (validated like ``[integrator] dt``).
+    paraview_frames : int, optional
+        Also write the ParaView output with this many frames (``--paraview``).
     """
     scene = load_scene_file(resolve_scene(scene_name))
     output = Path(output) if output is not None else default_output(scene)
@@ -112,4 +115,6 @@ def run_pipeline(
 
             auto_dt = read_model(scene.model_path).metadata.get("auto_time_step")
         dt = float(auto_dt) if auto_dt else None
-    return run_scene_command(scene.path, output, dt=dt, force=force)
+    return run_scene_command(
+        scene.path, output, dt=dt, force=force, paraview_frames=paraview_frames
+    )

@@ -114,9 +114,8 @@ def test_inspect_and_help(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     assert "computed: 21 of 21 load sets" in proc.stdout
     proc = flexbody("--help", cwd=tmp_path)
-    for command in ("build", "run", "inspect", "campbell", "reference", "example"):
+    for command in ("build", "run", "inspect", "campbell", "reference", "example", "export"):
         assert command in proc.stdout
-    assert "export" not in proc.stdout
 
 
 def test_bad_unknown_scene_name(tmp_path: Path) -> None:
