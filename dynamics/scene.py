@@ -15,6 +15,7 @@ the key and the fix.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,7 +37,7 @@ from .scene_file import (
     load_scene_motion,
     override_integrator,
 )
-from .step_limit import time_step_limit
+from .step_limit import MIN_STEPS_PER_PERIOD, period_error, time_step_limit
 
 __all__ = [
     "POINT_TOLERANCE",
@@ -260,10 +261,18 @@ def _check_time_step(scene: SceneFile, model: FlexibleBodyModel, force: bool) ->
     dt = scene.integrator.dt
     if dt is None:
         return ""
-    limit, why = time_step_limit(model, scene.motion, scene.duration, scene.integrator.method)
+    settings = scene.integrator
+    limit, why = time_step_limit(
+        model, scene.motion, scene.duration, settings.method, settings.rho_inf
+    )
     if limit is None or dt <= limit:
         return ""
-    problem = f"dt = {dt:g} is above the resolution limit {limit:.4g} of {why}"
+    steps = MIN_STEPS_PER_PERIOD * limit / dt
+    error = period_error(2 * math.pi / steps, settings.rho_inf)
+    problem = (
+        f"dt = {dt:g} is above the resolution limit {limit:.4g} of {why}; dt = {dt:g} is "
+        f"{steps:.3g} steps per that period (period error {error:.1%})"
+    )
     if force:
         return f"time step forced: {problem}"
     raise _scene_error(

@@ -1,0 +1,49 @@
+"""The period error behind the time-step limit (issue 19 item 4).
+
+``period_error`` is checked against the trapezoidal rule's closed form
+θ = 2 arctan(ωh/2) (ρ∞ = 1), against the leading term (ωh)²/12, and against the
+period the project's own integrator actually produces on ẍ + ω²x = 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from dynamics.integrators import generalized_alpha_linear
+from dynamics.step_limit import MIN_STEPS_PER_PERIOD, period_error
+
+
+@pytest.mark.parametrize("steps", [5, 10, 17.5, 40])
+def test_trapezoidal_closed_form(steps) -> None:
+    wh = 2 * math.pi / steps
+    assert period_error(wh, 1.0) == pytest.approx(wh / (2 * math.atan(wh / 2)) - 1, rel=1e-10)
+
+
+def test_leading_term() -> None:
+    # (ωh)²/12 is the leading term for every ρ∞; at 40 steps it is within 1.5 % (ρ∞ = 1)
+    # and the dissipative schemes' extra error is below 15 % of it for ρ∞ ≥ 0.8
+    wh = 2 * math.pi / 40
+    assert period_error(wh, 1.0) == pytest.approx(wh**2 / 12, rel=0.015)
+    assert period_error(wh, 0.8) == pytest.approx(wh**2 / 12, rel=0.15)
+
+
+@pytest.mark.parametrize("rho_inf", [1.0, 0.9, 0.5])
+def test_matches_the_integrators_period(rho_inf) -> None:
+    omega = 3.0
+    steps = MIN_STEPS_PER_PERIOD
+    h = 2 * math.pi / omega / steps
+    n_periods = 40
+    times = np.arange(steps * n_periods + 1) * h
+    system = lambda t: (np.eye(1), np.zeros((1, 1)), np.eye(1) * omega**2, np.zeros(1))  # noqa: E731
+    q, _, _ = generalized_alpha_linear(system, times, np.array([1.0]), np.array([0.0]), rho_inf)
+    x = q[:, 0]
+    # upward zero crossings, linearly interpolated: their mean spacing is the numerical period
+    idx = np.nonzero((x[:-1] < 0) & (x[1:] >= 0))[0]
+    crossings = times[idx] + h * (-x[idx] / (x[idx + 1] - x[idx]))
+    measured = np.mean(np.diff(crossings)) / (2 * math.pi / omega) - 1
+    # measured 0.032081 / 0.032471 / 0.046744 against 0.032075 / 0.032472 / 0.046715:
+    # the linearly interpolated crossings are good to a few 1e-5 of the period
+    assert measured == pytest.approx(period_error(omega * h, rho_inf), abs=2e-4)
