@@ -6,7 +6,8 @@ petsc4py or gmsh.  The main entry points:
 - :func:`read_model` / :func:`write_model` / :class:`FlexibleBodyModel` — the model file;
 - :class:`SpinUp`, :class:`ConstantRates`, :class:`TabulatedMotion` — prescribed motion of B;
 - :func:`simulate_prescribed`, :func:`simulate_free` → :class:`SimulationResult`;
-- :func:`load_scene`, :func:`run_scene`, :func:`write_results` — scene files.
+- :func:`load_scene_file` (no model needed), :func:`load_scene` (bound to its model),
+  :func:`run_scene`, :func:`write_results` — scene files.
 """
 
 from .errors import FlexbodyError, ModelFileError, SceneError
@@ -24,6 +25,10 @@ def __getattr__(name: str):
         from .scene import load_scene
 
         return load_scene
+    if name == "load_scene_file":
+        from .scene_file import load_scene_file
+
+        return load_scene_file
     if name in ("run_scene", "write_results"):
         from . import results
 
@@ -47,6 +52,7 @@ __all__ = [
     "simulate_free",
     "SimulationResult",
     "load_scene",
+    "load_scene_file",
     "run_scene",
     "write_results",
 ]

@@ -129,6 +129,10 @@ def main() -> int:
         )
         scene = c.scene()
         c.show("run -o is the scene file", *c.call("dynamics", "run", str(scene), "-o", str(scene)))
+        c.show(
+            "export -o is the model",
+            *c.call("flexbody", "export", "model.h5", "--to", "mbdyn", "-o", "model.h5"),
+        )
         taken = root / "taken.csv"
         taken.write_text("x\n")
         c.show(

@@ -117,3 +117,11 @@ def test_os_error_message_names_the_path() -> None:
         open("/nonexistent-folder-h19/x.h5", "w")  # noqa: SIM115
     text = os_error_message(info.value)
     assert text.startswith("/nonexistent-folder-h19/x.h5: no such file or folder")
+
+
+def test_bad_export_over_the_model(files, capsys) -> None:
+    before = digest(files["model"])
+    code, err = run(capsys, "export", files["model"], "--to", "mbdyn", "-o", files["model"])
+    assert code == 2
+    assert f"export file {files['model']} is also an input of this command" in err
+    assert digest(files["model"]) == before
