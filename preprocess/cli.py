@@ -252,8 +252,10 @@ def _checked_cutoff(args: argparse.Namespace) -> float:
         print(why)
         return cutoff
     if args.max_frequency_hz is not None:
-        if not args.max_frequency_hz > 0:
-            raise InputError(f"--max-frequency-hz {args.max_frequency_hz}: must be > 0")
+        if not 0 < args.max_frequency_hz < np.inf:
+            raise InputError(
+                f"--max-frequency-hz {args.max_frequency_hz}: must be a finite number > 0"
+            )
         print(f"modes checked: those below {args.max_frequency_hz:g} Hz (at least the first)")
         return 2 * np.pi * args.max_frequency_hz
     print("modes checked: the first (give --scene or --max-frequency-hz for more)")
