@@ -35,6 +35,7 @@ from .scene_file import (
     SceneFile,
     load_scene_file,
     load_scene_motion,
+    load_scene_point_positions,
     override_integrator,
 )
 from .step_limit import MIN_STEPS_PER_PERIOD, period_error, time_step_limit
@@ -55,6 +56,7 @@ __all__ = [
     "bind_scene",
     "load_scene",
     "load_scene_file",
+    "load_scene_point_positions",
     "nearest_node",
     "override_integrator",
 ]
@@ -99,7 +101,8 @@ class Scene:
     Attributes
     ----------
     path, name, model_path, duration, motion_stiffness, compare, damping_ratio,
-    motion_type, motion, motion_file, integrator, source, spec_path, fidelity, tolerance
+    motion_type, motion, motion_file, integrator, source, spec_path, fidelity, tolerance,
+    second_order
         As in :class:`~dynamics.scene_file.SceneFile`.
     model : FlexibleBodyModel
         The model truncated to :attr:`n_modes` modes.
@@ -131,6 +134,7 @@ class Scene:
     spec_path: Path | None = None
     fidelity: str = "manual"
     tolerance: float = 0.01
+    second_order: bool = True
     file: SceneFile | None = None
     time_step_note: str = ""
 
@@ -332,6 +336,7 @@ def bind_scene(
         spec_path=scene.spec_path,
         fidelity=scene.fidelity,
         tolerance=scene.tolerance,
+        second_order=scene.second_order,
         file=scene,
         time_step_note=note,
     )

@@ -46,6 +46,7 @@ __all__ = [
     "SceneFile",
     "load_scene_file",
     "load_scene_motion",
+    "load_scene_point_positions",
     "override_integrator",
 ]
 
@@ -87,7 +88,7 @@ _MOTION_KEYS = {
     "table": ("type", "file", "t", "velocity", "angular_velocity"),
 }
 _INTEGRATOR_KEYS = ("method", "dt", "rho_inf", "rtol", "atol", "output_interval")
-_OUTPUT_KEYS = ("points",)
+_OUTPUT_KEYS = ("points", "second_order")
 _POINT_KEYS = ("name", "position")
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -176,6 +177,10 @@ class SceneFile:
         ``"manual"`` (default: the spec as written) or ``"auto"``.
     tolerance : float
         Target relative accuracy for ``fidelity = "auto"`` (default 0.01).
+    second_order : bool
+        ``[output] second_order`` (default True): add the second-order
+        (foreshortening) displacement ``−½ qᵀ S_P,e q`` to the point outputs
+        where the model holds the point's matrices (:mod:`dynamics.second_order`).
     overrides : frozenset of str
         ``[integrator]`` keys set from the command line (``{"dt"}`` after ``--dt``).
     """
@@ -197,6 +202,7 @@ class SceneFile:
     spec_path: Path | None = None
     fidelity: str = "manual"
     tolerance: float = 0.01
+    second_order: bool = True
     overrides: frozenset[str] = frozenset()
 
 
@@ -643,8 +649,12 @@ def override_integrator(scene: SceneFile, *, dt: float | None = None) -> SceneFi
     )
 
 
+def _output(data: Mapping, file: Path) -> _Table:
+    return _Table(file, "[output]", data.get("output", {}), _OUTPUT_KEYS)
+
+
 def _points(data: Mapping, file: Path) -> tuple[PointRequest, ...]:
-    output = _Table(file, "[output]", data.get("output", {}), _OUTPUT_KEYS)
+    output = _output(data, file)
     raw = output.data.get("points", [])
     if not (isinstance(raw, list) and all(isinstance(p, Mapping) for p in raw)):
         raise output.error(
@@ -732,7 +742,21 @@ def load_scene_file(path: str | Path) -> SceneFile:
         spec_path=spec_path,
         fidelity=fidelity,
         tolerance=tolerance,
+        second_order=_output(data, file).boolean("second_order", True),
     )
+
+
+def load_scene_point_positions(path: str | Path) -> np.ndarray:
+    """The requested positions of a scene's output points (the model file is not read).
+
+    Used by the preprocessor to compute the points' second-order matrices.
+
+    Returns
+    -------
+    (p, 3) array [length]
+    """
+    points = load_scene_file(path).points
+    return np.array([p.position for p in points], dtype=float).reshape(-1, 3)
 
 
 def load_scene_motion(path: str | Path):

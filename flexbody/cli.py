@@ -37,7 +37,13 @@ _MODEL_SUFFIXES = (".h5", ".hdf5")
 def _cmd_build(args: argparse.Namespace) -> int:
     from preprocess.cli import build_command
 
-    return build_command(args.spec, args.output, scene=args.scene, quiet=args.quiet)
+    return build_command(
+        args.spec,
+        args.output,
+        scene=args.scene,
+        quiet=args.quiet,
+        output_points=args.output_points,
+    )
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -71,7 +77,16 @@ def add_build(sub) -> None:
     p.add_argument("spec", type=Path, metavar="SPEC.toml", help="spec (see meshes/*.toml)")
     p.add_argument("-o", "--output", type=Path, metavar="MODEL.h5", help="default: <name>.h5")
     p.add_argument(
-        "--scene", type=Path, help="compute only the load sets this scene's motion excites"
+        "--scene",
+        type=Path,
+        help="compute only the load sets this scene's motion excites; its output points get "
+        "second-order (foreshortening) matrices",
+    )
+    p.add_argument(
+        "--output-points",
+        type=Path,
+        metavar="SCENE.toml",
+        help="give this scene's output points second-order matrices (all load sets kept)",
     )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     p.set_defaults(handler=_cmd_build)

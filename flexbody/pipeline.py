@@ -5,7 +5,8 @@ no model needed), the output folder and the model path are checked next, and
 only then does any work start.  The model (``[scene] model``) is rebuilt from
 ``[scene] spec`` when it is missing or older than the spec or its geometry
 source (or, with ``fidelity = "auto"``, the scene itself, since the choice depends
-on it); ``fidelity = "auto"`` also supplies the time step unless the scene sets
+on it), and when it lacks second-order matrices for the scene's output points;
+``fidelity = "auto"`` also supplies the time step unless the scene sets
 ``[integrator] dt``.
 """
 
@@ -19,7 +20,13 @@ from dynamics.cli import RESULT_FILES, run_scene_command
 from dynamics.errors import SceneError
 from dynamics.scene_file import SceneFile, load_scene_file
 
-__all__ = ["default_output", "resolve_scene", "run_pipeline", "stale_inputs"]
+__all__ = [
+    "default_output",
+    "lacks_point_matrices",
+    "resolve_scene",
+    "run_pipeline",
+    "stale_inputs",
+]
 
 #: A source checkout's scenes/ folder (named scenes are also looked up in ./scenes).
 _REPO_SCENES = Path(__file__).resolve().parents[1] / "scenes"
@@ -45,6 +52,22 @@ def resolve_scene(name: str | Path) -> Path:
 def default_output(scene: SceneFile) -> Path:
     """Where results go without ``-o``: ``./<scene file stem>`` in the current folder."""
     return Path.cwd() / scene.path.stem
+
+
+def lacks_point_matrices(scene: SceneFile) -> bool:
+    """True when the scene's model exists but a scene point has no second-order matrices."""
+    from dynamics.errors import FlexbodyError
+    from dynamics.model import read_model
+    from dynamics.scene import nearest_node
+
+    if not scene.model_path.exists() or not scene.points:
+        return False
+    try:
+        model = read_model(scene.model_path)
+    except FlexbodyError:
+        return False  # let the build or the run report it
+    have = set(model.second_order_nodes.tolist())
+    return any(nearest_node(model.nodes, p.position)[0] not in have for p in scene.points)
 
 
 def stale_inputs(scene: SceneFile, geometry: Path | None) -> list[Path]:
@@ -93,15 +116,18 @@ def run_pipeline(
 
         spec = load_spec(scene.spec_path)
         stale = stale_inputs(scene, spec.mesh.source)
-        if rebuild or stale:
+        lacking = not stale and lacks_point_matrices(scene)
+        if rebuild or stale or lacking:
             why = "--rebuild" if rebuild else ", ".join(str(p) for p in stale) + " changed"
+            if lacking and not rebuild:
+                why = "it lacks second-order matrices for the scene's output points"
             if not scene.model_path.exists():
                 why = "it does not exist"
             print(f"building model {scene.model_path} ({why})", file=sys.stderr)
             if scene.fidelity == "auto":
                 auto_dt = auto_build_command(scene.path, scene.model_path)
             else:
-                status = build_command(scene.spec_path, scene.model_path)
+                status = build_command(scene.spec_path, scene.model_path, output_points=scene.path)
                 if status:
                     return status
         else:

@@ -53,10 +53,13 @@ def build_command(
     *,
     scene: str | Path | None = None,
     quiet: bool = False,
+    output_points: str | Path | None = None,
 ) -> int:
     """Build the model of ``spec_path`` into ``output`` (default ``<name>.h5``); exit code.
 
-    With ``scene`` only the load sets its motion excites are computed.
+    With ``scene`` only the load sets its motion excites are computed; the output
+    points of ``output_points`` (a scene file; default ``scene``) get second-order
+    (foreshortening) matrices.
     """
     _keep_ctrl_c_in_python()
     from dynamics.atomic import check_output_file
@@ -68,7 +71,10 @@ def build_command(
     spec = load_spec(spec_path)
     output = Path(output or f"{spec.name}.h5")
     check_output_file(
-        output, inputs=[spec_path, spec.mesh.source, scene], what="model file", option="-o"
+        output,
+        inputs=[spec_path, spec.mesh.source, scene, output_points],
+        what="model file",
+        option="-o",
     )
     print(f"preprocess {spec_path} -> {output}", file=sys.stderr)
     load_sets, reason = None, ""
@@ -82,7 +88,24 @@ def build_command(
         names = [LOAD_SET_NAMES[k] for k in range(12) if load_sets[k]]
         reason = f"A_k = 0 throughout scene {scene}"
         print(f"scene {scene} excites force sets {', '.join(names) or 'none'}", file=sys.stderr)
-    report = build_model(spec, output, quiet=quiet, load_sets=load_sets, load_set_reason=reason)
+    points_scene = output_points or scene
+    positions = None
+    if points_scene:
+        from dynamics.scene import load_scene_point_positions
+
+        positions = load_scene_point_positions(points_scene)
+        print(
+            f"second-order matrices for the {len(positions)} output points of {points_scene}",
+            file=sys.stderr,
+        )
+    report = build_model(
+        spec,
+        output,
+        quiet=quiet,
+        load_sets=load_sets,
+        load_set_reason=reason,
+        output_points=positions,
+    )
     print(summary_table(report))
     return 0
 
@@ -129,7 +152,10 @@ def auto_build_command(scene_path: str | Path, model_path: str | Path | None = N
     print(
         f"fidelity = auto (tolerance {scene.tolerance:g}) for {scene.path.name}:", file=sys.stderr
     )
-    choice = choose_fidelity(spec, scene.motion, scene.duration, scene.tolerance)
+    positions = np.array([p.position for p in scene.points], dtype=float).reshape(-1, 3)
+    choice = choose_fidelity(
+        spec, scene.motion, scene.duration, scene.tolerance, output_points=positions
+    )
     for line in choice.reasons:
         print(f"  {line}", file=sys.stderr)
     report = choice.report  # the model built with the chosen settings
@@ -143,7 +169,13 @@ def auto_build_command(scene_path: str | Path, model_path: str | Path | None = N
 
 
 def _build(args: argparse.Namespace) -> int:
-    return build_command(args.spec, args.output, scene=args.scene, quiet=args.quiet)
+    return build_command(
+        args.spec,
+        args.output,
+        scene=args.scene,
+        quiet=args.quiet,
+        output_points=args.output_points,
+    )
 
 
 def inspect_command(file: str | Path) -> int:
@@ -323,7 +355,14 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     b.add_argument(
         "--scene",
-        help="compute only the load sets this scene's motion excites (others flagged pruned)",
+        help="compute only the load sets this scene's motion excites (others flagged pruned); "
+        "its output points also get second-order (foreshortening) matrices",
+    )
+    b.add_argument(
+        "--output-points",
+        metavar="SCENE.toml",
+        help="only give this scene's [[output.points]] second-order (foreshortening) matrices "
+        "(all load sets are kept); without it or --scene the model has none",
     )
     b.set_defaults(handler=_build)
     i = sub.add_parser("inspect", help="list a CAD file's volumes and faces")
