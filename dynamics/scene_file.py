@@ -16,10 +16,8 @@ how to fix it.  Command-line overrides go through the same checks
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import difflib
-import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -29,6 +27,10 @@ import numpy as np
 
 from .errors import SceneError
 from .motion import ConstantRates, SpinUp, TabulatedMotion
+from .scene_motion import MOTION_TYPES, TABLE_COLUMNS, motion_from_scene
+from .scene_toml import Table as _Table
+from .scene_toml import describe as _describe
+from .scene_toml import find_non_finite as _find_non_finite
 
 try:  # Python ≥ 3.11
     import tomllib
@@ -64,10 +66,6 @@ INTEGRATOR_METHODS: tuple[str, ...] = (
     "BDF",
     "LSODA",
 )
-#: Accepted ``[motion] type`` values.
-MOTION_TYPES: tuple[str, ...] = ("spin-up", "constant", "table")
-#: Header of a motion table CSV file, in this order.
-TABLE_COLUMNS: tuple[str, ...] = ("t", "v1", "v2", "v3", "w1", "w2", "w3")
 
 _SECTIONS = ("scene", "motion", "integrator", "output")
 _SCENE_KEYS = (
@@ -82,11 +80,6 @@ _SCENE_KEYS = (
     "fidelity",
     "tolerance",
 )
-_MOTION_KEYS = {
-    "spin-up": ("type", "axis", "final_rate", "rise_time"),
-    "constant": ("type", "velocity", "angular_velocity"),
-    "table": ("type", "file", "t", "velocity", "angular_velocity"),
-}
 _INTEGRATOR_KEYS = ("method", "dt", "rho_inf", "rtol", "atol", "output_interval")
 _OUTPUT_KEYS = ("points", "second_order")
 _POINT_KEYS = ("name", "position")
@@ -206,183 +199,6 @@ class SceneFile:
     overrides: frozenset[str] = frozenset()
 
 
-# ------------------------------------------------------------- validation
-class _Table:
-    """Typed, located access to one TOML table of a scene file."""
-
-    def __init__(self, file: Path, where: str, data: object, allowed: tuple[str, ...]):
-        self.file = file
-        self.where = where
-        if not isinstance(data, Mapping):
-            raise self.error(
-                None,
-                f"must be a table, got {type(data).__name__}",
-                f"write it as a `{where}` table header followed by key = value lines",
-            )
-        self.data = data
-        for key in data:
-            if key not in allowed:
-                close = difflib.get_close_matches(key, allowed, n=1)
-                hint = f"did you mean {close[0]!r}? " if close else ""
-                raise self.error(
-                    key,
-                    "unknown key",
-                    f"{hint}allowed keys here: {', '.join(allowed)}",
-                )
-
-    def error(self, key: str | None, problem: str, fix: str) -> SceneError:
-        """A SceneError located at this table (and ``key``)."""
-        loc = self.where if key is None else f"{self.where} {key}"
-        return SceneError(f"scene file {self.file}: {loc}: {problem}; fix: {fix}")
-
-    def has(self, key: str) -> bool:
-        return key in self.data
-
-    def _require(self, key: str, example: str) -> object:
-        if key not in self.data:
-            raise self.error(key, "missing required key", f"add `{key} = {example}`")
-        return self.data[key]
-
-    def string(self, key: str, *, example: str, default: str | None = None) -> str:
-        value = self._require(key, example) if default is None else self.data.get(key, default)
-        if not isinstance(value, str):
-            raise self.error(
-                key, f"must be a string, got {_describe(value)}", f"write {key} = {example}"
-            )
-        return value
-
-    def boolean(self, key: str, default: bool) -> bool:
-        value = self.data.get(key, default)
-        if not isinstance(value, bool):
-            raise self.error(
-                key,
-                f"must be true or false, got {_describe(value)}",
-                f"write {key} = {str(default).lower()}",
-            )
-        return value
-
-    def number(
-        self,
-        key: str,
-        *,
-        example: str,
-        default: float | None = None,
-        required: bool = False,
-        minimum: float | None = None,
-        maximum: float | None = None,
-        strictly_positive: bool = False,
-    ) -> float | None:
-        if key not in self.data:
-            if required:
-                raise self.error(key, "missing required key", f"add `{key} = {example}`")
-            return default
-        value = self.data[key]
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.error(
-                key, f"must be a number, got {_describe(value)}", f"write {key} = {example}"
-            )
-        value = float(value)
-        if strictly_positive and not value > 0.0:
-            raise self.error(key, f"must be > 0, got {value!r}", f"write {key} = {example}")
-        if minimum is not None and value < minimum:
-            raise self.error(
-                key, f"must be ≥ {minimum!r}, got {value!r}", f"write {key} = {example}"
-            )
-        if maximum is not None and value > maximum:
-            raise self.error(
-                key, f"must be ≤ {maximum!r}, got {value!r}", f"write {key} = {example}"
-            )
-        return value
-
-    def integer(self, key: str, *, example: str) -> int | None:
-        if key not in self.data:
-            return None
-        value = self.data[key]
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(
-                key, f"must be a whole number, got {_describe(value)}", f"write {key} = {example}"
-            )
-        return int(value)
-
-    def vector3(
-        self, key: str, *, example: str, default: tuple[float, ...] | None = None
-    ) -> np.ndarray:
-        if key not in self.data:
-            if default is None:
-                raise self.error(key, "missing required key", f"add `{key} = {example}`")
-            return np.array(default, dtype=float)
-        value = self.data[key]
-        if not (isinstance(value, list) and len(value) == 3 and all(_is_number(v) for v in value)):
-            raise self.error(
-                key,
-                f"must be a list of 3 numbers, got {_describe(value)}",
-                f"write {key} = {example}",
-            )
-        return np.array(value, dtype=float)
-
-    def number_list(self, key: str, *, example: str) -> np.ndarray:
-        value = self._require(key, example)
-        if not (isinstance(value, list) and value and all(_is_number(v) for v in value)):
-            raise self.error(
-                key,
-                f"must be a list of numbers, got {_describe(value)}",
-                f"write {key} = {example}",
-            )
-        return np.array(value, dtype=float)
-
-    def rows3(self, key: str, *, n_rows: int, example: str) -> np.ndarray:
-        value = self._require(key, example)
-        ok = (
-            isinstance(value, list)
-            and len(value) == n_rows
-            and all(
-                isinstance(r, list) and len(r) == 3 and all(_is_number(v) for v in r) for r in value
-            )
-        )
-        if not ok:
-            raise self.error(
-                key,
-                f"must be a list of {n_rows} rows of 3 numbers (one row per entry of t), "
-                f"got {_describe(value)}",
-                f"write {key} = {example}",
-            )
-        return np.array(value, dtype=float)
-
-
-def _is_number(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def _describe(value: object) -> str:
-    text = repr(value)
-    if len(text) > 60:
-        text = text[:57] + "..."
-    return f"{type(value).__name__} {text}"
-
-
-def _find_non_finite(value: object, where: str = "") -> str | None:
-    """Location (``[section] key[i]...``) of the first NaN/Inf inside parsed TOML."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return where
-    if isinstance(value, Mapping):
-        for key, item in value.items():
-            if not where:
-                inner = f"[{key}]"
-            elif where.endswith("]") and " " not in where and where.startswith("["):
-                inner = f"{where} {key}"
-            else:
-                inner = f"{where}.{key}"
-            found = _find_non_finite(item, inner)
-            if found:
-                return found
-    elif isinstance(value, list):
-        for i, item in enumerate(value):
-            found = _find_non_finite(item, f"{where}[{i}]")
-            if found:
-                return found
-    return None
-
-
 # ---------------------------------------------------------------- sections
 def _read_toml(path: Path) -> tuple[dict, str]:
     if not path.is_file():
@@ -427,152 +243,6 @@ def _spec_path(table: _Table, scene_dir: Path) -> Path | None:
         return None
     given = table.string("spec", example='"../meshes/cantilever.toml"')
     return (scene_dir / given).resolve()
-
-
-def _read_table_file(motion: _Table, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Columns t, v, ω of a motion table CSV (``#`` starts a comment line)."""
-
-    def fail(problem: str, fix: str) -> SceneError:
-        return motion.error("file", f"motion table {path}: {problem}", fix)
-
-    if not path.is_file():
-        raise fail(
-            "file does not exist (path is relative to the scene file's folder)", "correct the path"
-        )
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise fail(f"cannot be read ({exc})", "make it a readable UTF-8 CSV file") from exc
-    rows = [
-        (lineno, row)
-        for lineno, row in enumerate(csv.reader(text.splitlines()), start=1)
-        if row and "".join(row).strip() and not row[0].lstrip().startswith("#")
-    ]
-    header_fix = f"the first line must be the header {','.join(TABLE_COLUMNS)}"
-    if not rows:
-        raise fail("file is empty", header_fix)
-    lineno, header = rows[0]
-    if tuple(c.strip() for c in header) != TABLE_COLUMNS:
-        raise fail(f"line {lineno}: header is {','.join(c.strip() for c in header)!r}", header_fix)
-    values = np.empty((len(rows) - 1, len(TABLE_COLUMNS)))
-    for i, (lineno, row) in enumerate(rows[1:]):
-        if len(row) != len(TABLE_COLUMNS):
-            raise fail(
-                f"line {lineno}: has {len(row)} fields, expected {len(TABLE_COLUMNS)}",
-                "give one value for each of " + ",".join(TABLE_COLUMNS),
-            )
-        for j, (column, cell) in enumerate(zip(TABLE_COLUMNS, row, strict=True)):
-            try:
-                number = float(cell)
-            except ValueError:
-                raise fail(
-                    f"line {lineno}, column {column}: {cell.strip()!r} is not a number",
-                    "fix the value",
-                ) from None
-            if not math.isfinite(number):
-                raise fail(
-                    f"line {lineno}, column {column}: NaN or Inf is not allowed",
-                    "give a finite number",
-                )
-            values[i, j] = number
-    line_numbers = [lineno for lineno, _ in rows[1:]]
-    bad = np.nonzero(np.diff(values[:, 0]) <= 0.0)[0]
-    if bad.size:
-        k = int(bad[0])
-        raise fail(
-            f"time must increase strictly, but line {line_numbers[k + 1]} has "
-            f"t = {values[k + 1, 0]!r} after t = {values[k, 0]!r} on line {line_numbers[k]}",
-            "sort the rows by t and remove duplicate times",
-        )
-    return values[:, 0], values[:, 1:4], values[:, 4:7]
-
-
-def _motion(data: Mapping, file: Path, scene_dir: Path):
-    raw = data["motion"]
-    if isinstance(raw, Mapping):
-        kind = raw.get("type")
-        if kind not in MOTION_TYPES:
-            problem = "missing required key" if kind is None else f"{kind!r} is not a motion type"
-            raise SceneError(
-                f"scene file {file}: [motion] type: {problem}; fix: write type = one of "
-                + ", ".join(repr(t) for t in MOTION_TYPES)
-            )
-        allowed = _MOTION_KEYS[kind]
-    else:
-        allowed = ("type",)
-    table = _Table(file, "[motion]", raw, allowed)
-    kind = table.data["type"]
-    source: Path | None = None
-    try:
-        if kind == "spin-up":
-            axis = table.vector3("axis", example="[0.0, 0.0, 1.0]")
-            if not np.any(axis):
-                raise table.error(
-                    "axis",
-                    "must not be the zero vector",
-                    "give the spin axis in B, e.g. [0.0, 0.0, 1.0]",
-                )
-            motion = SpinUp(
-                axis=axis,
-                final_rate=table.number("final_rate", example="1.5", required=True),
-                rise_time=table.number(
-                    "rise_time", example="30.0", required=True, strictly_positive=True
-                ),
-            )
-        elif kind == "constant":
-            motion = ConstantRates(
-                velocity=table.vector3(
-                    "velocity", example="[0.0, 0.0, 0.0]", default=(0.0, 0.0, 0.0)
-                ),
-                angular_velocity=table.vector3(
-                    "angular_velocity", example="[0.0, 0.0, 1.0]", default=(0.0, 0.0, 0.0)
-                ),
-            )
-        else:
-            inline = [k for k in ("t", "velocity", "angular_velocity") if table.has(k)]
-            if table.has("file") and inline:
-                raise table.error(
-                    "file",
-                    f"both a table file and inline columns ({', '.join(inline)}) are given",
-                    'use either file = "motion.csv" or inline t, velocity, angular_velocity',
-                )
-            if table.has("file"):
-                source = (scene_dir / table.string("file", example='"motion.csv"')).resolve()
-                time, velocity, angular_velocity = _read_table_file(table, source)
-            else:
-                if not inline:
-                    raise table.error(
-                        None,
-                        "a table motion needs `file` or inline `t`, `velocity`, `angular_velocity`",
-                        'add file = "motion.csv" (header t,v1,v2,v3,w1,w2,w3) or the inline arrays',
-                    )
-                time = table.number_list("t", example="[0.0, 1.0, 2.0]")
-                bad = np.nonzero(np.diff(time) <= 0.0)[0]
-                if bad.size:
-                    k = int(bad[0])
-                    raise table.error(
-                        "t",
-                        f"time must increase strictly, but t[{k + 1}] = {time[k + 1]!r} follows "
-                        f"t[{k}] = {time[k]!r} (0-based)",
-                        "sort the entries (and the velocity rows with them), remove duplicates",
-                    )
-                velocity = table.rows3(
-                    "velocity", n_rows=time.size, example="[[0.0, 0.0, 0.0], ...]"
-                )
-                angular_velocity = table.rows3(
-                    "angular_velocity", n_rows=time.size, example="[[0.0, 0.0, 0.0], ...]"
-                )
-            motion = TabulatedMotion(
-                time=time, velocity=velocity, angular_velocity=angular_velocity
-            )
-    except SceneError as exc:
-        if str(exc).startswith(f"scene file {file}"):
-            raise
-        where = f"motion table {source}" if source is not None else "[motion]"
-        raise SceneError(
-            f"scene file {file}: {where}: {exc}; fix: correct the motion data there"
-        ) from exc
-    return kind, motion, source
 
 
 def _integrator(data: Mapping, file: Path, duration: float) -> IntegratorSettings:
@@ -713,7 +383,7 @@ def load_scene_file(path: str | Path) -> SceneFile:
     damping_ratio = table.number("damping_ratio", example="0.0", default=0.0, minimum=0.0)
     n_modes = table.integer("n_modes", example="6")
     integrator = _integrator(data, file, duration)
-    motion_type, motion, motion_file = _motion(data, file, scene_dir)
+    motion_type, motion, motion_file = motion_from_scene(data, file, scene_dir)
     spec_path = _spec_path(table, scene_dir)
     fidelity = table.string("fidelity", example='"auto"') if table.has("fidelity") else "manual"
     if fidelity not in ("manual", "auto"):
