@@ -28,15 +28,19 @@ __all__ = [
     "stale_inputs",
 ]
 
-#: A source checkout's scenes/ folder (named scenes are also looked up in ./scenes).
-_REPO_SCENES = Path(__file__).resolve().parents[1] / "scenes"
+#: The source checkout (named scenes are looked up in its scenes/ and in ./scenes).
+_REPO = Path(__file__).resolve().parents[1]
+_REPO_SCENES = _REPO / "scenes"
 
 
 def resolve_scene(name: str | Path) -> Path:
-    """A scene file path, or ``scenes/NAME.toml`` in the current folder or the checkout."""
+    """A scene file path (relative to the current folder or the checkout), or
+    ``scenes/NAME.toml`` in the current folder or the checkout."""
     path = Path(name)
     if path.is_file():
         return path
+    if not path.is_absolute() and (_REPO / path).is_file():  # e.g. in the Docker image
+        return _REPO / path
     folders = [Path.cwd() / "scenes", _REPO_SCENES]
     for folder in folders:
         candidate = folder / f"{name}.toml"
