@@ -712,11 +712,21 @@ def _read_open(path: Path, f) -> FlexibleBodyModel:
                 "rebuild the model with preprocess"
             )
         nu = values["omega"].shape[0]
+        matrices = _numeric(
+            path, f[_SECOND_ORDER_MATRICES], (nodes.shape[0] if nodes.ndim else -1, 3, nu, nu)
+        )
+        asymmetry = motion_stiffness_asymmetry(matrices.reshape(-1, nu, nu))
+        if asymmetry.size and asymmetry.max() > SYMMETRY_TOLERANCE:
+            k = int(np.argmax(asymmetry))
+            raise ModelFileError(
+                f"{path}: dataset {_SECOND_ORDER_MATRICES!r} point {k // 3 + 1}, direction "
+                f"b{k % 3 + 1} is not symmetric: max|S − Sᵀ|/max|S| = {asymmetry[k]:.3g} "
+                f"(allowed {SYMMETRY_TOLERANCE:g}); S_P,e = Φᵀ K_G Φ is symmetric; fix: rebuild "
+                "the model with preprocess"
+            )
         second_order = {
             "second_order_nodes": _integers(path, nodes),
-            "second_order_matrices": _numeric(
-                path, f[_SECOND_ORDER_MATRICES], (nodes.shape[0] if nodes.ndim else -1, 3, nu, nu)
-            ),
+            "second_order_matrices": matrices,
         }
     try:
         return FlexibleBodyModel(

@@ -97,3 +97,18 @@ def test_bad_truncated_file(model_file, tmp_path, capsys) -> None:
     assert str(cut) in err
     with pytest.raises(ModelFileError):
         read_model(cut)
+
+
+def test_bad_asymmetric_second_order_matrices(model_file, capsys) -> None:
+    # the builders' S_P,e = Φᵀ K_G Φ came out exactly symmetric (0.0) for the Fig. 7 plate
+    # and the STEP plate; a file with an asymmetric one is refused like S⁽ᵏ⁾
+    s = np.zeros((1, 3, 3, 3))
+    s[0, 1] = [[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    with h5py.File(model_file, "r+") as f:
+        f.create_dataset("/second_order/nodes", data=np.array([2]))
+        f.create_dataset("/second_order/S", data=s)
+    err = inspect(capsys, model_file)
+    assert "dataset '/second_order/S' point 1, direction b2 is not symmetric" in err
+    with h5py.File(model_file, "r+") as f:
+        f["/second_order/S"][...] = np.zeros((1, 3, 3, 3))
+    assert read_model(model_file).second_order_nodes.tolist() == [2]
