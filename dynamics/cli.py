@@ -35,7 +35,7 @@ __all__ = [
     "add_campbell",
     "add_example",
     "add_export",
-    "add_paraview_arguments",
+    "add_output_arguments",
     "add_inspect",
     "add_run",
     "add_time_step_arguments",
@@ -92,13 +92,15 @@ def run_scene_command(
     dt=None,
     force: bool = False,
     paraview_frames: int | None = None,
+    plots: bool = True,
 ) -> int:
     """Simulate a scene and write results and plots to ``output``; prints the summary.
 
     The output folder is checked before the model is read; ``dt`` overrides
     ``[integrator] dt`` under the same rules; ``force`` accepts a ``dt`` above the
     resolution limit (and says so); ``paraview_frames`` also writes the ParaView
-    output with that many frames.
+    output with that many frames; ``plots=False`` writes no PNGs (and needs no
+    matplotlib).
     """
     from .atomic import check_output_folder
     from .scene import bind_scene
@@ -111,14 +113,16 @@ def run_scene_command(
     if scene.time_step_note:
         print(f"warning: {scene.time_step_note} (--force)", file=sys.stderr)
     # Imported only now so that `--help`, `inspect` and scene errors need
-    # neither the engine nor matplotlib.
-    from .plotting import write_plots
+    # neither the engine nor matplotlib (imported only when plotting).
     from .report import format_run_summary
     from .results import run_scene, write_results
 
     run = run_scene(scene)
     files = write_results(output, run, paraview_frames=paraview_frames)
-    files.update(write_plots(output, run))
+    if plots:
+        from .plotting import write_plots
+
+        files.update(write_plots(output, run))
     print(format_run_summary(run, files))
     return 0
 
@@ -126,7 +130,12 @@ def run_scene_command(
 def _cmd_run(args: argparse.Namespace) -> int:
     frames = args.paraview_frames if args.paraview else None
     return run_scene_command(
-        args.scene, args.output, dt=args.dt, force=args.force, paraview_frames=frames
+        args.scene,
+        args.output,
+        dt=args.dt,
+        force=args.force,
+        paraview_frames=frames,
+        plots=not args.no_plots,
     )
 
 
@@ -214,7 +223,7 @@ def add_run(sub) -> None:
         "-o", "--output", type=Path, required=True, metavar="OUTDIR", help="output folder"
     )
     add_time_step_arguments(p)
-    add_paraview_arguments(p)
+    add_output_arguments(p)
     p.set_defaults(handler=_cmd_run)
 
 
@@ -291,8 +300,8 @@ def add_export(sub) -> None:
     p.set_defaults(handler=_cmd_export)
 
 
-def add_paraview_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--paraview`` and ``--paraview-frames N``."""
+def add_output_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--paraview``, ``--paraview-frames N`` and ``--no-plots``."""
     parser.add_argument(
         "--paraview",
         action="store_true",
@@ -300,6 +309,9 @@ def add_paraview_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--paraview-frames", type=_count, default=200, metavar="N", help="frames (default 200)"
+    )
+    parser.add_argument(
+        "--no-plots", action="store_true", help="write results only (no PNGs, no matplotlib)"
     )
 
 
