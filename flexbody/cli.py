@@ -4,7 +4,8 @@ Subcommands, one handler each (they parse, call the library and print):
 
 - ``flexbody build SPEC.toml [-o MODEL.h5] [--scene SCENE.toml] [-q]``: build a model
   (= ``python -m preprocess``);
-- ``flexbody run SCENE [-o OUTDIR] [--rebuild] [--dt DT] [--force] [--paraview]``: build the model
+- ``flexbody run SCENE [-o OUTDIR] [--rebuild] [--dt DT] [--force] [--paraview]
+  [--no-plots]``: build the model
   if stale (``fidelity = "auto"`` chooses it), simulate, plot (:mod:`flexbody.pipeline`);
 - ``flexbody inspect FILE``: a model file (``.h5``) or the faces of a CAD/geometry file;
 - ``flexbody campbell MODEL.h5 --spin-axis X Y Z --max-speed W -o OUTDIR``;
@@ -49,7 +50,15 @@ def _cmd_build(args: argparse.Namespace) -> int:
 def _cmd_run(args: argparse.Namespace) -> int:
     from .pipeline import run_pipeline
 
-    return run_pipeline(args.scene, args.output, rebuild=args.rebuild, dt=args.dt, force=args.force)
+    return run_pipeline(
+        args.scene,
+        args.output,
+        rebuild=args.rebuild,
+        dt=args.dt,
+        force=args.force,
+        paraview_frames=args.paraview_frames if args.paraview else None,
+        plots=not args.no_plots,
+    )
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
@@ -111,7 +120,7 @@ def add_run(sub) -> None:
     )
     p.add_argument("--rebuild", action="store_true", help="rebuild the model regardless")
     dynamics_cli.add_time_step_arguments(p)
-    dynamics_cli.add_paraview_arguments(p)
+    dynamics_cli.add_output_arguments(p)
     p.set_defaults(handler=_cmd_run)
 
 

@@ -93,6 +93,7 @@ def run_pipeline(
     dt: float | None = None,
     force: bool = False,
     paraview_frames: int | None = None,
+    plots: bool = True,
 ) -> int:
     """Build if stale (auto fidelity where the scene asks), simulate, plot; exit code.
 
@@ -108,6 +109,8 @@ def run_pipeline(
         As ``flexbody run --dt/--force`` (validated like ``[integrator] dt``).
     paraview_frames : int, optional
         Also write the ParaView output with this many frames (``--paraview``).
+    plots : bool
+        Write the PNG plots (``--no-plots``: not).
     """
     scene = load_scene_file(resolve_scene(scene_name))
     output = Path(output) if output is not None else default_output(scene)
@@ -146,5 +149,5 @@ def run_pipeline(
             auto_dt = read_model(scene.model_path).metadata.get("auto_time_step")
         dt = float(auto_dt) if auto_dt else None
     return run_scene_command(
-        scene.path, output, dt=dt, force=force, paraview_frames=paraview_frames
+        scene.path, output, dt=dt, force=force, paraview_frames=paraview_frames, plots=plots
     )

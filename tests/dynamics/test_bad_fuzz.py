@@ -94,7 +94,7 @@ def check_run(root: Path, text: str, capsys) -> None:
     inputs = {p: digest(p) for p in [scene, *sorted((root / "models").iterdir())]}
     out = root / "out"
     shutil.rmtree(out, ignore_errors=True)
-    code = main(["run", str(scene), "-o", str(out)])
+    code = main(["run", str(scene), "-o", str(out), "--no-plots"])
     captured = capsys.readouterr()
     assert "Traceback" not in captured.err
     assert code in (0, 2), captured.err

@@ -152,3 +152,13 @@ def test_run_without_the_fe_stack(tmp_path: Path) -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "o" / "results.h5").is_file()
+
+
+def test_run_output_options(tmp_path: Path) -> None:
+    """`flexbody run` passes --no-plots and --paraview on to the dynamics run."""
+    scene = make_scene(tmp_path / "case")
+    proc = flexbody("run", scene, "-o", tmp_path / "o", "--no-plots", "--paraview", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    names = sorted(p.name for p in (tmp_path / "o").iterdir())
+    assert not [n for n in names if n.endswith(".png")]
+    assert "body.xdmf" in names and "results.h5" in names
