@@ -9,9 +9,13 @@ Subcommands (each handler only parses, calls the library and prints):
   -o OUTDIR``;
 - ``export MODEL.h5 --to mbdyn -o body.fem``: MBDyn's modal-element file.
 
-Every :class:`~dynamics.errors.FlexbodyError` (and an OS error such as an
-unwritable output folder) is printed as one line on stderr with exit code 2;
-no traceback is shown.
+Output paths are checked before any work (an input is never overwritten, an
+unusable ``-o`` is refused with the path and the reason).  Every
+:class:`~dynamics.errors.FlexbodyError` and OS error is printed as one line on
+stderr with exit code 2, Ctrl-C as one line with exit code 130
+(:mod:`dynamics.cli_support`); no traceback is shown.  ``--dt`` is validated
+exactly like ``[integrator] dt`` and, like it, refused above the resolution
+limit of the method (:mod:`dynamics.step_limit`) unless ``--force``.
 """
 
 from __future__ import annotations
@@ -22,13 +26,28 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .errors import FlexbodyError, SceneError
+from .cli_support import EXIT_INTERRUPTED, EXIT_USER_ERROR, run_guarded
 
-__all__ = ["EXIT_USER_ERROR", "build_parser", "main"]
+__all__ = [
+    "EXIT_INTERRUPTED",
+    "EXIT_USER_ERROR",
+    "RESULT_FILES",
+    "add_campbell",
+    "add_example",
+    "add_export",
+    "add_output_arguments",
+    "add_inspect",
+    "add_run",
+    "add_time_step_arguments",
+    "call_handler",
+    "build_parser",
+    "main",
+    "run_scene_command",
+]
 
-#: Exit code for invalid input (same as argparse's usage errors).
-EXIT_USER_ERROR = 2
 _PROG = "flexbody-dynamics"
+#: Files ``run`` always writes into its output folder (plots come next to them).
+RESULT_FILES = ("results.h5", "results.csv")
 
 
 def _finite_float(text: str) -> float:
@@ -66,32 +85,58 @@ def _print_companion_plot(path: Path) -> None:
         print(f"  and {plot}")
 
 
-def _cmd_run(args: argparse.Namespace) -> int:
-    from .scene import load_scene
+def run_scene_command(
+    scene_path: Path,
+    output: Path,
+    *,
+    dt=None,
+    force: bool = False,
+    paraview_frames: int | None = None,
+    plots: bool = True,
+) -> int:
+    """Simulate a scene and write results and plots to ``output``; prints the summary.
 
-    scene = load_scene(args.scene)
-    if args.dt is not None:
-        import dataclasses
+    The output folder is checked before the model is read; ``dt`` overrides
+    ``[integrator] dt`` under the same rules; ``force`` accepts a ``dt`` above the
+    resolution limit (and says so); ``paraview_frames`` also writes the ParaView
+    output with that many frames; ``plots=False`` writes no PNGs (and needs no
+    matplotlib).
+    """
+    from .atomic import check_output_folder
+    from .scene import bind_scene
+    from .scene_file import load_scene_file, override_integrator
 
-        if not args.dt > 0:
-            raise SceneError(f"--dt must be > 0, got {args.dt}")
-        scene = dataclasses.replace(
-            scene, integrator=dataclasses.replace(scene.integrator, dt=args.dt)
-        )
+    scene_file = override_integrator(load_scene_file(scene_path), dt=dt)
+    inputs = [scene_file.path, scene_file.model_path, scene_file.motion_file, scene_file.spec_path]
+    check_output_folder(output, inputs=inputs, names=RESULT_FILES)
+    scene = bind_scene(scene_file, force=force)
+    if scene.time_step_note:
+        print(f"warning: {scene.time_step_note} (--force)", file=sys.stderr)
     # Imported only now so that `--help`, `inspect` and scene errors need
     # neither the engine nor matplotlib (imported only when plotting).
     from .report import format_run_summary
     from .results import run_scene, write_results
 
     run = run_scene(scene)
-    frames = args.paraview_frames if args.paraview else None
-    files = write_results(args.output, run, paraview_frames=frames)
-    if not args.no_plots:
+    files = write_results(output, run, paraview_frames=paraview_frames)
+    if plots:
         from .plotting import write_plots
 
-        files.update(write_plots(args.output, run))
+        files.update(write_plots(output, run))
     print(format_run_summary(run, files))
     return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    frames = args.paraview_frames if args.paraview else None
+    return run_scene_command(
+        args.scene,
+        args.output,
+        dt=args.dt,
+        force=args.force,
+        paraview_frames=frames,
+        plots=not args.no_plots,
+    )
 
 
 def _cmd_inspect(args: argparse.Namespace) -> int:
@@ -103,7 +148,10 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
 
 
 def _cmd_example(args: argparse.Namespace) -> int:
+    from .atomic import check_output_folder
     from .examples import write_simple_example
+
+    check_output_folder(args.output)
 
     path = write_simple_example(args.output)
     print(f"example {args.name}: wrote {path}")
@@ -112,9 +160,12 @@ def _cmd_example(args: argparse.Namespace) -> int:
 
 
 def _cmd_campbell(args: argparse.Namespace) -> int:
+    import warnings
+
     import numpy as np
 
     from . import campbell
+    from .atomic import check_output_folder
     from .model import read_model
 
     axis = np.array(args.spin_axis, dtype=float)
@@ -127,9 +178,8 @@ def _cmd_campbell(args: argparse.Namespace) -> int:
     extra = {} if args.n_speeds is None else {"n_speeds": args.n_speeds}
     if args.speeds is not None:
         extra["speeds"] = campbell.parse_speeds(args.speeds)
+    check_output_folder(args.output, inputs=[args.model])
     model = read_model(args.model)
-    import warnings
-
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         path = campbell.write_campbell(model, axis, args.max_speed, args.output, **extra)
@@ -141,9 +191,11 @@ def _cmd_campbell(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
+    from .atomic import check_output_file
     from .interop.mbdyn import MBDYN_STRESS_STIFFENING_NAMES, write_mbdyn_fem
     from .model import read_model
 
+    check_output_file(args.output, inputs=[args.model], what="export file")
     model = read_model(args.model)
     done = write_mbdyn_fem(
         model,
@@ -161,15 +213,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------- parser
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with its subcommands."""
-    parser = argparse.ArgumentParser(
-        prog=_PROG,
-        description="Simulate flexible bodies in large motion with motion stiffness "
-        "(Banerjee & Dickens 1990). Also available as `python -m dynamics`.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
+def add_run(sub) -> None:
+    """``run SCENE -o OUTDIR [--dt DT] [--force]`` on an argparse subparsers object."""
     p = sub.add_parser("run", help="simulate a scene file, write results and plots")
     p.add_argument(
         "scene", type=Path, metavar="SCENE.toml", help="scene file (docs/scene-format.md)"
@@ -177,31 +222,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "-o", "--output", type=Path, required=True, metavar="OUTDIR", help="output folder"
     )
-    p.add_argument(
-        "--dt", type=float, help="override the scene's [integrator] dt (fixed-step methods)"
-    )
-    p.add_argument(
-        "--paraview",
-        action="store_true",
-        help="also write body.xdmf + body.h5: the deformed body in its rigid motion",
-    )
-    p.add_argument(
-        "--paraview-frames", type=_count, default=200, metavar="N", help="frames (default 200)"
-    )
-    p.add_argument(
-        "--no-plots", action="store_true", help="write results only (no PNGs, no matplotlib)"
-    )
+    add_time_step_arguments(p)
+    add_output_arguments(p)
     p.set_defaults(handler=_cmd_run)
 
+
+def add_inspect(sub) -> None:
+    """``inspect MODEL.h5``."""
     p = sub.add_parser("inspect", help="describe a model file")
     p.add_argument("model", type=Path, metavar="MODEL.h5")
     p.set_defaults(handler=_cmd_inspect)
 
+
+def add_example(sub) -> None:
+    """``example simple -o OUTDIR``."""
     p = sub.add_parser("example", help="run a built-in example of the paper")
     p.add_argument("name", choices=["simple"], help="simple: the two-rod example of Sec. II")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUTDIR")
     p.set_defaults(handler=_cmd_example)
 
+
+def add_campbell(sub) -> None:
+    """``campbell MODEL.h5 --spin-axis X Y Z (--max-speed W [--n-speeds N] | --speeds A,B,C)``."""
     p = sub.add_parser(
         "campbell",
         help="natural frequencies against spin speed, modes tracked by identity",
@@ -243,6 +285,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(handler=_cmd_campbell)
 
+
+def add_export(sub) -> None:
+    """``export MODEL.h5 --to mbdyn -o FILE.fem [--require-stress-stiffening]``."""
     p = sub.add_parser("export", help="write a model for another code (MBDyn's modal .fem)")
     p.add_argument("model", type=Path, metavar="MODEL.h5")
     p.add_argument("--to", choices=["mbdyn"], required=True, help="target format")
@@ -253,11 +298,67 @@ def build_parser() -> argparse.ArgumentParser:
         help="fail instead of leaving out group-19 matrices the model cannot form",
     )
     p.set_defaults(handler=_cmd_export)
+
+
+def add_output_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--paraview``, ``--paraview-frames N`` and ``--no-plots``."""
+    parser.add_argument(
+        "--paraview",
+        action="store_true",
+        help="also write body.xdmf + body.h5: the deformed body in its rigid motion",
+    )
+    parser.add_argument(
+        "--paraview-frames", type=_count, default=200, metavar="N", help="frames (default 200)"
+    )
+    parser.add_argument(
+        "--no-plots", action="store_true", help="write results only (no PNGs, no matplotlib)"
+    )
+
+
+def add_time_step_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--dt`` (checked like ``[integrator] dt``) and ``--force``."""
+    parser.add_argument(
+        "--dt",
+        type=_finite_float,
+        help="override the scene's [integrator] dt (validated like the key: > 0, ≤ duration, "
+        "within the resolution limit)",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="run a dt above the resolution limit of the method anyway (says so)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with its subcommands."""
+    parser = argparse.ArgumentParser(
+        prog=_PROG,
+        description="Simulate flexible bodies in large motion with motion stiffness "
+        "(Banerjee & Dickens 1990). Also available as `python -m dynamics` and `flexbody`.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in (add_run, add_inspect, add_example, add_campbell, add_export):
+        add(sub)
     return parser
 
 
+def call_handler(prog: str, parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """Run ``args.handler`` guarded; an ``ArgumentTypeError`` becomes a usage error."""
+
+    def handler() -> int:
+        try:
+            return int(args.handler(args))
+        except argparse.ArgumentTypeError as exc:
+            parser.print_usage(sys.stderr)
+            print(f"{prog}: error: {exc}", file=sys.stderr)
+            return EXIT_USER_ERROR
+
+    return run_guarded(prog, handler)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (0 success, 2 invalid input).
+    """Run the command line; returns the exit code (0 success, 2 invalid input, 130 Ctrl-C).
 
     Parameters
     ----------
@@ -266,13 +367,4 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return int(args.handler(args))
-    except argparse.ArgumentTypeError as exc:
-        parser.print_usage(sys.stderr)
-        print(f"{_PROG}: error: {exc}", file=sys.stderr)
-    except FlexbodyError as exc:
-        print(f"{_PROG}: error: {exc}", file=sys.stderr)
-    except OSError as exc:
-        print(f"{_PROG}: error: {exc}", file=sys.stderr)
-    return EXIT_USER_ERROR
+    return call_handler(_PROG, parser, args)
