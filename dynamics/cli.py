@@ -9,7 +9,8 @@ Subcommands (each handler only parses, calls the library and prints):
 
 Every :class:`~dynamics.errors.FlexbodyError` (and an OS error such as an
 unwritable output folder) is printed as one line on stderr with exit code 2;
-no traceback is shown.
+no traceback is shown.  ``run`` exits with 3 when the primary theory's
+response diverged (results written; the reason on stderr).
 """
 
 from __future__ import annotations
@@ -22,10 +23,13 @@ from pathlib import Path
 
 from .errors import FlexbodyError, SceneError
 
-__all__ = ["EXIT_USER_ERROR", "build_parser", "main"]
+__all__ = ["EXIT_USER_ERROR", "EXIT_DIVERGED", "build_parser", "main"]
 
 #: Exit code for invalid input (same as argparse's usage errors).
 EXIT_USER_ERROR = 2
+#: Exit code of ``run`` when the primary theory's response diverged (the
+#: results are written, with the verdicts, for inspection; docs/validity.md).
+EXIT_DIVERGED = 3
 _PROG = "flexbody-dynamics"
 
 
@@ -81,11 +85,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .plotting import write_plots
     from .report import format_run_summary
     from .results import run_scene, write_results
+    from .validity import primary_divergence_message, quiet_divergence
 
     run = run_scene(scene)
     files = write_results(args.output, run)
-    files.update(write_plots(args.output, run))
-    print(format_run_summary(run, files))
+    # a diverged history is a verdict in the summary, not numpy warnings from the plots
+    files.update(quiet_divergence(write_plots)(args.output, run))
+    print(quiet_divergence(format_run_summary)(run, files))
+    message = None if run.verdicts is None else primary_divergence_message(run.verdicts)
+    if message is not None:
+        print(f"{_PROG}: error: {message}", file=sys.stderr)
+        return EXIT_DIVERGED
     return 0
 
 
@@ -169,7 +179,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (0 success, 2 invalid input).
+    """Run the command line; returns the exit code (0 success, 2 invalid input, 3 diverged).
 
     Parameters
     ----------

@@ -157,6 +157,10 @@ def format_run_summary(run: SceneRun, files: Mapping[str, Path]) -> str:
         peaks = theory_run.peak_displacement
         for p, peak in zip(scene.points, peaks, strict=True):
             lines.append(f"  peak |u| at {p.name}: {peak:.6g} {u.length}")
+    if run.verdicts is not None:
+        from .validity import format_verdicts
+
+        lines += format_verdicts(run.verdicts, u.length)
     lines.append("files written:")
     lines += [f"  {path}" for path in files.values()]
     return "\n".join(lines)

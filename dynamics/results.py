@@ -23,6 +23,7 @@ from .model import FlexibleBodyModel
 from .motion import ConstantRates, SpinUp, TabulatedMotion
 from .scene import THEORY_CONVENTIONAL, THEORY_PRESENT, Scene
 from .simulate import SimulationResult, simulate_prescribed
+from .validity import RunVerdicts, assess_scene_run, quiet_divergence, write_verdicts
 
 __all__ = [
     "RESULTS_FORMAT_NAME",
@@ -76,10 +77,13 @@ class SceneRun:
     scene : Scene
     runs : mapping of str to TheoryRun
         Keyed by theory, the scene's primary theory first.
+    verdicts : RunVerdicts or None
+        Validity of the run (:mod:`dynamics.validity`).
     """
 
     scene: Scene
     runs: Mapping[str, TheoryRun]
+    verdicts: RunVerdicts | None = None
 
     @property
     def primary(self) -> TheoryRun:
@@ -113,6 +117,7 @@ def point_displacements(
     return np.einsum("pcj,tj->tpc", model.phi[idx], q)
 
 
+@quiet_divergence
 def run_scene(scene: Scene) -> SceneRun:
     """Simulate ``scene`` under its theory, or both theories if ``scene.compare``.
 
@@ -162,7 +167,7 @@ def run_scene(scene: Scene) -> SceneRun:
             result=result,
             point_displacement=point_displacements(scene.model, nodes, result.q),
         )
-    return SceneRun(scene=scene, runs=runs)
+    return SceneRun(scene=scene, runs=runs, verdicts=assess_scene_run(scene, runs))
 
 
 def results_csv_header(scene: Scene) -> list[str]:
@@ -248,6 +253,8 @@ def _write_h5(path: Path, run: SceneRun) -> None:
         f.attrs["scene_toml"] = scene.source
         f.create_dataset("/modes/omega", data=scene.model.omega).attrs["units"] = f"rad/{time}"
         _write_motion(f.create_group("motion"), scene)
+        if run.verdicts is not None:
+            write_verdicts(f.create_group("verdicts"), run.verdicts)
 
         points = f.create_group("points")
         points.create_dataset(
