@@ -394,11 +394,18 @@ def divergence_check(
         else f"reached {peak:.3g} = {peak / size:.3g} L"
     )
     text = f"left the body's scale (|u| > L = {size:.4g}) at t = {left:.6g}, {how}"
-    if theory == primary:
+    if theory == primary and theory == THEORY_PRESENT:
         text += (
-            "; the results are meaningless past that time: lower the spin below the Campbell "
-            "crossing, use the present theory (motion_stiffness = true) or check the model "
-            "(`python -m dynamics campbell`)"
+            "; the results are meaningless past that time: keep the spin below the model's "
+            "Campbell crossing (`python -m dynamics campbell`) and check that the spin axis "
+            "passes through the clamp (a part clamped off the axis is compressed by its own "
+            "inertia field and buckles, docs/validity.md)"
+        )
+    elif theory == primary:
+        text += (
+            "; the results are meaningless past that time: use the present theory "
+            "(motion_stiffness = true), whose motion stiffness removes this instability, or "
+            "keep the spin below the Campbell crossing"
         )
     else:
         text += " (the comparison theory; the primary theory is judged on its own)"
