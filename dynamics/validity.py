@@ -76,6 +76,9 @@ DIVERGENCE_MULTIPLE = 10.0
 #: 4.48 % at 0.33 L, error ≈ 0.42 (u/L)² (fit exponent 2.01): 0.15 L is where
 #: it reaches 1 %, the project's default accuracy target.
 RANGE_FRACTION = 0.15
+#: Largest deflection of that comparison (u/L = 0.68, error 19 %): the fit is not
+#: extrapolated beyond it.
+_LARGEST_MEASURED = 0.68
 #: Campbell crossings are searched up to this multiple of the scene's peak spin
 #: (a crossing just above the peak is reported as a margin).
 CAMPBELL_SEARCH_FACTOR = 2.0
@@ -262,12 +265,14 @@ def campbell_crossing(
     if max_speed <= 0 or positive.size == 0:
         return float("inf")
     zero = _ZERO_FREQUENCY * float(positive.min())
+    # modes already at zero frequency without spin (rigid-body modes) are no crossing
+    at_rest = np.sum(model.omega <= zero)
     lo, hi = 0.0, float(max_speed)
     found = False
     for _ in range(int(n_refine)):
         speeds = np.linspace(lo, hi, int(n_grid))
         freq = campbell_frequencies(model, spin_axis, speeds, motion_stiffness=motion_stiffness)
-        unstable = np.flatnonzero(np.any(freq <= zero, axis=1) & (speeds > 0))
+        unstable = np.flatnonzero((np.sum(freq <= zero, axis=1) > at_rest) & (speeds > 0))
         if unstable.size == 0:
             break
         found = True
@@ -277,9 +282,29 @@ def campbell_crossing(
 
 
 def campbell_check(
-    model: FlexibleBodyModel, spin_axis: np.ndarray, peak: float, theory: str, primary: str
+    model: FlexibleBodyModel,
+    spin_axis: np.ndarray,
+    peak: float,
+    theory: str,
+    primary: str,
+    time_unit: str = "s",
 ) -> Check:
-    """Verdict of one theory's Campbell crossing against the scene's peak spin ``peak``."""
+    """Verdict of one theory's Campbell crossing against the scene's peak spin ``peak``.
+
+    Parameters
+    ----------
+    model : FlexibleBodyModel
+        The modes the scene uses.
+    spin_axis : (3,)
+        Axis of the peak spin, B components.
+    peak : float
+        Peak spin rate [rad/time].
+    theory, primary : str
+        The theory checked and the scene's primary theory.
+    time_unit : str
+        For the message.
+    """
+    rate = f"rad/{time_unit}"
     axis = np.asarray(spin_axis, dtype=float)
     values: dict[str, object] = {"peak_spin": peak, "spin_axis": axis}
     if peak <= 0:
@@ -292,19 +317,19 @@ def campbell_check(
     if not np.isfinite(crossing):
         text = (
             f"no frequency reaches zero up to {CAMPBELL_SEARCH_FACTOR:g} × the peak spin "
-            f"{peak:.6g} rad/time ({where})"
+            f"{peak:.6g} {rate} ({where})"
         )
         return Check("campbell", theory, STATUS_OK, text, values)
     ratio = peak / crossing
     if crossing > peak:
         text = (
-            f"a frequency reaches zero at Ω = {crossing:.6g} rad/time, "
+            f"a frequency reaches zero at Ω = {crossing:.6g} {rate}, "
             f"{1 / ratio:.3g} × the peak spin {peak:.6g} ({where}): not passed"
         )
         return Check("campbell", theory, STATUS_OK, text, values)
     text = (
         f"the scene passes a Campbell zero crossing: a frequency reaches zero at "
-        f"Ω = {crossing:.6g} rad/time, below the peak spin {peak:.6g} ({ratio:.3g} ×; {where}); "
+        f"Ω = {crossing:.6g} {rate}, below the peak spin {peak:.6g} ({ratio:.3g} ×; {where}); "
     )
     if theory == primary:
         text += "expect the response to diverge: this theory is unstable there"
@@ -428,11 +453,14 @@ def range_check(t: np.ndarray, deflection: np.ndarray, size: float, theory: str)
             f"{RANGE_FRACTION:g} L"
         )
         return Check("deflection_range", theory, STATUS_OK, text, values)
+    if ratio <= _LARGEST_MEASURED:
+        error = f"≈ 0.42 (u/L)² for a cantilever, ≈ {0.42 * ratio**2:.1%} here"
+    else:
+        error = f"19 % for a cantilever at {_LARGEST_MEASURED:g} L, the largest measured"
     text = (
         f"peak deflection {peak:.4g} = {ratio:.3g} L at t = {values['peak_time']:.6g} exceeds the "
         f"first-order theory's range {RANGE_FRACTION:g} L (error against the full-order FE "
-        f"≈ 0.42 (u/L)² for a cantilever, ≈ {0.42 * ratio**2:.1%} here; docs/validity.md): "
-        "check with `python -m preprocess reference`"
+        f"{error}; docs/validity.md): check with `python -m preprocess reference`"
     )
     return Check("deflection_range", theory, STATUS_WARNING, text, values)
 
@@ -554,7 +582,8 @@ def assess_scene_run(scene, runs: Mapping[str, object], full_model=None) -> RunV
     primary = scene.primary_theory
     size, basis = body_size(model.nodes, model.phi, model.psi)
     peak, axis = peak_spin(scene.motion, scene.duration)
-    checks = [campbell_check(model, axis, peak, theory, primary) for theory in runs]
+    time_unit = model.units.time
+    checks = [campbell_check(model, axis, peak, theory, primary, time_unit) for theory in runs]
     for theory, theory_run in runs.items():
         result = theory_run.result
         deflection = max_nodal_deflection(model.phi, result.q)
