@@ -9,7 +9,10 @@ mesh (element size 10 mm: one P2 tetrahedron through the blade) and a finer one
 stiffness S_c = −(S⁽⁴⁾ + S⁽⁸⁾), λ_min(S_c), and the Campbell crossings of both
 theories (dynamics.validity.campbell_crossing).  Then, on each coarse mesh, the
 full-order nonlinear steady-spin equilibrium (preprocess.reference.static_equilibrium)
-against the present theory's steady response at a range of spins.
+against the present theory's steady response at a range of spins (the modal model
+with static correction of the four sets a spin about b3 excites, so that it carries
+the centrifugal stretch; the vibration modes alone miss 99 % of the on-axis part's
+steady deflection, which is radial stretch).
 
     .venv/bin/python benchmarks/impeller_softening.py        # ~4–5 min on 2 cores
 
@@ -36,18 +39,25 @@ CASES = (
     ("hub 1 m off axis", 1.0, 0.010),
     ("hub 1 m off axis", 1.0, 0.005),
 )
-#: Steady spins Ω/ω₁ of the full-order check on each coarse mesh.
+#: Steady spins Ω/ω₁ of the full-order check on each coarse mesh (continuation).
 RATIOS = {
     "on axis": (0.5, 1.0, 1.5, 2.0),
-    "hub 1 m off axis": (0.025, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6),
+    "hub 1 m off axis": (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6),
 }
 
 
-def spec(offset: float, size: float):
+#: Load sets a spin about b3 excites; the steady-spin comparison adds their static
+#: responses to the basis, so that the present theory carries the centrifugal stretch.
+SPIN_SETS = ["D_11", "D_21", "D_12", "D_22"]
+
+
+def spec(offset: float, size: float, static_correction: bool = False):
     from preprocess.spec import spec_from_dict
 
     data = tomllib.loads(SPEC.read_text())
     data["geometry"]["parameters"] = {"size": size, "axis_offset": offset}
+    if static_correction:
+        data["modes"]["static_correction"] = SPIN_SETS
     return spec_from_dict(data, SPEC.parent, SPEC)
 
 
@@ -132,7 +142,8 @@ def main() -> None:
         }
         rows.append(row)
         if size == 0.010:
-            coarse[label] = (sp, report.model)
+            corrected = spec(offset, size, static_correction=True)
+            coarse[label] = (corrected, build_model(corrected, quiet=True).model)
         print(
             f"{label}, {size * 1e3:g} mm: {row['n_dofs']} DOFs, ω₁ = {row['omega1']:.1f} rad/s, "
             f"−S4 < 0 for {row['n_negative_minus_S4']} modes, λ_min(S_c) = "
@@ -143,7 +154,7 @@ def main() -> None:
     paths = {}
     for key, (sp, model) in coarse.items():
         ratios = RATIOS[key]
-        print(f"steady-spin equilibria, {key}, coarse mesh:", flush=True)
+        print(f"steady-spin equilibria, {key}, coarse mesh, static correction:", flush=True)
         paths[key] = static_path(sp, model, ratios)
     data = {
         "machine": machine_line(),
