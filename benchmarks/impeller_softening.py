@@ -75,6 +75,18 @@ def softening(model) -> dict:
     return out
 
 
+def steady_present(model, ratio: float) -> float:
+    """Largest nodal deflection of the present theory's steady response at Ω = ratio · ω₁."""
+    from dynamics import equations as eqs
+    from dynamics.motion import FrameState
+    from dynamics.validity import max_nodal_deflection
+
+    zero = np.zeros(3)
+    state = FrameState(zero, zero, ratio * float(model.omega[0]) * AXIS, zero)
+    _, k, r = eqs.prescribed_modal_system(eqs.body_terms(model), state)
+    return float(max_nodal_deflection(model.phi, np.linalg.solve(k, r)[None, :])[0])
+
+
 def static_path(spec_obj, model, ratios) -> list[dict]:
     """Steady-spin equilibria: full-order nonlinear FE against the present theory.
 
@@ -144,6 +156,7 @@ def main() -> None:
         if size == 0.010:
             corrected = spec(offset, size, static_correction=True)
             coarse[label] = (corrected, build_model(corrected, quiet=True).model)
+            row["steady_0.5_vibration_modes_only"] = steady_present(report.model, 0.5)
         print(
             f"{label}, {size * 1e3:g} mm: {row['n_dofs']} DOFs, ω₁ = {row['omega1']:.1f} rad/s, "
             f"−S4 < 0 for {row['n_negative_minus_S4']} modes, λ_min(S_c) = "

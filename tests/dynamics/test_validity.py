@@ -94,11 +94,17 @@ def _run(capsys, scene: Path, out: Path) -> tuple[int, str, str]:
     return code, captured.out, captured.err
 
 
-def test_primary_divergence_stops_with_nonzero_exit(tmp_path: Path, capsys) -> None:
+def _beam_spinup(folder: Path, *, primary_present: bool, compare: bool):
+    """The beam model in a file and a scene spinning it up to 1.5 ω_chord about b3."""
     fe = _beam()
-    model_path = write_model(tmp_path / "beam.h5", fe.model)
+    model_path = write_model(folder / "beam.h5", fe.model)
     rate = SPIN * fe.model.omega[0]
-    scene = _scene(tmp_path, model_path, primary_present=False, compare=False, rate=rate)
+    scene = _scene(folder, model_path, primary_present=primary_present, compare=compare, rate=rate)
+    return fe, rate, scene
+
+
+def test_primary_divergence_stops_with_nonzero_exit(tmp_path: Path, capsys) -> None:
+    _, _, scene = _beam_spinup(tmp_path, primary_present=False, compare=False)
     code, out, err = _run(capsys, scene, tmp_path / "out")
     assert code == EXIT_DIVERGED
     assert "error: the primary (conventional) theory diverged" in err
@@ -110,10 +116,7 @@ def test_primary_divergence_stops_with_nonzero_exit(tmp_path: Path, capsys) -> N
 
 
 def test_comparison_divergence_exits_zero_with_the_time(tmp_path: Path, capsys) -> None:
-    fe = _beam()
-    model_path = write_model(tmp_path / "beam.h5", fe.model)
-    rate = SPIN * fe.model.omega[0]
-    scene = _scene(tmp_path, model_path, primary_present=True, compare=True, rate=rate)
+    fe, rate, scene = _beam_spinup(tmp_path, primary_present=True, compare=True)
     code, out, err = _run(capsys, scene, tmp_path / "out")
     assert code == 0 and err == ""
     expected = _left_scale_time_closed_form(fe, rate)
