@@ -28,7 +28,8 @@ def _coarse_spec(folder: Path, count: int) -> Path:
     coarse = "n_length = 20, n_width = 2, n_height = 2"
     text = text.replace("n_length = 80, n_width = 4, n_height = 4", coarse)
     assert coarse in text, "meshes/cantilever.toml changed: update this test's coarse mesh"
-    text = text.replace('source = "cantilever.py"', f'source = "{REPO / "meshes" / "cantilever.py"}"')
+    script = REPO / "meshes" / "cantilever.py"
+    text = text.replace('source = "cantilever.py"', f'source = "{script}"')
     text = re.sub(r"count = \d+", f"count = {count}", text)
     path = folder / f"cantilever_{count}.toml"
     path.write_text(text)
