@@ -411,7 +411,10 @@ def divergence_check(
         "threshold": DIVERGENCE_MULTIPLE * size,
     }
     if not np.any(beyond):
-        text = f"bounded: largest deflection {peak:.4g} ≤ {DIVERGENCE_MULTIPLE:g} L"
+        text = (
+            f"bounded: largest deflection {peak:.4g} = {peak / size:.3g} L "
+            f"≤ {DIVERGENCE_MULTIPLE:g} L"
+        )
         return Check("divergence", theory, STATUS_OK, text, values)
     how = (
         f"not finite from t = {t_inf:.6g}"
