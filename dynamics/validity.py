@@ -7,10 +7,10 @@ small against the body's size and the modes carry the quasi-static response of
 the excited load sets.  Each check is a pure function over arrays; the
 :func:`assess_scene_run` hook applies them all to one scene run:
 
-- **Campbell crossings** (before the run): the lowest steady spin about the
-  scene's peak-spin axis at which a frequency of
-  :func:`dynamics.campbell.campbell_frequencies` reaches zero, per theory,
-  against the scene's peak spin.
+- **Campbell crossings** (from the scene alone, :func:`scene_campbell_checks`,
+  before a run): the lowest steady spin about the scene's peak-spin axis at
+  which a frequency of :func:`dynamics.campbell.campbell_frequencies` reaches
+  zero, per theory, against the scene's peak spin.
 - **Divergence**: the largest nodal deflection becomes non-finite or exceeds
   :data:`DIVERGENCE_MULTIPLE` × the body's size; the time it first exceeded
   the body's size is reported.
@@ -57,6 +57,7 @@ __all__ = [
     "scene_truncation_errors",
     "truncation_check",
     "campbell_check",
+    "scene_campbell_checks",
     "assess_scene_run",
     "format_verdicts",
     "write_verdicts",
@@ -563,6 +564,26 @@ def quiet_divergence(function: Callable) -> Callable:
     return wrapper
 
 
+def scene_campbell_checks(scene) -> list[Check]:
+    """The Campbell verdicts of a scene's theories, from the scene alone (before a run).
+
+    Parameters
+    ----------
+    scene : dynamics.scene.Scene
+
+    Returns
+    -------
+    list of Check
+        One per theory in ``scene.theories`` (primary first).
+    """
+    peak, axis = peak_spin(scene.motion, scene.duration)
+    unit = scene.model.units.time
+    return [
+        campbell_check(scene.model, axis, peak, theory, scene.primary_theory, unit)
+        for theory in scene.theories
+    ]
+
+
 def assess_scene_run(scene, runs: Mapping[str, object], full_model=None) -> RunVerdicts:
     """All verdicts of a scene run.
 
@@ -584,9 +605,7 @@ def assess_scene_run(scene, runs: Mapping[str, object], full_model=None) -> RunV
     model = scene.model
     primary = scene.primary_theory
     size, basis = body_size(model.nodes, model.phi, model.psi)
-    peak, axis = peak_spin(scene.motion, scene.duration)
-    time_unit = model.units.time
-    checks = [campbell_check(model, axis, peak, theory, primary, time_unit) for theory in runs]
+    checks = [c for c in scene_campbell_checks(scene) if c.theory in runs]
     for theory, theory_run in runs.items():
         result = theory_run.result
         deflection = max_nodal_deflection(model.phi, result.q)

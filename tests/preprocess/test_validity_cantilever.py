@@ -77,6 +77,12 @@ def test_campbell_crossing_warning_on_the_shipped_spinup(models, capsys) -> None
     # present: ω² = ω₁² + (K − 1) Ω², Southwell K = 1.193 > 1: never zero
     pres = validity.campbell_check(scene.model, axis, peak, "present", "present")
     assert pres.status == validity.STATUS_OK and np.isinf(pres.values["crossing_speed"])
+    # the same verdicts from the scene alone, before any run (primary first)
+    before = validity.scene_campbell_checks(scene)
+    assert [(c.theory, c.status) for c in before] == [
+        ("present", validity.STATUS_OK),
+        ("conventional", validity.STATUS_WARNING),
+    ]
     # the run prints it and exits 0: only the comparison theory diverges
     code = main(["run", str(scene.path), "-o", str(folder / "run"), "--dt", "5e-4"])
     out = capsys.readouterr().out
