@@ -84,7 +84,7 @@ _LARGEST_MEASURED = 0.68
 #: (a crossing just above the peak is reported as a margin).
 CAMPBELL_SEARCH_FACTOR = 2.0
 #: A Campbell frequency below this fraction of the lowest natural frequency is
-#: a zero (campbell.py reports a divergent mode, a real eigenvalue pair, as 0).
+#: a zero (campbell.py reports a divergent mode, a real eigenvalue pair, as NaN).
 _ZERO_FREQUENCY = 1e-6
 
 STATUS_OK = "ok"
@@ -273,7 +273,9 @@ def campbell_crossing(
     for _ in range(int(n_refine)):
         speeds = np.linspace(lo, hi, int(n_grid))
         freq = campbell_frequencies(model, spin_axis, speeds, motion_stiffness=motion_stiffness)
-        unstable = np.flatnonzero((np.sum(freq <= zero, axis=1) > at_rest) & (speeds > 0))
+        # a divergent mode has frequency NaN (0 in older campbell.py): "not above zero"
+        at_zero = np.sum(~(freq > zero), axis=1)
+        unstable = np.flatnonzero((at_zero > at_rest) & (speeds > 0))
         if unstable.size == 0:
             break
         found = True
