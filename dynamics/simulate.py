@@ -33,12 +33,14 @@ from .integrators import (
     SCIPY_METHODS,
     cayley_attitude,
     cayley_position,
+    generalized_alpha_affine,
     generalized_alpha_linear,
     implicit_midpoint,
+    implicit_midpoint_newton,
     solve_ivp_reference,
     time_grid,
 )
-from .kinematics import quaternion_rate, quaternion_to_matrix
+from .kinematics import frame_history, quaternion_rate, quaternion_to_matrix
 from .model import FlexibleBodyModel
 from .motion import FrameState
 
@@ -46,6 +48,7 @@ __all__ = [
     "SimulationResult",
     "PRESCRIBED_METHODS",
     "FREE_METHODS",
+    "PATHS",
     "RIGID_SPEED_NAMES",
     "simulate_prescribed",
     "simulate_free",
@@ -56,6 +59,8 @@ __all__ = [
 PRESCRIBED_METHODS = ("generalized-alpha", *SCIPY_METHODS)
 #: Integration methods of :func:`simulate_free`.
 FREE_METHODS = ("implicit-midpoint", *SCIPY_METHODS)
+#: Code paths: ``fast`` (batched, the default) and ``reference`` (step by step).
+PATHS = ("fast", "reference")
 #: Names accepted in ``prescribed_axes`` (index 0..5 also accepted).
 RIGID_SPEED_NAMES = ("v1", "v2", "v3", "w1", "w2", "w3")
 
@@ -94,7 +99,8 @@ class SimulationResult:
     info : dict
         ``method``, ``dt`` (None for adaptive methods), ``motion_stiffness``,
         ``theory`` (``present``/``conventional``), ``n_modes``, ``n_steps``,
-        ``n_rhs_evaluations``, ``wall_time_s``, ``rtol``/``atol`` or
+        ``n_rhs_evaluations``, ``wall_time_s`` (prescribed motion: split
+        into ``integration_s`` and ``outputs_s``), ``path``, ``rtol``/``atol`` or
         ``rho_inf``, ``damping_ratio``, ``formulation``.
     speeds : (nt, 6) or None
         ``u1..u6 = (v, ω)`` for free motion.
@@ -153,6 +159,12 @@ def _check_method(method: str, allowed: Sequence[str]) -> str:
     if method not in allowed:
         raise SceneError(f"unknown integration method {method!r}; choose one of {list(allowed)}")
     return method
+
+
+def _check_path(path: str) -> str:
+    if path not in PATHS:
+        raise SceneError(f"unknown code path {path!r}; choose one of {list(PATHS)}")
+    return path
 
 
 def _check_model(model) -> None:
@@ -223,6 +235,7 @@ def simulate_prescribed(
     qdot0=None,
     output_interval: float | None = None,
     modal_force: Callable[[float], np.ndarray] | None = None,
+    path: str = "fast",
 ) -> SimulationResult:
     """Response of the body to a prescribed motion of its frame B.
 
@@ -253,6 +266,14 @@ def simulate_prescribed(
         Spacing of stored output [time] (default: every step).
     modal_force : callable ``t -> (ν,)`` or None
         External modal forces ``Φᵀ f_ext``.
+    path : str
+        ``"fast"``: the motion, every time-dependent matrix and the
+        generalized-α step maps built for all steps at once
+        (:func:`~dynamics.integrators.generalized_alpha_affine`), outputs
+        vectorized; ``"reference"``: the step-by-step path
+        (:func:`~dynamics.integrators.generalized_alpha_linear`, one
+        ``motion.state`` and one ``prescribed_modal_system`` per step).  Same
+        scheme, same answers to round-off (tested).
 
     Returns
     -------
@@ -271,6 +292,7 @@ def simulate_prescribed(
     dt = _check_positive("dt", dt, allow_none=True)
     output_interval = _check_positive("output_interval", output_interval, allow_none=True)
     method = _check_method(method, PRESCRIBED_METHODS)
+    path = _check_path(path)
     if not (isinstance(rho_inf, int | float) and 0.0 <= rho_inf <= 1.0):
         raise SceneError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
     rtol = _check_positive("rtol", rtol)
@@ -302,14 +324,32 @@ def simulate_prescribed(
         "n_modes": nu,
         "damping_ratio": zeta.tolist(),
     }
+
+    def forces_at(tb: np.ndarray) -> np.ndarray | None:
+        if modal_force is None:
+            return None
+        return np.array([qforce(float(x)) for x in tb]).reshape(-1, nu)
+
+    def system_batch(tb: np.ndarray):
+        return eqs.prescribed_modal_system_batch(terms, frame_history(motion, tb), forces_at(tb))
+
+    outputs = _prescribed_outputs if path == "reference" else _prescribed_outputs_batch
+    info["path"] = path
     if method == "generalized-alpha":
         times = time_grid(t_end, dt)
-        q, qd, qdd = generalized_alpha_linear(system, times, q_init, qd_init, rho_inf)
         info.update(dt=float(times[1] - times[0]), rho_inf=float(rho_inf))
         info.update(n_steps=times.shape[0] - 1, n_rhs_evaluations=times.shape[0])
         idx = _subsample(times.shape[0], _output_stride(output_interval, info["dt"]))
-        times, q, qd, qdd = times[idx], q[idx], qd[idx], qdd[idx]
-        hub_f, hub_t, extra = _prescribed_outputs(terms, motion, times, q, qd, qdd, qforce)
+        if path == "reference":
+            q, qd, qdd = generalized_alpha_linear(system, times, q_init, qd_init, rho_inf)
+            q, qd, qdd = q[idx], qd[idx], qdd[idx]
+        else:
+            q, qd, qdd = generalized_alpha_affine(
+                system_batch, times, q_init, qd_init, rho_inf, keep=idx
+            )
+        times = times[idx]
+        info["integration_s"] = time.perf_counter() - start
+        hub_f, hub_t, extra = outputs(terms, motion, times, q, qd, qdd, qforce)
         energy = _prescribed_energy_fixed(times, extra)
         idx = np.arange(times.shape[0])
     else:
@@ -331,23 +371,29 @@ def simulate_prescribed(
         y0 = np.concatenate([q_init, qd_init, np.zeros(3)])
         y, nfev = solve_ivp_reference(rhs, t_end, y0, times, method=method, rtol=rtol, atol=atol)
         q, qd = y[:, :nu], y[:, nu : 2 * nu]
-        qdd = np.array(
-            [
-                eqs.prescribed_modal_accelerations(
-                    terms, motion.state(float(t)), q[i], qd[i], qforce(float(t))
-                )
-                for i, t in enumerate(times)
-            ]
-        )
+        if path == "reference":
+            qdd = np.array(
+                [
+                    eqs.prescribed_modal_accelerations(
+                        terms, motion.state(float(t)), q[i], qd[i], qforce(float(t))
+                    )
+                    for i, t in enumerate(times)
+                ]
+            )
+        else:
+            g_all, k_all, r_all = system_batch(times)
+            qdd = r_all - np.einsum("nij,nj->ni", g_all, qd) - np.einsum("nij,nj->ni", k_all, q)
         info.update(dt=None, output_dt=float(times[1] - times[0]), rtol=rtol, atol=atol)
         info.update(n_steps=times.shape[0] - 1, n_rhs_evaluations=nfev)
-        hub_f, hub_t, extra = _prescribed_outputs(terms, motion, times, q, qd, qdd, qforce)
+        info["integration_s"] = time.perf_counter() - start
+        hub_f, hub_t, extra = outputs(terms, motion, times, q, qd, qdd, qforce)
         extra["work_hub"] = y[:, 2 * nu]
         extra["work_applied"] = y[:, 2 * nu + 1]
         extra["dissipated"] = y[:, 2 * nu + 2]
         energy = _prescribed_energy_fixed(times, extra)
         idx = np.arange(times.shape[0])
     info["wall_time_s"] = time.perf_counter() - start
+    info["outputs_s"] = info["wall_time_s"] - info["integration_s"]
     energy = {key: val[idx] for key, val in energy.items()}
     return SimulationResult(
         t=times[idx],
@@ -383,6 +429,30 @@ def _prescribed_outputs(terms, motion, times, q, qd, qdd, qforce):
     extra = {
         "kinetic": kinetic,
         "strain": strain,
+        "work_hub": _cumulative_trapezoid(times, p_hub),
+        "work_applied": _cumulative_trapezoid(times, p_app),
+        "dissipated": _cumulative_trapezoid(times, p_damp),
+        "linear_momentum": lin,
+        "angular_momentum": ang,
+    }
+    return hub_f, hub_t, extra
+
+
+def _prescribed_outputs_batch(terms, motion, times, q, qd, qdd, qforce):
+    """:func:`_prescribed_outputs` with every sample at once."""
+    hist = frame_history(motion, times)
+    hub_f, hub_t, kinetic, lin, ang = eqs.frame_outputs_batch(terms, hist, q, qd, qdd)
+    p_hub = np.einsum("na,na->n", hub_f, hist.velocity) + np.einsum(
+        "na,na->n", hub_t, hist.angular_velocity
+    )
+    p_app = np.zeros(times.shape[0])
+    if qforce(float(times[0])) is not None:
+        fq = np.array([qforce(float(t)) for t in times])
+        p_app = np.einsum("ni,ni->n", fq, qd)
+    p_damp = np.sum(terms.damping * qd * qd, axis=1)
+    extra = {
+        "kinetic": kinetic,
+        "strain": 0.5 * np.sum(terms.stiffness * q * q, axis=1),
         "work_hub": _cumulative_trapezoid(times, p_hub),
         "work_applied": _cumulative_trapezoid(times, p_app),
         "dissipated": _cumulative_trapezoid(times, p_damp),
@@ -452,6 +522,7 @@ def simulate_free(
     rtol: float = 1e-8,
     atol: float = 1e-10,
     output_interval: float | None = None,
+    path: str = "fast",
 ) -> SimulationResult:
     """Motion of the body with B's speeds unknown (all or some of them).
 
@@ -494,6 +565,14 @@ def simulate_free(
         Tolerances of the scipy methods.
     output_interval : float or None
         Spacing of stored output.
+    path : str
+        ``"fast"``: implicit midpoint by
+        :func:`~dynamics.integrators.implicit_midpoint_newton` (Jacobian from
+        one vectorized evaluation of all perturbed states, LU reused across
+        steps, work and dissipation integrated afterwards from the midpoint
+        states, outputs vectorized); ``"reference"``: the step-by-step path
+        (:func:`~dynamics.integrators.implicit_midpoint`).  Both converge
+        each step to the same tolerance (agreement tested).
 
     Returns
     -------
@@ -510,6 +589,7 @@ def simulate_free(
     dt = _check_positive("dt", dt, allow_none=True)
     output_interval = _check_positive("output_interval", output_interval, allow_none=True)
     method = _check_method(method, FREE_METHODS)
+    path = _check_path(path)
     rtol = _check_positive("rtol", rtol)
     atol = _check_positive("atol", atol)
     nu = model.n_modes
@@ -600,6 +680,68 @@ def simulate_free(
             [quaternion_to_matrix(att) @ u[0:3], quaternion_rate(att, u[3:6]), zdot]
         )
 
+    ax_list, free_list = list(axes), list(free)
+
+    def generalized_forces(t: float) -> np.ndarray | None:
+        force = _call_vector("external_force", external_force, t, 3)
+        torque = _call_vector("external_torque", external_torque, t, 3)
+        fq = _call_vector("modal_force", modal_force, t, nu)
+        if force is None and torque is None and fq is None:
+            return None
+        gen = np.zeros(6 + nu)
+        for part, lo in ((force, 0), (torque, 3), (fq, 6)):
+            if part is not None:
+                gen[lo : lo + part.shape[0]] = part
+        return gen
+
+    def prescribed_batch(tb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if prescribed_motion is None:
+            shape = (tb.shape[0], len(axes))
+            return np.broadcast_to(held, shape), np.zeros(shape)
+        hist = frame_history(prescribed_motion, tb)
+        val = np.concatenate([hist.velocity, hist.angular_velocity], axis=1)
+        rate = np.concatenate([hist.velocity_rate, hist.angular_acceleration], axis=1)
+        return val[:, ax_list], rate[:, ax_list]
+
+    def evaluate_batch(tb: np.ndarray, w: np.ndarray, gen=None):
+        """Batched :func:`evaluate` without the accumulators: rows of (q, u)."""
+        q = w[:, 0:nu]
+        u = w[:, nu:].copy()
+        rate = None
+        if axes:
+            val, rate = prescribed_batch(tb)
+            u[:, ax_list] = val
+        m, f = eqs.mass_and_right_hand_side_batch(terms, q, u, generalized_forces=gen)
+        reaction = np.zeros((tb.shape[0], 6))
+        if axes:
+            ud = np.empty_like(u)
+            ud[:, ax_list] = rate
+            m_ff = m[:, free_list][:, :, free_list]
+            m_fa = m[:, free_list][:, :, ax_list]
+            rhs = f[:, free_list] - np.einsum("nij,nj->ni", m_fa, rate)
+            ud[:, free_list] = np.linalg.solve(m_ff, rhs[:, :, None])[:, :, 0]
+            reaction[:, ax_list] = np.einsum("nij,nj->ni", m[:, ax_list], ud) - f[:, ax_list]
+        else:
+            ud = np.linalg.solve(m, f[:, :, None])[:, :, 0]
+        return np.concatenate([u[:, 6:], ud], axis=1), u, reaction, m
+
+    def jacobian_fast(t: float, w: np.ndarray) -> np.ndarray:
+        steps = 1e-7 * np.maximum(1.0, np.abs(w))
+        rows = np.vstack([w, w + np.diag(steps)])
+        tb = np.full(rows.shape[0], t)
+        f_all = evaluate_batch(tb, rows, generalized_forces(t))[0]
+        return ((f_all[1:] - f_all[0]) / steps[:, None]).T
+
+    def powers_batch(tb: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """(applied, hub, damping) power at rows (tb, w), (m, 3)."""
+        gens = [generalized_forces(float(x)) for x in tb]
+        gen = None if gens[0] is None else np.array(gens)
+        _, u, reaction, _ = evaluate_batch(tb, w, gen)
+        p_app = np.zeros(tb.shape[0]) if gen is None else np.einsum("ni,ni->n", gen, u)
+        p_hub = np.einsum("ni,ni->n", reaction, u[:, 0:6])
+        p_damp = np.einsum("ni,ni->n", u[:, 6:] * terms.damping, u[:, 6:])
+        return np.column_stack([p_app, p_hub, p_damp])
+
     if dt is None:
         dt = default_time_step(model, t_end, float(np.linalg.norm(u0[3:6])))
     z0 = np.concatenate([q_init, u0, np.zeros(3)])
@@ -613,7 +755,30 @@ def simulate_free(
         "prescribed_axes": [RIGID_SPEED_NAMES[i] for i in axes],
     }
     start = time.perf_counter()
-    if method == "implicit-midpoint":
+    info["path"] = path
+    n_state = 6 + 2 * nu
+    if method == "implicit-midpoint" and path == "fast":
+        times = time_grid(t_end, dt)
+        w, nfev, njev = implicit_midpoint_newton(
+            lambda t, w: evaluate(t, w)[0][:n_state], jacobian_fast, times, z0[:n_state]
+        )
+        info["n_jacobians"] = njev
+        # work and dissipation by the midpoint rule from the converged midpoint states
+        mid = 0.5 * (w[1:] + w[:-1])
+        t_mid = 0.5 * (times[1:] + times[:-1])
+        acc = np.zeros((times.shape[0], 3))
+        acc[1:] = np.cumsum(np.diff(times)[:, None] * powers_batch(t_mid, mid), axis=0)
+        z = np.column_stack([w, acc])
+        u_all = w[:, nu:].copy()
+        if axes:
+            u_all[:, list(axes)] = prescribed_batch(times)[0]
+        att = cayley_attitude(times, att0, u_all[:, 3:6])
+        pos = cayley_position(times, pos0, att, u_all[:, 0:3], u_all[:, 3:6])
+        y = np.column_stack([pos, att, z])
+        idx = _subsample(times.shape[0], _output_stride(output_interval, times[1] - times[0]))
+        info.update(dt=float(times[1] - times[0]), n_steps=times.shape[0] - 1)
+        info["attitude_update"] = "Cayley steps with the midpoint ω (momentum-consistent)"
+    elif method == "implicit-midpoint":
         times = time_grid(t_end, dt)
         z, nfev = implicit_midpoint(dynamics, times, z0)
         u_all = np.array(
@@ -638,17 +803,25 @@ def simulate_free(
     info["n_rhs_evaluations"] = nfev
     times, y = times[idx], y[idx]
     nt = times.shape[0]
-    speeds = np.empty((nt, 6 + nu))
-    reactions = np.empty((nt, 6))
-    kinetic = np.empty(nt)
-    lin_b = np.empty((nt, 3))
-    ang_b = np.empty((nt, 3))
-    for i, t in enumerate(times):
-        _, u, reactions[i], m = evaluate(float(t), y[i, 7:])
-        speeds[i] = u
-        mu = m @ u
-        kinetic[i] = 0.5 * u @ mu
-        lin_b[i], ang_b[i] = mu[0:3], mu[3:6]
+    if path == "fast":
+        gens = [generalized_forces(float(x)) for x in times]
+        gen = None if gens[0] is None else np.array(gens)
+        _, speeds, reactions, m_all = evaluate_batch(times, y[:, 7 : 7 + n_state], gen)
+        mu_all = np.einsum("nij,nj->ni", m_all, speeds)
+        kinetic = 0.5 * np.einsum("ni,ni->n", speeds, mu_all)
+        lin_b, ang_b = mu_all[:, 0:3], mu_all[:, 3:6]
+    else:
+        speeds = np.empty((nt, 6 + nu))
+        reactions = np.empty((nt, 6))
+        kinetic = np.empty(nt)
+        lin_b = np.empty((nt, 3))
+        ang_b = np.empty((nt, 3))
+        for i, t in enumerate(times):
+            _, u, reactions[i], m = evaluate(float(t), y[i, 7:])
+            speeds[i] = u
+            mu = m @ u
+            kinetic[i] = 0.5 * u @ mu
+            lin_b[i], ang_b[i] = mu[0:3], mu[3:6]
     info["wall_time_s"] = time.perf_counter() - start
     pos = y[:, 0:3]
     att = y[:, 3:7] / np.linalg.norm(y[:, 3:7], axis=1, keepdims=True)
