@@ -29,7 +29,7 @@ from .second_order import (
     second_order_rows,
 )
 from .simulate import SimulationResult, simulate_prescribed
-from .validity import RunVerdicts, assess_scene_run, quiet_divergence, write_verdicts
+from .validity import RunVerdicts, assess_scene_run, write_verdicts
 
 __all__ = [
     "RESULTS_FORMAT_NAME",
@@ -174,7 +174,6 @@ def _warn_beyond_second_order(scene: Scene, linear: np.ndarray, second: np.ndarr
             )
 
 
-@quiet_divergence
 def run_scene(scene: Scene) -> SceneRun:
     """Simulate ``scene`` under its theory, or both theories if ``scene.compare``.
 
@@ -212,37 +211,40 @@ def run_scene(scene: Scene) -> SceneRun:
                 stacklevel=2,
             )
     runs: dict[str, TheoryRun] = {}
-    for theory in scene.theories:
-        try:
-            result = simulate_prescribed(
-                scene.model,
-                scene.motion,
-                scene.duration,
-                motion_stiffness=(theory == THEORY_PRESENT),
-                method=settings.method,
-                dt=settings.dt,
-                rho_inf=settings.rho_inf,
-                rtol=settings.rtol,
-                atol=settings.atol,
-                damping_ratio=scene.damping_ratio,
-                output_interval=settings.output_interval,
+    # a diverging theory overflows: its verdict (dynamics.validity) says so, numpy need not
+    with np.errstate(over="ignore", invalid="ignore"):
+        for theory in scene.theories:
+            try:
+                result = simulate_prescribed(
+                    scene.model,
+                    scene.motion,
+                    scene.duration,
+                    motion_stiffness=(theory == THEORY_PRESENT),
+                    method=settings.method,
+                    dt=settings.dt,
+                    rho_inf=settings.rho_inf,
+                    rtol=settings.rtol,
+                    atol=settings.atol,
+                    damping_ratio=scene.damping_ratio,
+                    output_interval=settings.output_interval,
+                )
+            except SceneError as exc:
+                raise SceneError(f"scene file {scene.path}: {theory} theory: {exc}") from exc
+            linear = point_displacements(scene.model, nodes, result.q, second_order=False)
+            # u₂ belongs to the motion-stiffness theory; the conventional theory drops it
+            # (docs/theory.md §2), so its points carry the linear modal sum only.
+            with_u2 = scene.second_order and theory == THEORY_PRESENT
+            second = _second_order_part(scene.model, nodes, result.q) if with_u2 else None
+            if second is not None:
+                _warn_beyond_second_order(scene, linear, second)
+            runs[theory] = TheoryRun(
+                theory=theory,
+                result=result,
+                point_displacement=linear if second is None else linear + second,
+                second_order_displacement=second,
             )
-        except SceneError as exc:
-            raise SceneError(f"scene file {scene.path}: {theory} theory: {exc}") from exc
-        linear = point_displacements(scene.model, nodes, result.q, second_order=False)
-        # u₂ belongs to the motion-stiffness theory; the conventional theory drops it
-        # (docs/theory.md §2), so its points carry the linear modal sum only.
-        with_u2 = scene.second_order and theory == THEORY_PRESENT
-        second = _second_order_part(scene.model, nodes, result.q) if with_u2 else None
-        if second is not None:
-            _warn_beyond_second_order(scene, linear, second)
-        runs[theory] = TheoryRun(
-            theory=theory,
-            result=result,
-            point_displacement=linear if second is None else linear + second,
-            second_order_displacement=second,
-        )
-    return SceneRun(scene=scene, runs=runs, verdicts=assess_scene_run(scene, runs))
+        verdicts = assess_scene_run(scene, runs)
+    return SceneRun(scene=scene, runs=runs, verdicts=verdicts)
 
 
 def results_csv_header(scene: Scene) -> list[str]:

@@ -51,6 +51,8 @@ def _scene(folder: Path, model_path: Path, *, primary_present: bool, compare: bo
         [integrator]
         method = "generalized-alpha"
         dt = {DT}
+        [output]
+        second_order = false  # the beam model has no second-order matrices
         [[output.points]]
         name = "tip"
         position = [1.0, 0.0, 0.0]
