@@ -16,6 +16,8 @@ stderr with exit code 2, Ctrl-C as one line with exit code 130
 (:mod:`dynamics.cli_support`); no traceback is shown.  ``--dt`` is validated
 exactly like ``[integrator] dt`` and, like it, refused above the resolution
 limit of the method (:mod:`dynamics.step_limit`) unless ``--force``.
+``run`` exits with 3 when the primary theory's response diverged (results
+written, with the verdicts; the reason on stderr; docs/validity.md).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from pathlib import Path
 from .cli_support import EXIT_INTERRUPTED, EXIT_USER_ERROR, run_guarded
 
 __all__ = [
+    "EXIT_DIVERGED",
     "EXIT_INTERRUPTED",
     "EXIT_USER_ERROR",
     "RESULT_FILES",
@@ -45,6 +48,9 @@ __all__ = [
     "run_scene_command",
 ]
 
+#: Exit code of ``run`` when the primary theory's response diverged (the
+#: results are written, with the verdicts, for inspection; docs/validity.md).
+EXIT_DIVERGED = 3
 _PROG = "flexbody-dynamics"
 #: Files ``run`` always writes into its output folder (plots come next to them).
 RESULT_FILES = ("results.h5", "results.csv")
@@ -116,14 +122,20 @@ def run_scene_command(
     # neither the engine nor matplotlib (imported only when plotting).
     from .report import format_run_summary
     from .results import run_scene, write_results
+    from .validity import primary_divergence_message, quiet_divergence
 
     run = run_scene(scene)
-    files = write_results(output, run, paraview_frames=paraview_frames)
+    files = quiet_divergence(write_results)(output, run, paraview_frames=paraview_frames)
     if plots:
         from .plotting import write_plots
 
-        files.update(write_plots(output, run))
-    print(format_run_summary(run, files))
+        # a diverged history is a verdict in the summary, not numpy warnings from the plots
+        files.update(quiet_divergence(write_plots)(output, run))
+    print(quiet_divergence(format_run_summary)(run, files))
+    message = None if run.verdicts is None else primary_divergence_message(run.verdicts)
+    if message is not None:
+        print(f"{_PROG}: error: {message}", file=sys.stderr)
+        return EXIT_DIVERGED
     return 0
 
 
@@ -358,7 +370,8 @@ def call_handler(prog: str, parser: argparse.ArgumentParser, args: argparse.Name
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (0 success, 2 invalid input, 130 Ctrl-C).
+    """Run the command line; returns the exit code (0 success, 2 invalid input, 3 diverged,
+    130 Ctrl-C).
 
     Parameters
     ----------
