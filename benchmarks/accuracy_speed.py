@@ -43,6 +43,8 @@ COMMAND = ".venv/bin/python benchmarks/accuracy_speed.py"
 ERROR_CLIP = 10.0  # errors above this are drawn at the clip line (diverged)
 SAME_MESH_TOLERANCE = 0.03  # issue 5: present theory within 3 % of peak, same mesh
 AUTO_TOLERANCE = 0.03  # issue 7: fidelity = "auto" asked for this accuracy
+#: the full-order histories of a run (truth and same-mesh references), next to its JSON
+HISTORIES_FILE = "accuracy-speed-references.npz"
 
 
 @dataclass
@@ -448,10 +450,13 @@ def run_scene(scene: Scene, log=print) -> dict:
     for r in runs:
         r["total_s"] = r["preprocess_s"] + r["simulate_s"]
     _mark_pareto(runs)
+    histories = {}
     for r in references:
-        r.pop("t")
-        r.pop("u")
+        key = f"{r['mesh']}_{r['steps_per_period']}"
+        histories[f"{key}_t"] = np.asarray(r.pop("t"))
+        histories[f"{key}_u"] = np.asarray(r.pop("u"))
     return {
+        "histories": histories,
         "key": scene.key,
         "title": scene.title,
         "omega1_nominal": scene.omega1,
@@ -469,6 +474,17 @@ def run_scene(scene: Scene, log=print) -> dict:
         "static_correction": list(scene.static_correction),
         "runs": runs,
     }
+
+
+def save_histories(path: Path, results: list[dict]) -> Path:
+    """Write the full-order reference histories (taken out of ``results``) as one ``.npz``:
+    ``<scene>__<mesh>_<steps>_t`` / ``_u`` — what ``--auto-only`` judges new auto runs by."""
+    arrays = {}
+    for res in results:
+        for name, values in res.pop("histories", {}).items():
+            arrays[f"{res['key']}__{name}"] = values
+    np.savez_compressed(path, **arrays)
+    return path
 
 
 def _mark_pareto(runs: list[dict]) -> None:
@@ -917,6 +933,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"scene {key}: {all_scenes[key].title}", flush=True)
             results.append(run_scene(all_scenes[key], log=lambda s: print(s, flush=True)))
         wall = time.perf_counter() - start
+        save_histories(out / HISTORIES_FILE, results)
         doc_argv = (["--quick"] if args.quick else []) + (
             ["--scenes", *args.scenes] if args.scenes != ["cantilever", "plate"] else []
         )
