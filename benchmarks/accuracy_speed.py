@@ -213,9 +213,6 @@ def _modal(scene, model, node, theory, steps_per_period) -> tuple[np.ndarray, np
 def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -> dict:
     """``fidelity = "auto"``: the choice (incl. its model build and mesh check) is timed as
     preprocessing; the simulation uses the chosen time step."""
-    import time
-
-    from dynamics.simulate import simulate_prescribed
     from preprocess.auto.fidelity import choose_fidelity
 
     start = time.perf_counter()
@@ -225,8 +222,7 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
     preprocess_s = time.perf_counter() - start
     model = choice.report.model
     node = common.nearest_node(model.nodes, scene.point)
-    res = simulate_prescribed(model, scene.motion(), scene.t_end, dt=choice.time_step, rho_inf=0.9)
-    u = res.q @ model.phi[node, scene.component]
+    t, u, sim_s = simulate(scene, model, choice.time_step)
     entry = {
         "kind": "auto",
         "mesh": level,
@@ -239,9 +235,9 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
         "steps_per_period": int(round(scene.period / choice.time_step)),
         "omega_max": float(model.omega.max()),
         "preprocess_s": preprocess_s,
-        "simulate_s": float(res.info["wall_time_s"]),
+        "simulate_s": sim_s,
         "node": model.nodes[node].tolist(),
-        "error": common.peak_relative_error(res.t, u, t_ref, u_ref),
+        "error": common.peak_relative_error(t, u, t_ref, u_ref),
         "reasons": choice.reasons,
         "n_cells": int(choice.report.n_cells),
         "built_mesh": _mesh_label(choice.spec.mesh),
@@ -249,7 +245,7 @@ def _auto(scene: Scene, kwargs: dict, level: str, t_ref, u_ref, same_mesh_ref) -
     }
     if same_mesh_ref is not None:
         entry["error_same_mesh"] = common.peak_relative_error(
-            res.t, u, same_mesh_ref["t"], same_mesh_ref["u"]
+            t, u, same_mesh_ref["t"], same_mesh_ref["u"]
         )
     return entry
 
@@ -263,74 +259,166 @@ def _mesh_label(mesh) -> str:
 
 def cheapest_manual(runs: list[dict], tolerance: float = AUTO_TOLERANCE) -> dict | None:
     """The present-theory run of least total wall time whose error meets ``tolerance``
-    (None: none does) — the baseline of issue 7's cost bound."""
+    (None: none does) — what a user who knew the answer would pick."""
     manual = [r for r in runs if r["kind"] == "present" and r["error"] <= tolerance]
     return min(manual, key=lambda r: r["preprocess_s"] + r["simulate_s"], default=None)
 
 
-def auto_verdict(res: dict) -> list[str]:
-    """Issue 7's check: auto meets the tolerance against the truth, within 1.5× the
-    total wall time of the cheapest manual reduced model that meets it too.
+def confirming_refinement(runs: list[dict], setting: dict, mesh_order: list[str]) -> dict | None:
+    """The one refinement a user runs to confirm ``setting`` (their convergence check).
 
-    The bound is judged against the cheapest manual setting on *any* of the
-    benchmark's meshes (what a user who knew the answer would pick).  For
-    information each line also gives the ratio to the cheapest manual setting on the
-    mesh auto actually built (same DOF count), when the benchmark has one.
+    The same ν, static correction and step on the next finer mesh of the benchmark
+    (``mesh_order``: finest first) — in both scenes the mesh is the dominant error (the
+    coarse mesh's own full-order error is 1.3–2.3 %, the theory's on a mesh below 0.5 %),
+    so a mesh refinement is the check that says whether the answer is within the
+    tolerance.  On the finest mesh: the same setting with the finer step, else with the
+    next larger ν.  None where the benchmark has no such run.
     """
-    runs = res["runs"]
-    manual = [r for r in runs if r["kind"] == "present" and r["error"] <= AUTO_TOLERANCE]
+
+    def same(r, **changes):
+        keys = ("kind", "mesh", "n_vibration_modes", "static_correction", "steps_per_period")
+        want = {k: setting[k] for k in keys} | changes
+        return all(r[k] == want[k] for k in keys)
+
+    level = mesh_order.index(setting["mesh"])
+    if level > 0:
+        finer = [r for r in runs if same(r, mesh=mesh_order[level - 1])]
+        if finer:
+            return finer[0]
+    steps = sorted(
+        {r["steps_per_period"] for r in runs if same(r, steps_per_period=r["steps_per_period"])}
+    )
+    more_steps = [s for s in steps if s > setting["steps_per_period"]]
+    if more_steps:
+        return next(r for r in runs if same(r, steps_per_period=more_steps[0]))
+    modes = sorted(
+        r["n_vibration_modes"]
+        for r in runs
+        if same(r, n_vibration_modes=r["n_vibration_modes"])
+        and r["n_vibration_modes"] > setting["n_vibration_modes"]
+    )
+    return next((r for r in runs if same(r, n_vibration_modes=modes[0])), None) if modes else None
+
+
+def simulate(scene: Scene, model, dt: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Present theory with step ``dt``: times, the output component, wall time [s]."""
+    from dynamics.simulate import simulate_prescribed
+
+    res = simulate_prescribed(model, scene.motion(), scene.t_end, dt=dt, rho_inf=0.9)
+    node = common.nearest_node(model.nodes, scene.point)
+    return res.t, res.q @ model.phi[node, scene.component], float(res.info["wall_time_s"])
+
+
+def time_manual(scene: Scene, run: dict, n_build_modes: int | None = None) -> dict:
+    """Build a manual setting as a user would (``n_build_modes`` modes, default its own ν,
+    keeping ν) and simulate it: preprocess, simulation wall time [s] and the history."""
+    nu = int(run["n_vibration_modes"])
+    spec = scene.spec(scene.meshes[run["mesh"]], n_build_modes or nu, run["static_correction"])
+    model, build_s, _ = common.build_timed(spec)
+    if nu < model.n_modes and not run["static_correction"]:
+        model = model.truncated(nu)
+    t, u, sim_s = simulate(scene, model, scene.period / run["steps_per_period"])
+    return {"preprocess_s": build_s, "study_s": 0.0, "simulate_s": sim_s, "t": t, "u": u}
+
+
+def _stats(totals: list[float]) -> dict:
+    return {"min_s": float(np.min(totals)), "median_s": float(np.median(totals)), "runs_s": totals}
+
+
+def criterion_runs(
+    scene: Scene, runs: list[dict], t_ref, u_ref, same_mesh: dict, repeat: int, log=print
+) -> tuple[dict, list[dict]]:
+    """Issue 14's cost criterion, timed interleaved in one pass, ``repeat`` times: the
+    cheapest manual setting within the tolerance, its confirming refinement, and auto on
+    each spec mesh.  Returns the criterion record and the auto runs (each the fastest of
+    its repeats, with min/median)."""
     cheapest = cheapest_manual(runs)
-    level_of = {r["n_dofs"]: r["mesh"] for r in runs if r["kind"] == "present"}
+    refinement = None
+    if cheapest is not None:
+        refinement = confirming_refinement(runs, cheapest, list(scene.meshes))
+    totals: dict[str, list[float]] = {"cheapest": [], "refinement": []}
+    best_auto: dict[str, dict] = {}
+    for i in range(repeat):
+        log(f"  criterion pass {i + 1}/{repeat}: manual, refinement, auto ...")
+        for name, run in (("cheapest", cheapest), ("refinement", refinement)):
+            if run is not None:
+                m = time_manual(scene, run)
+                totals[name].append(m["preprocess_s"] + m["simulate_s"])
+        for level, kwargs in scene.meshes.items():
+            a = _auto(scene, kwargs, level, t_ref, u_ref, same_mesh.get(level))
+            a["total_s"] = a["preprocess_s"] + a["simulate_s"]
+            totals.setdefault(f"auto_{level}", []).append(a["total_s"])
+            if level not in best_auto or a["total_s"] < best_auto[level]["total_s"]:
+                best_auto[level] = a
+    record = {"repeat": repeat}
+    for name, run in (("cheapest", cheapest), ("refinement", refinement)):
+        if run is not None:
+            record[name] = (
+                {
+                    k: run[k]
+                    for k in ("mesh", "n_vibration_modes", "static_correction", "steps_per_period")
+                }
+                | {"error": run["error"], "label": _label(run)}
+                | _stats(totals[name])
+            )
+    autos = []
+    for level, a in best_auto.items():
+        record[f"auto_{level}"] = _stats(totals[f"auto_{level}"])
+        a["total_median_s"] = record[f"auto_{level}"]["median_s"]
+        autos.append(a)
+    return record, autos
+
+
+def auto_verdict(res: dict) -> list[str]:
+    """Issue 14's cost criterion for ``fidelity = "auto"``: within the tolerance against
+    the truth, and at most 1.0× the wall time of what a user must run without it to know
+    the answer is within the tolerance — the cheapest manual setting that meets it plus
+    the one refinement that confirms it (:func:`confirming_refinement`).  The ratio to
+    the cheapest manual setting alone is given too.  Both use the interleaved timings of
+    :func:`criterion_runs` (fastest of the repeats; medians in brackets).
+    """
+    crit = res.get("criterion", {})
     lines = []
-    for a in (r for r in runs if r["kind"] == "auto"):
+    cheap, refine = crit.get("cheapest"), crit.get("refinement")
+    for a in (r for r in res["runs"] if r["kind"] == "auto"):
         ok_err = a["error"] <= AUTO_TOLERANCE
-        built = level_of.get(a["n_dofs"])
-        where = (
-            f"built on the {built} mesh" if built else f"built on its own mesh, {a['n_dofs']} DOFs"
-        ) + (f", {a['built_mesh']}" if a.get("built_mesh") else "")
+        where = f"built on {a['n_cells']} cells, {a['n_dofs']} DOFs" + (
+            f", {a['built_mesh']}" if a.get("built_mesh") else ""
+        )
         est = a.get("mesh_error_estimate")
         if est is not None:
             where += f", estimated mesh error of the response ≈ {2 * est:.2%}"
-        if cheapest is None:
-            lines.append(
-                f"* auto ({a['mesh']}-mesh spec, {where}): error {_fmt_err(a['error'])}; no "
-                f"manual setting meets {AUTO_TOLERANCE:.0%}"
-            )
-            continue
-        ratio = a["total_s"] / cheapest["total_s"]
-        verdict = "meets both" if ok_err and ratio <= 1.5 else "FAILS"
         sc = ", ".join(a["static_correction"])
-        same = [r for r in manual if r["n_dofs"] == a["n_dofs"]]
-        same_cheapest = min(same, key=lambda r: r["total_s"], default=None)
-        if same_cheapest is not None:
-            same_line = (
-                f"; on the mesh auto built: {a['total_s'] / same_cheapest['total_s']:.2f}× the "
-                f"cheapest manual setting there ({_label(same_cheapest)}, "
-                f"{same_cheapest['steps_per_period']} steps/P₁, {same_cheapest['total_s']:.2f} s)"
-            )
-        else:
-            same_line = "; the benchmark has no manual runs on the mesh auto built"
-        as_good = [r for r in runs if r["kind"] == "present" and r["error"] <= a["error"]]
-        front = min(as_good, key=lambda r: r["total_s"], default=None)
-        if front is not None:
-            same_line += (
-                f"; distance to the Pareto front at auto's own accuracy: "
-                f"{a['total_s'] / front['total_s']:.2f}× the cheapest manual setting at least as "
-                f"accurate ({_label(front)}, {front['mesh']} mesh, "
-                f"{front['steps_per_period']} steps/P₁, {_fmt_err(front['error'])}, "
-                f"{front['total_s']:.2f} s)"
-            )
-        else:
-            same_line += "; no manual setting is as accurate as auto"
-        lines.append(
+        head = (
             f"* auto ({a['mesh']}-mesh spec, {where}: ν = {a['n_vibration_modes']}"
-            f"{' + static corr. ' + sc if sc else ''}"
-            f", {a['steps_per_period']} steps/P₁): error {_fmt_err(a['error'])} "
-            f"(tolerance {AUTO_TOLERANCE:.0%}) in {a['total_s']:.2f} s = {ratio:.2f}× the cheapest "
-            f"manual setting within the tolerance on any mesh ({_label(cheapest)}, "
-            f"{cheapest['mesh']} mesh, {cheapest['steps_per_period']} steps/P₁, "
-            f"{cheapest['total_s']:.2f} s) — {verdict} (issue 7's bound, judged on this "
-            f"ratio: within tolerance and ≤ 1.5×){same_line}"
+            f"{' + static corr. ' + sc if sc else ''}, {a['steps_per_period']} steps/P₁): "
+            f"error {_fmt_err(a['error'])} (tolerance {AUTO_TOLERANCE:.0%}) in "
+            f"{a['total_s']:.2f} s"
+        )
+        stats = crit.get(f"auto_{a['mesh']}")
+        if cheap is None or stats is None:
+            lines.append(head + f"; no manual setting meets {AUTO_TOLERANCE:.0%}")
+            continue
+        single = stats["min_s"] / cheap["min_s"]
+        single_med = stats["median_s"] / cheap["median_s"]
+        text = head + (
+            f" (median {stats['median_s']:.2f} s) = **{single:.2f}×** ({single_med:.2f}× by "
+            f"medians) the cheapest manual setting within the tolerance ({cheap['label']}, "
+            f"{cheap['mesh']} mesh, {cheap['steps_per_period']} steps/P₁, "
+            f"{_fmt_err(cheap['error'])}, {cheap['min_s']:.2f} s)"
+        )
+        if refine is None:
+            lines.append(text + "; the benchmark has no run that refines it — not judged")
+            continue
+        both, both_med = cheap["min_s"] + refine["min_s"], cheap["median_s"] + refine["median_s"]
+        ratio, ratio_med = stats["min_s"] / both, stats["median_s"] / both_med
+        verdict = "MEETS" if ok_err and ratio <= 1.0 else "FAILS"
+        lines.append(
+            text + f"; **{ratio:.2f}×** ({ratio_med:.2f}× by medians) that setting plus the "
+            f"refinement that confirms it ({refine['label']}, {refine['mesh']} mesh, "
+            f"{refine['steps_per_period']} steps/P₁, {_fmt_err(refine['error'])}, "
+            f"{refine['min_s']:.2f} s; together {both:.2f} s) — **{verdict}** the criterion "
+            "(within the tolerance and ≤ 1.0× the setting plus its confirmation)"
         )
     return lines
 
@@ -372,7 +460,7 @@ def _frequency_convergence(scene: Scene) -> list[dict]:
     return rows
 
 
-def run_scene(scene: Scene, log=print) -> dict:
+def run_scene(scene: Scene, log=print, repeat: int = 3) -> dict:
     """All runs of one scene; returns the JSON-able record (errors vs the truth)."""
     _warm_up(scene)
     references = []
@@ -444,11 +532,11 @@ def run_scene(scene: Scene, log=print) -> dict:
                         scene.modal_steps[0],
                     )
                 )
-    for level, kwargs in scene.meshes.items():
-        log(f"  fidelity = auto (tolerance {AUTO_TOLERANCE:g}), {level} mesh ...")
-        runs.append(_auto(scene, kwargs, level, t_ref, u_ref, same_mesh.get(level)))
     for r in runs:
         r["total_s"] = r["preprocess_s"] + r["simulate_s"]
+    log(f"  fidelity = auto (tolerance {AUTO_TOLERANCE:g}) and the cost criterion ...")
+    criterion, autos = criterion_runs(scene, runs, t_ref, u_ref, same_mesh, repeat, log)
+    runs.extend(autos)
     _mark_pareto(runs)
     histories = {}
     for r in references:
@@ -472,6 +560,7 @@ def run_scene(scene: Scene, log=print) -> dict:
         "truth_mesh": scene.truth_mesh,
         "frequency_convergence": _frequency_convergence(scene),
         "static_correction": list(scene.static_correction),
+        "criterion": criterion,
         "runs": runs,
     }
 
@@ -781,20 +870,41 @@ def _findings(res: dict) -> list[str]:
     return out
 
 
-def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], wall: float):
-    """The results page: the claim, the chart and every run in a table."""
+def write_markdown(
+    results: list[dict],
+    path: Path,
+    png: Path,
+    argv: list[str],
+    wall: float,
+    rerun: dict | None = None,
+):
+    """The results page: the claim, the chart and every run in a table (``rerun``: the
+    ``--auto-only`` pass that measured auto and the cost criterion again, if any)."""
+    command = [" ".join([COMMAND, *argv]).strip()]
+    if rerun is not None:
+        command.append(" ".join([COMMAND, *rerun["argv"]]).strip())
     lines = [
         "# Accuracy against wall time (DESIGN.md §6.5, issue 5)",
         "",
-        "Generated by `benchmarks/accuracy_speed.py`; every number below comes from the run",
-        "recorded here. Command:",
+        "Generated by `benchmarks/accuracy_speed.py`; every number below comes from the",
+        "run"
+        + (" and the auto rerun" if rerun else "")
+        + " recorded here. Command"
+        + ("s:" if rerun else ":"),
         "",
         "```bash",
-        " ".join([COMMAND, *argv]).strip(),
+        *command,
         "```",
         "",
         f"Machine: {common.machine_line()} (2 cores shared with other work, so wall times",
-        f"carry ±30 % noise). Whole run: {wall / 60:.1f} min.",
+        f"carry ±30 % noise). Whole run: {wall / 60:.1f} min"
+        + (
+            f"; the `--auto-only` pass (auto and the cost criterion measured again with the "
+            f"current auto code, against the truth and manual runs stored by the first): "
+            f"{rerun['wall_time_s'] / 60:.1f} min."
+            if rerun
+            else "."
+        ),
         "",
         "**Truth**: the geometrically nonlinear full-order FE solution",
         "(`preprocess.reference.run_reference`: total Lagrangian, St. Venant–Kirchhoff, moving",
@@ -821,9 +931,17 @@ def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], 
         "mesh with 2 × 2e ≤ tolerance is built (response ∝ 1/ω², safety factor 2: the",
         "estimate assumes the smooth rate h^{2p}, and the convergence tables below show",
         "slower rates at these bodies' clamped and re-entrant edges).",
-        "Issue 7's bound is judged against the cheapest manual setting within the tolerance",
-        "on *any* mesh of the benchmark; the ratio to the cheapest manual setting on the mesh",
-        "auto built is given too, where the benchmark has one.",
+        "",
+        "**Cost criterion (issue 14 item 5).** Auto is judged against what a user must run",
+        "*without* it to know that the answer is within the tolerance: the cheapest manual",
+        "setting that meets the tolerance (found here only because the truth is known) plus",
+        "the one refinement that confirms it — their convergence check, the same ν, static",
+        "correction and step on the next finer mesh of the benchmark (the mesh is the",
+        "dominant error in both scenes: `confirming_refinement`). Goal: auto ≤ 1.0× that.",
+        "The ratio to the cheapest manual setting alone is reported too. These three are",
+        "timed interleaved in one pass, repeated (`--repeat`, fastest of the repeats, medians",
+        "in brackets), so the ratios do not compare runs made minutes apart; the tables' auto",
+        "rows are the fastest repeat.",
         "",
         f"![accuracy vs wall time]({png.name})",
         "",
@@ -904,6 +1022,43 @@ def write_markdown(results: list[dict], path: Path, png: Path, argv: list[str], 
     return path
 
 
+def rerun_auto(out: Path, keys: list[str], repeat: int, argv: list[str]) -> dict:
+    """``--auto-only``: the earlier run of ``out`` with its auto runs and cost criterion
+    measured again (new auto code, the same truth and manual runs)."""
+    start = time.perf_counter()
+    data = common.read_json(out / "accuracy-speed.json")
+    histories = np.load(out / HISTORIES_FILE)
+    all_scenes = scenes(data["quick"])
+    for res in data["scenes"]:
+        if res["key"] not in keys:
+            continue
+        scene = all_scenes[res["key"]]
+        print(f"scene {res['key']}: auto and the cost criterion again", flush=True)
+        _warm_up(scene)
+
+        def history(run, key=res["key"]):
+            name = f"{key}__{run['mesh']}_{run['steps_per_period']}"
+            return {"t": histories[f"{name}_t"], "u": histories[f"{name}_u"]}
+
+        references = [r for r in res["runs"] if r["kind"] == "full-order"]
+        truth = history(next(r for r in references if r.get("is_truth")))
+        same_mesh = {}
+        for r in sorted(references, key=lambda r: r["steps_per_period"]):
+            same_mesh[r["mesh"]] = history(r)
+        runs = [r for r in res["runs"] if r["kind"] != "auto"]
+        res["criterion"], autos = criterion_runs(
+            scene, runs, truth["t"], truth["u"], same_mesh, repeat, lambda s: print(s, flush=True)
+        )
+        res["runs"] = runs + autos
+        _mark_pareto(res["runs"])
+    data["auto_rerun"] = {
+        "argv": ["--auto-only", *[a for a in argv if a != "--auto-only"]],
+        "wall_time_s": time.perf_counter() - start,
+        "machine": common.machine_line(),
+    }
+    return data
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -917,10 +1072,24 @@ def main(argv: list[str] | None = None) -> int:
         type=Path,
         help="redraw the chart and page from an earlier run's accuracy-speed.json (no runs)",
     )
+    parser.add_argument(
+        "--auto-only",
+        action="store_true",
+        help="rerun only fidelity = auto and the cost criterion (the cheapest manual setting, "
+        "its confirming refinement and auto, interleaved) against the truth an earlier full "
+        f"run stored in --out-dir (accuracy-speed.json, {HISTORIES_FILE})",
+    )
+    parser.add_argument(
+        "--repeat", type=int, default=3, help="passes of the interleaved criterion timing"
+    )
     args = parser.parse_args(argv)
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
-    if args.from_json is not None:
+    if args.auto_only:
+        data = rerun_auto(out, args.scenes, args.repeat, argv)
+        common.write_json(out / "accuracy-speed.json", data)
+        results, wall, doc_argv = data["scenes"], data["wall_time_s"], data["argv"]
+    elif args.from_json is not None:
         data = common.read_json(args.from_json)
         results, wall, doc_argv = data["scenes"], data["wall_time_s"], data["argv"]
         for res in results:
@@ -931,7 +1100,9 @@ def main(argv: list[str] | None = None) -> int:
         results = []
         for key in args.scenes:
             print(f"scene {key}: {all_scenes[key].title}", flush=True)
-            results.append(run_scene(all_scenes[key], log=lambda s: print(s, flush=True)))
+            results.append(
+                run_scene(all_scenes[key], log=lambda s: print(s, flush=True), repeat=args.repeat)
+            )
         wall = time.perf_counter() - start
         save_histories(out / HISTORIES_FILE, results)
         doc_argv = (["--quick"] if args.quick else []) + (
@@ -948,7 +1119,12 @@ def main(argv: list[str] | None = None) -> int:
             },
         )
     png = plot(results, out / "accuracy-speed.png")
-    write_markdown(results, out / "accuracy-speed.md", png, doc_argv, wall)
+    rerun = None
+    if args.auto_only:
+        rerun = data["auto_rerun"]
+    elif args.from_json is not None:
+        rerun = data.get("auto_rerun")
+    write_markdown(results, out / "accuracy-speed.md", png, doc_argv, wall, rerun)
     for res in results:
         for r in _headline(res):
             print(

@@ -75,6 +75,7 @@ def build_model(
     static_correction_tolerance: float | None = None,
     body=None,
     output_points=None,
+    discretization: Discretization | None = None,
 ) -> PipelineReport:
     """Run the whole pipeline for a spec of any family and (optionally) write the model.
 
@@ -98,6 +99,10 @@ def build_model(
         (:mod:`preprocess.truncation`) — static correction chosen by the model.
     body : optional
         The family's mesh of ``spec.mesh`` already made (by a mesh study); not meshed again.
+    discretization : Discretization, optional
+        The family's discretization of ``spec`` already made (a mesh study's probe, or an
+        earlier build of the same spec): neither meshed nor assembled again, and its
+        factorization of K (and whatever eigen-solve it keeps) serves this build too.
     output_points : (p, 3) array, optional
         Output point positions (a scene's ``[[output.points]]``; added to the
         spec's ``[output] points``): each is snapped to its nearest node and gets
@@ -108,10 +113,10 @@ def build_model(
     timer = StageTimer(quiet=quiet)
     t0 = time.perf_counter()
     with timer.stage("mesh"):
-        if body is None:
+        if body is None and discretization is None:
             body = family.mesh_of(spec)
     with timer.stage("assemble K, M"):
-        disc = family.discretize(
+        disc = discretization or family.discretize(
             spec,
             body,
             **(

@@ -63,6 +63,7 @@ __all__ = [
     "sample_motion",
     "steps_per_period",
     "excited_modes",
+    "SharedEigenSolve",
 ]
 
 #: ω_c = CUTOFF_FACTOR · max(ω_exc, Ω_max)
@@ -212,6 +213,37 @@ def excited_modes(
     return np.nonzero(excited)[0]
 
 
+def _table_key(table: dict) -> tuple:
+    return tuple(sorted((str(k), repr(v)) for k, v in dict(table).items()))
+
+
+class SharedEigenSolve:
+    """A discretization whose eigen-solve serves every later build on it.
+
+    Delegates everything to the wrapped :class:`~preprocess.discretization.Discretization`
+    except :meth:`eigenpairs`: a request for no more pairs than an earlier one returns
+    that solve's pairs (the modal loop keeps what it needs of them), so auto's later
+    builds on the same mesh — the 12-set rebuild, the stiffened-truncation check's
+    larger basis — take their modes from the first eigen-solve; a larger request solves
+    again on the same factorization of K (the families keep it).
+    """
+
+    def __init__(self, inner):
+        self._inner = inner
+        self._requested = 0
+        self._pairs = None
+
+    def __getattr__(self, name):
+        return getattr(self._inner, name)
+
+    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """(λ (m,), vectors (N, m)) of the largest solve so far if it asked for ≥ ``count``."""
+        if self._pairs is None or count > self._requested:
+            self._pairs = self._inner.eigenpairs(count)
+            self._requested = count
+        return self._pairs
+
+
 #: Largest number of basis doublings of the stiffened-truncation check.
 _MAX_BASIS_DOUBLINGS = 3
 
@@ -307,6 +339,7 @@ def choose_fidelity(
     """
     from dynamics.errors import InputError
 
+    from ..family import discretize
     from ..pipeline import build_model
 
     reasons: list[str] = []
@@ -329,17 +362,27 @@ def choose_fidelity(
                 f"above), so the {tolerance:.1%} tolerance is not guaranteed"
             )
     base = spec if mesh_choice is None else dataclasses.replace(spec, mesh=mesh_choice.mesh)
+    # one discretization per load-set table (structures take the set count at assembly):
+    # the mesh study's of the chosen mesh where it solved modes there, else made once here;
+    # each keeps its factorization of K and its largest eigen-solve for later builds
+    discretizations = {}
+    if mesh_choice is not None and mesh_choice.discretization is not None:
+        discretizations[_table_key(load_sets_table)] = SharedEigenSolve(mesh_choice.discretization)
 
     def build(modes_spec, table):
         trial_spec = dataclasses.replace(base, modes=modes_spec, load_sets=table)
+        key = _table_key(table)
+        if key not in discretizations:
+            body = None if mesh_choice is None else mesh_choice.body
+            discretizations[key] = SharedEigenSolve(discretize(trial_spec, body))
         return trial_spec, build_model(
             trial_spec,
             quiet=True,
             load_sets=load_sets,
             load_set_reason="A_k = 0 throughout the scene",
             static_correction_tolerance=tolerance,
-            body=None if mesh_choice is None else mesh_choice.body,
             output_points=output_points,
+            discretization=discretizations[key],
         )
 
     try:

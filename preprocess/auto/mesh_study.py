@@ -97,6 +97,9 @@ class MeshLevel:
         The mesh spec that makes this mesh.
     body : preprocess.mesh.MeshedBody or None
         The DOLFINx mesh, where the study made one (solved levels, the chosen one).
+    discretization : preprocess.discretization.Discretization or None
+        The family's discretization of a solved level (K, M and the factorization of K
+        its frequency probe made), for the build to reuse where this level is chosen.
     note : str
         Why the mesh spec differs from the one asked for (a fallback surface
         algorithm), or "".
@@ -108,6 +111,7 @@ class MeshLevel:
     scale: float = 1.0
     mesh: MeshSpec | None = None
     body: object = None
+    discretization: object = None
     note: str = ""
 
     def describe(self) -> str:
@@ -142,6 +146,9 @@ class MeshChoice:
     reasons : list of str
     body : preprocess.mesh.MeshedBody or None
         The chosen mesh as the study made it, for the build to reuse (None: mesh again).
+    discretization : preprocess.discretization.Discretization or None
+        The chosen mesh's discretization where the study solved modes on it (its K, M
+        and factorization of K), for the build to reuse (None: assemble in the build).
     adequate : bool
         Whether the chosen mesh meets the criterion (False: the finest mesh the study
         could make or was allowed to, still short of it; no estimate; or an estimate
@@ -164,6 +171,7 @@ class MeshChoice:
     body: object = None
     exponent: float | None = None
     adequate: bool = False
+    discretization: object = None
     reliable: bool = True
 
     def error(self, n_cells: int) -> float | None:
@@ -315,8 +323,13 @@ class _MeshFamily:
         self.current = result
         if cutoff is None or (solve is not None and not solve(n_cells)):
             return result
+        from ..family import discretize
+
         result.body = self.current_body()
-        result.omega = _lowest_modes(self.spec, result.body, cutoff)
+        result.discretization = discretize(
+            dataclasses.replace(self.spec, mesh=mesh_spec), result.body
+        )
+        result.omega = _below_cutoff(result.discretization.frequency_probe, cutoff)
         return result
 
     def _generate(self, mesh_spec: MeshSpec) -> None:
@@ -359,6 +372,7 @@ class _MeshFamily:
         if cutoff is None or (solve is not None and not solve(disc.n_cells)):
             return result
         result.omega = _below_cutoff(disc.frequency_probe, cutoff)
+        result.discretization = disc
         return result
 
     def current_body(self):
@@ -377,17 +391,6 @@ class _MeshFamily:
 
 class MeshingFailed(InputError):
     """gmsh failed on one mesh of the study (the geometry meshes at other sizes)."""
-
-
-def _lowest_modes(spec: PreprocessSpec, body, cutoff: float, count: int = 3) -> np.ndarray:
-    """Frequencies below ``cutoff`` (at least the first) of a meshed body [rad/time].
-
-    ``count`` eigenvalues are solved (values only, the family's
-    :meth:`~preprocess.discretization.Discretization.frequency_probe`); while all of them
-    lie below the cutoff the count is doubled."""
-    from ..family import discretize
-
-    return _below_cutoff(discretize(spec, body).frequency_probe, cutoff, count)
 
 
 def _below_cutoff(lowest, cutoff: float, count: int = 3) -> np.ndarray:
@@ -514,6 +517,15 @@ def _probe_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, Mesh
     return levels, fine, coarse
 
 
+def _release_discretizations(levels: list[MeshLevel], mesh: MeshSpec):
+    """Drop the levels' discretizations (K, M, LU of each probe) but return that of the
+    level meshed by ``mesh`` (None where it was not solved)."""
+    kept = next((lv.discretization for lv in levels if lv.mesh == mesh), None)
+    for level in levels:
+        level.discretization = None
+    return kept
+
+
 def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
     allowed = tolerance / (RESPONSE_PER_FREQUENCY * MESH_SAFETY)
     levels, fine, coarse = _probe_pair(family, cutoff)
@@ -531,6 +543,7 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
             None,
             levels,
             [f"mesh: not estimated — {what}; the spec's mesh is kept"],
+            discretization=_release_discretizations(levels, spec.mesh),
         )
     d = family.dimension
     q = family.rate / d
@@ -592,6 +605,8 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
         )
         if level.body is None and level is family.current:
             level.body = family.current_body()
+        disc = level.discretization
+        _release_discretizations(levels, level.mesh)
         return MeshChoice(
             level.mesh,
             level.mesh != spec.mesh,  # also where the spec's sizes needed MeshAdapt
@@ -603,6 +618,7 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
             q,
             adequate=reliable and level.n_cells >= needed,
             reliable=reliable,
+            discretization=disc,
         )
 
     own = next((lv for lv in levels if lv.scale == 1.0), None)
@@ -728,6 +744,7 @@ def convergence_table(spec: PreprocessSpec, scales, cutoff: float) -> list[MeshL
         for scale in scales:
             try:
                 levels.append(family.level(family.mesh_spec(scale), scale, cutoff))
+                levels[-1].discretization = None  # a table of frequencies: free K, M, LU
             except MeshingFailed as exc:
                 levels.append(MeshLevel(None, 0, None, scale, None, note=str(exc)))
     return levels

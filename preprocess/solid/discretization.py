@@ -130,16 +130,21 @@ class SolidFamily:
     # ------------------------------------------------------------ eigenpairs
     def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
         """The lowest (λ, M-orthonormal vectors) SLEPc converged for ``count`` wanted
-        (possibly fewer); keeps the shift-invert factorization for the static solves."""
+        (possibly fewer); keeps the shift-invert factorization for the static solves and
+        reuses one made before (a frequency probe's) instead of factorizing K again."""
         sol = solver.solve_generalized_eigenproblem(
-            self.stiffness, self.mass, count, require_all=False
+            self.stiffness, self.mass, count, require_all=False, factorization=self._static_solver
         )
         self._static_solver = sol.static_solver
         return _rayleigh_ritz(self.stiffness_times, self.mass_times, sol.vectors)
 
     def frequency_probe(self, count: int) -> np.ndarray:
-        """The ``count`` lowest ω [rad/time], values only (relative tolerance 1e-8)."""
-        return np.sqrt(solver.lowest_eigenvalues(self.stiffness, self.mass, count))
+        """The ``count`` lowest ω [rad/time], values only (relative tolerance 1e-8); the
+        factorization of K is kept for a later eigen-solve or static solve on this mesh."""
+        values, self._static_solver = solver.lowest_eigenvalues(
+            self.stiffness, self.mass, count, factorization=self._static_solver
+        )
+        return np.sqrt(values)
 
     def static_solve(self, rhs: np.ndarray, progress: Callable | None = None) -> np.ndarray:
         """``K⁻¹ rhs`` column by column on the eigen-solve's factorization of K."""

@@ -127,8 +127,15 @@ def factorize(stiffness: PETSc.Mat) -> StaticSolver:
     return StaticSolver(ksp, stiffness)
 
 
-def _shift_invert_solve(stiffness, mass, nev: int, ncv: int, tolerance, max_iterations):
-    """Run SLEPc's Krylov–Schur with shift-invert at σ = 0 (MUMPS LU); (EPS, its KSP)."""
+def _shift_invert_solve(
+    stiffness, mass, nev: int, ncv: int, tolerance, max_iterations, factorization=None
+):
+    """Run SLEPc's Krylov–Schur with shift-invert at σ = 0 (MUMPS LU); (EPS, its KSP).
+
+    ``factorization`` (a :class:`StaticSolver` on this very K, e.g. an earlier solve's):
+    its KSP becomes the spectral transformation's, so K is not factorized again (σ = 0:
+    the operator is K itself, unchanged, and PETSc keeps a set-up LU of an unchanged
+    matrix)."""
     eps = SLEPc.EPS().create(stiffness.getComm())
     eps.setOperators(stiffness, mass)
     eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
@@ -139,6 +146,8 @@ def _shift_invert_solve(stiffness, mass, nev: int, ncv: int, tolerance, max_iter
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
     st.setShift(0.0)
+    if factorization is not None and factorization.stiffness is stiffness:
+        st.setKSP(factorization.ksp)
     ksp = st.getKSP()
     ksp.setType(PETSc.KSP.Type.PREONLY)
     pc = ksp.getPC()
@@ -159,16 +168,23 @@ def _shift_invert_solve(stiffness, mass, nev: int, ncv: int, tolerance, max_iter
 
 
 def lowest_eigenvalues(
-    stiffness: PETSc.Mat, mass: PETSc.Mat, n_eigenvalues: int, *, tolerance: float = 1e-8
-) -> np.ndarray:
-    """The ``n_eigenvalues`` lowest λ = ω² of ``K φ = λ M φ``, ascending — values only.
+    stiffness: PETSc.Mat,
+    mass: PETSc.Mat,
+    n_eigenvalues: int,
+    *,
+    tolerance: float = 1e-8,
+    factorization: StaticSolver | None = None,
+) -> tuple[np.ndarray, StaticSolver]:
+    """The ``n_eigenvalues`` lowest λ = ω² of ``K φ = λ M φ``, ascending — values only —
+    and the factorization of K the solve used (for a later eigen- or static solve).
 
     A lighter solve than :func:`solve_generalized_eigenproblem` for mesh studies: a
     small Krylov subspace (2n + 4), relative tolerance 1e-8 (far below the
     frequency differences a mesh study measures) and no eigenvectors.
+    ``factorization``: reuse an earlier one of this K.
     """
-    eps, _ = _shift_invert_solve(
-        stiffness, mass, n_eigenvalues, 2 * n_eigenvalues + 4, tolerance, 500
+    eps, ksp = _shift_invert_solve(
+        stiffness, mass, n_eigenvalues, 2 * n_eigenvalues + 4, tolerance, 500, factorization
     )
     nconv = eps.getConverged()
     if nconv < n_eigenvalues:
@@ -182,7 +198,7 @@ def lowest_eigenvalues(
             f"the lowest eigenvalue is {values[0]:.3e} (not positive): the body has rigid-body "
             "freedom; check the clamp group"
         )
-    return values
+    return values, StaticSolver(ksp, stiffness)
 
 
 def solve_generalized_eigenproblem(
@@ -193,6 +209,7 @@ def solve_generalized_eigenproblem(
     tolerance: float = 1e-10,
     max_iterations: int = 500,
     require_all: bool = True,
+    factorization: StaticSolver | None = None,
 ) -> EigenSolution:
     """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS LU).
 
@@ -206,6 +223,8 @@ def solve_generalized_eigenproblem(
     require_all : bool
         Refuse when SLEPc converges fewer pairs than wanted (False: return those it
         converged, at least one; the caller words the refusal).
+    factorization : StaticSolver, optional
+        An earlier factorization of this K (a mesh-study probe's): not factorized again.
 
     Raises
     ------
@@ -214,7 +233,7 @@ def solve_generalized_eigenproblem(
         pairs than asked.
     """
     eps, ksp = _shift_invert_solve(
-        stiffness, mass, n_eigenpairs, n_eigenpairs + 20, tolerance, max_iterations
+        stiffness, mass, n_eigenpairs, n_eigenpairs + 20, tolerance, max_iterations, factorization
     )
     nconv = eps.getConverged()
     if nconv < n_eigenpairs and (require_all or nconv == 0):
