@@ -1080,9 +1080,14 @@ def main(argv: list[str] | None = None) -> int:
         f"run stored in --out-dir (accuracy-speed.json, {HISTORIES_FILE})",
     )
     parser.add_argument(
-        "--repeat", type=int, default=3, help="passes of the interleaved criterion timing"
+        "--repeat",
+        type=int,
+        default=None,
+        help="passes of the interleaved criterion timing (default 3; 1 with --quick)",
     )
     args = parser.parse_args(argv)
+    if args.repeat is None:
+        args.repeat = 1 if args.quick else 3
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
     if args.auto_only:

@@ -15,8 +15,10 @@ times (the minimum is reported, so the sub-second runs are not judged on noise):
   counterfactual, to show how much of the gap the safety factor explains;
 * auto without a mesh study (``check_mesh=False``: built on the spec's mesh as is).
 
-With ``--truth`` the full-order truth of the accuracy benchmark is run again (a few
-minutes per scene) and every configuration's error against it is reported.
+With ``--truth`` every configuration's error against the full-order truth of the
+accuracy benchmark is reported (its stored history, ``docs/accuracy-speed-references.npz``,
+where present; else the truth is run again, a few minutes per scene).  Each row also gives
+issue 14's ratio: to the cheapest manual setting plus the refinement that confirms it.
 
     .venv/bin/python benchmarks/auto_overhead.py [--truth] [--repeat 3]
 
@@ -30,6 +32,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import accuracy_speed as bench  # noqa: E402
@@ -37,25 +41,6 @@ import common  # noqa: E402
 from common import REPO  # noqa: E402
 
 COMMAND = ".venv/bin/python benchmarks/auto_overhead.py"
-
-
-def _simulate(scene, model, dt):
-    from dynamics.simulate import simulate_prescribed
-
-    res = simulate_prescribed(model, scene.motion(), scene.t_end, dt=dt, rho_inf=0.9)
-    node = common.nearest_node(model.nodes, scene.point)
-    return res.t, res.q @ model.phi[node, scene.component], float(res.info["wall_time_s"])
-
-
-def _manual(scene, run: dict, n_build_modes: int) -> dict:
-    """Build the manual setting with ``n_build_modes`` modes, keep ``ν``, simulate."""
-    spec = scene.spec(scene.meshes[run["mesh"]], n_build_modes, run["static_correction"])
-    model, build_s, _ = common.build_timed(spec)
-    nu = int(run["n_vibration_modes"])
-    if nu < model.n_modes and not run["static_correction"]:
-        model = model.truncated(nu)
-    t, u, sim_s = _simulate(scene, model, scene.period / run["steps_per_period"])
-    return {"preprocess_s": build_s, "study_s": 0.0, "simulate_s": sim_s, "t": t, "u": u}
 
 
 def _auto(scene, level: str, *, safety: float | None = None, check_mesh: bool = True) -> dict:
@@ -87,7 +72,7 @@ def _auto(scene, level: str, *, safety: float | None = None, check_mesh: bool = 
         preprocess_s = time.perf_counter() - start
     finally:
         fidelity.choose_mesh, mesh_study.MESH_SAFETY = original_choose, original_safety
-    t, u, sim_s = _simulate(scene, choice.report.model, choice.time_step)
+    t, u, sim_s = bench.simulate(scene, choice.report.model, choice.time_step)
     return {
         "preprocess_s": preprocess_s,
         "study_s": study["s"],
@@ -117,7 +102,7 @@ def run_scene(scene, record: dict, repeat: int, log=print) -> dict:
     log(f"  manual: {manual['mesh']} mesh, ν = {nu}, {manual['steps_per_period']} steps/P₁")
     rows.append(
         {"config": "manual, built with only its modes", "spec": manual["mesh"]}
-        | _best_of(repeat, lambda: _manual(scene, manual, nu))
+        | _best_of(repeat, lambda: bench.time_manual(scene, manual))
     )
     if not manual["static_correction"] and nu < scene.n_modes:
         rows.append(
@@ -125,7 +110,7 @@ def run_scene(scene, record: dict, repeat: int, log=print) -> dict:
                 "config": f"manual, truncated from a {scene.n_modes}-mode build",
                 "spec": manual["mesh"],
             }
-            | _best_of(repeat, lambda: _manual(scene, manual, scene.n_modes))
+            | _best_of(repeat, lambda: bench.time_manual(scene, manual, scene.n_modes))
         )
     for level in scene.meshes:
         log(f"  auto, {level}-mesh spec ...")
@@ -141,10 +126,21 @@ def run_scene(scene, record: dict, repeat: int, log=print) -> dict:
             {"config": "auto, no mesh study (spec's mesh)", "spec": level}
             | _best_of(repeat, lambda lv=level: _auto(scene, lv, check_mesh=False))
         )
+    refinement = bench.confirming_refinement(record["runs"], manual, list(scene.meshes))
+    confirm = None
+    if refinement is not None:
+        log(f"  its confirming refinement: {refinement['mesh']} mesh")
+        confirm = {"config": "its confirming refinement", "spec": refinement["mesh"]} | _best_of(
+            repeat, lambda: bench.time_manual(scene, refinement)
+        )
+        rows.insert(1, confirm)
     base = rows[0]["preprocess_s"] + rows[0]["simulate_s"]
     for row in rows:
         row["total_s"] = row["preprocess_s"] + row["simulate_s"]
         row["ratio"] = row["total_s"] / base
+    both = base + (confirm["total_s"] if confirm is not None else float("nan"))
+    for row in rows:
+        row["ratio_confirmed"] = row["total_s"] / both
     return {
         "key": scene.key,
         "title": scene.title,
@@ -153,14 +149,28 @@ def run_scene(scene, record: dict, repeat: int, log=print) -> dict:
             for k in ("mesh", "n_vibration_modes", "static_correction", "steps_per_period", "error")
         },
         "benchmark_manual_total_s": manual["preprocess_s"] + manual["simulate_s"],
+        "refinement": None
+        if refinement is None
+        else {
+            k: refinement[k]
+            for k in ("mesh", "n_vibration_modes", "static_correction", "steps_per_period", "error")
+        },
         "rows": rows,
     }
 
 
-def add_truth_errors(scene, result: dict, log=print) -> None:
-    """Run the accuracy benchmark's full-order truth; every row's error against it."""
-    log(f"  {scene.key}: full-order truth ...")
-    ref = bench._reference(scene, "truth", scene.reference_steps[0][1])
+def add_truth_errors(scene, result: dict, histories: Path, log=print) -> None:
+    """Every row's error against the accuracy benchmark's full-order truth: the history
+    that benchmark stored (``histories``, its ``.npz``) where there is one, else run again."""
+    steps = scene.reference_steps[0][1]
+    if histories.exists():
+        stored = np.load(histories)
+        name = f"{scene.key}__truth_{steps}"
+        ref = {"t": stored[f"{name}_t"], "u": stored[f"{name}_u"]}
+        log(f"  {scene.key}: full-order truth from {histories.name}")
+    else:
+        log(f"  {scene.key}: full-order truth ...")
+        ref = bench._reference(scene, "truth", steps)
     for row in result["rows"]:
         row["error"] = common.peak_relative_error(row["t"], row["u"], ref["t"], ref["u"])
 
@@ -178,8 +188,12 @@ def write_markdown(results: list[dict], path: Path, argv: list[str], wall: float
         "",
         f"Machine: {common.machine_line()}. Whole run: {wall / 60:.1f} min. Each row is the",
         "fastest of its repeats (preprocessing + simulation, FFCx forms compiled beforehand).",
-        "The ratio is to the first row: the cheapest manual setting within the 3 % tolerance",
-        "in `docs/accuracy-speed.md`, built with only the modes it keeps (as a user would).",
+        "“× manual” is the ratio to the first row: the cheapest manual setting within the 3 %",
+        "tolerance in `docs/accuracy-speed.md`, built with only the modes it keeps (as a user",
+        "would). “× manual + check” is issue 14's criterion: the ratio to that setting plus the",
+        "refinement that confirms it (the second row; `accuracy_speed.confirming_refinement`:",
+        "the same setting on the next finer mesh) — what a user without auto runs to know the",
+        "answer is within the tolerance; the goal is ≤ 1.0×.",
         "",
     ]
     for res in results:
@@ -199,8 +213,8 @@ def write_markdown(results: list[dict], path: Path, argv: list[str], wall: float
             "single-shot run).",
             "",
             "| configuration | spec mesh | cells | mesh study [s] | preprocess [s] | "
-            "simulation [s] | total [s] | × manual | error vs truth |",
-            "|---|---|---|---|---|---|---|---|---|",
+            "simulation [s] | total [s] | × manual | × manual + check | error vs truth |",
+            "|---|---|---|---|---|---|---|---|---|---|",
         ]
         for r in res["rows"]:
             err = f"{r['error']:.2%}" if "error" in r else "—"
@@ -208,7 +222,7 @@ def write_markdown(results: list[dict], path: Path, argv: list[str], wall: float
             lines.append(
                 f"| {r['config']} | {r['spec']} | {cells} | {r['study_s']:.2f} | "
                 f"{r['preprocess_s']:.2f} | {r['simulate_s']:.2f} | {r['total_s']:.2f} | "
-                f"{r['ratio']:.2f}× | {err} |"
+                f"{r['ratio']:.2f}× | {r['ratio_confirmed']:.2f}× | {err} |"
             )
         lines.append("")
     path.write_text("\n".join(lines) + "\n")
@@ -233,7 +247,7 @@ def main(argv: list[str] | None = None) -> int:
         results.append(run_scene(scenes[key], records[key], args.repeat))
     if args.truth:  # after every timing, so the long solves do not disturb them
         for key, result in zip(args.scenes, results, strict=True):
-            add_truth_errors(scenes[key], result)
+            add_truth_errors(scenes[key], result, args.accuracy_json.parent / bench.HISTORIES_FILE)
     for result in results:
         for row in result["rows"]:
             del row["t"], row["u"]
