@@ -225,13 +225,27 @@ class SharedEigenSolve:
     that solve's pairs (the modal loop keeps what it needs of them), so auto's later
     builds on the same mesh — the 12-set rebuild, the stiffened-truncation check's
     larger basis — take their modes from the first eigen-solve; a larger request solves
-    again on the same factorization of K (the families keep it).
+    again on the same factorization of K (the families keep it).  :meth:`static_solve`
+    of the same right-hand sides as before (the unit loads, in every build) returns the
+    earlier solution.
     """
 
     def __init__(self, inner):
         self._inner = inner
         self._requested = 0
         self._pairs = None
+        self._static: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def static_solve(self, rhs: np.ndarray, progress=None) -> np.ndarray:
+        """``K⁻¹ rhs`` (N, m): an earlier solve of the same ``rhs``, else the family's."""
+        for known, solution in self._static:
+            if known.shape == rhs.shape and np.array_equal(known, rhs):
+                if progress:
+                    progress(rhs.shape[1], rhs.shape[1])
+                return solution.copy()
+        solution = self._inner.static_solve(rhs, progress)
+        self._static.append((np.array(rhs), np.array(solution)))
+        return solution
 
     def __getattr__(self, name):
         return getattr(self._inner, name)

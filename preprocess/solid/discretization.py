@@ -73,6 +73,7 @@ class SolidFamily:
         self.stiffness = fem.assemble(k_form, [self.fe.clamp_bc], diagonal=1.0)
         self.mass = fem.assemble(self._m_form, [self.fe.clamp_bc], diagonal=0.0)
         self._static_solver: solver.StaticSolver | None = None
+        self._evaluator = None  # geometric_stiffness.quadrature_evaluator, made on first use
         self._unit_loads: np.ndarray | None = None
         n_nodes = self.fe.n_nodes
         self.node_coordinates = self.fe.node_coordinates
@@ -159,6 +160,10 @@ class SolidFamily:
         """(m, ν, ν): ``Φᵀ K_G(σ(d)) Φ`` (Eq. 22, 38) for each static response column."""
         if static.shape[1] == 0:
             return np.zeros((0, modes.shape[1], modes.shape[1]))
+        if self._project is geometric_stiffness.modal_geometric_stiffness:
+            if self._evaluator is None:  # compiled once per discretization
+                self._evaluator = geometric_stiffness.quadrature_evaluator(self.fe)
+            return self._project(self.fe, static, modes, progress, evaluator=self._evaluator)
         return self._project(self.fe, static, modes, progress)
 
     def invariants(self, modes: np.ndarray):

@@ -25,7 +25,11 @@ import numpy as np
 
 from . import fem, forms, solver
 
-__all__ = ["modal_geometric_stiffness", "modal_geometric_stiffness_by_assembly"]
+__all__ = [
+    "modal_geometric_stiffness",
+    "modal_geometric_stiffness_by_assembly",
+    "quadrature_evaluator",
+]
 
 
 def modal_geometric_stiffness_by_assembly(
@@ -78,6 +82,13 @@ def _quadrature_degree(order: int, simplex: bool) -> int:
     return max(3 * (order - 1), 1) if simplex else 3 * order
 
 
+def quadrature_evaluator(disc: fem.SolidDiscretization) -> fem.QuadratureEvaluator:
+    """The quadrature evaluator :func:`modal_geometric_stiffness` integrates Eq. 22 with."""
+    order = disc.space.ufl_element().degree()
+    simplex = disc.space.mesh.topology.cell_type.name in ("tetrahedron", "triangle")
+    return fem.QuadratureEvaluator(disc, _quadrature_degree(order, simplex))
+
+
 def modal_geometric_stiffness(
     disc: fem.SolidDiscretization,
     static_displacements: np.ndarray,
@@ -85,16 +96,16 @@ def modal_geometric_stiffness(
     progress: Callable[[int, int], None] | None = None,
     *,
     max_chunk_bytes: int = 256 * 2**20,
+    evaluator: fem.QuadratureEvaluator | None = None,
 ) -> np.ndarray:
     """``S⁽ᵏ⁾ = Φᵀ K_G(σ(d⁽ᵏ⁾)) Φ`` by quadrature, without assembling K_G.
 
     Parameters and result as :func:`modal_geometric_stiffness_by_assembly`.
     Memory is bounded by processing cells in chunks of at most
-    ``max_chunk_bytes`` of mode gradients.
+    ``max_chunk_bytes`` of mode gradients.  ``evaluator``: one made before by
+    :func:`quadrature_evaluator` for this discretization (saves compiling its expressions).
     """
-    order = disc.space.ufl_element().degree()
-    simplex = disc.space.mesh.topology.cell_type.name in ("tetrahedron", "triangle")
-    evaluator = fem.QuadratureEvaluator(disc, _quadrature_degree(order, simplex))
+    evaluator = evaluator or quadrature_evaluator(disc)
     n_dofs = static_displacements.shape[0]
     n_modes = modes.shape[1]
     n_sets = static_displacements.shape[1]
