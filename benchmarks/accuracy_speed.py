@@ -43,8 +43,9 @@ COMMAND = ".venv/bin/python benchmarks/accuracy_speed.py"
 ERROR_CLIP = 10.0  # errors above this are drawn at the clip line (diverged)
 SAME_MESH_TOLERANCE = 0.03  # issue 5: present theory within 3 % of peak, same mesh
 AUTO_TOLERANCE = 0.03  # issue 7: fidelity = "auto" asked for this accuracy
-#: the full-order histories of a run (truth and same-mesh references), next to its JSON
-HISTORIES_FILE = "accuracy-speed-references.npz"
+#: the full-order histories of a run (truth and same-mesh references) of one scene, next to
+#: its JSON
+HISTORIES_FILE = "accuracy-speed-references-{scene}.npz"
 
 
 @dataclass
@@ -565,15 +566,29 @@ def run_scene(scene: Scene, log=print, repeat: int = 3) -> dict:
     }
 
 
-def save_histories(path: Path, results: list[dict]) -> Path:
-    """Write the full-order reference histories (taken out of ``results``) as one ``.npz``:
-    ``<scene>__<mesh>_<steps>_t`` / ``_u`` — what ``--auto-only`` judges new auto runs by."""
-    arrays = {}
+def save_histories(out: Path, results: list[dict]) -> None:
+    """Write the full-order reference histories (taken out of ``results``), one ``.npz``
+    per scene (:data:`HISTORIES_FILE`: ``<mesh>_<steps>_t`` / ``_u``) — what
+    ``--auto-only`` judges new auto runs by."""
     for res in results:
-        for name, values in res.pop("histories", {}).items():
-            arrays[f"{res['key']}__{name}"] = values
-    np.savez_compressed(path, **arrays)
-    return path
+        np.savez_compressed(
+            out / HISTORIES_FILE.format(scene=res["key"]), **res.pop("histories", {})
+        )
+
+
+def run_truth_only(out: Path, keys: list[str], quick: bool) -> None:
+    """``--truth-only``: the full-order truth of each scene, written as its histories file
+    (for ``--auto-only`` on an earlier run's JSON, which it is checked against there)."""
+    all_scenes = scenes(quick)
+    for key in keys:
+        scene = all_scenes[key]
+        level, steps = scene.reference_steps[0]
+        print(f"scene {key}: full-order {level} mesh, {steps} steps/period ...", flush=True)
+        ref = _reference(scene, level, steps)
+        np.savez_compressed(
+            out / HISTORIES_FILE.format(scene=key),
+            **{f"{level}_{steps}_t": ref["t"], f"{level}_{steps}_u": ref["u"]},
+        )
 
 
 def _mark_pareto(runs: list[dict]) -> None:
@@ -1027,7 +1042,6 @@ def rerun_auto(out: Path, keys: list[str], repeat: int, argv: list[str]) -> dict
     measured again (new auto code, the same truth and manual runs)."""
     start = time.perf_counter()
     data = common.read_json(out / "accuracy-speed.json")
-    histories = np.load(out / HISTORIES_FILE)
     all_scenes = scenes(data["quick"])
     for res in data["scenes"]:
         if res["key"] not in keys:
@@ -1036,15 +1050,26 @@ def rerun_auto(out: Path, keys: list[str], repeat: int, argv: list[str]) -> dict
         print(f"scene {res['key']}: auto and the cost criterion again", flush=True)
         _warm_up(scene)
 
-        def history(run, key=res["key"]):
-            name = f"{key}__{run['mesh']}_{run['steps_per_period']}"
+        histories = np.load(out / HISTORIES_FILE.format(scene=res["key"]))
+
+        def history(run, histories=histories):
+            name = f"{run['mesh']}_{run['steps_per_period']}"
+            if f"{name}_t" not in histories:
+                return None
             return {"t": histories[f"{name}_t"], "u": histories[f"{name}_u"]}
 
         references = [r for r in res["runs"] if r["kind"] == "full-order"]
         truth = history(next(r for r in references if r.get("is_truth")))
+        peak = float(np.abs(truth["u"]).max())
+        if abs(peak / res["peak_truth"] - 1.0) > 1e-6:
+            raise SystemExit(
+                f"{res['key']}: the stored truth's peak {peak:.9g} differs from the run's "
+                f"{res['peak_truth']:.9g}: not the truth of this JSON; run it again"
+            )
         same_mesh = {}
         for r in sorted(references, key=lambda r: r["steps_per_period"]):
-            same_mesh[r["mesh"]] = history(r)
+            if history(r) is not None:
+                same_mesh[r["mesh"]] = history(r)
         runs = [r for r in res["runs"] if r["kind"] != "auto"]
         res["criterion"], autos = criterion_runs(
             scene, runs, truth["t"], truth["u"], same_mesh, repeat, lambda s: print(s, flush=True)
@@ -1080,6 +1105,12 @@ def main(argv: list[str] | None = None) -> int:
         f"run stored in --out-dir (accuracy-speed.json, {HISTORIES_FILE})",
     )
     parser.add_argument(
+        "--truth-only",
+        action="store_true",
+        help="run only the full-order truth of each scene and store its history (for "
+        "--auto-only on an earlier run's JSON)",
+    )
+    parser.add_argument(
         "--repeat",
         type=int,
         default=None,
@@ -1090,6 +1121,9 @@ def main(argv: list[str] | None = None) -> int:
         args.repeat = 1 if args.quick else 3
     out = args.out_dir
     out.mkdir(parents=True, exist_ok=True)
+    if args.truth_only:
+        run_truth_only(out, args.scenes, args.quick)
+        return 0
     if args.auto_only:
         data = rerun_auto(out, args.scenes, args.repeat, argv)
         common.write_json(out / "accuracy-speed.json", data)
@@ -1109,7 +1143,7 @@ def main(argv: list[str] | None = None) -> int:
                 run_scene(all_scenes[key], log=lambda s: print(s, flush=True), repeat=args.repeat)
             )
         wall = time.perf_counter() - start
-        save_histories(out / HISTORIES_FILE, results)
+        save_histories(out, results)
         doc_argv = (["--quick"] if args.quick else []) + (
             ["--scenes", *args.scenes] if args.scenes != ["cantilever", "plate"] else []
         )

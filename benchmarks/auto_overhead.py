@@ -16,9 +16,10 @@ times (the minimum is reported, so the sub-second runs are not judged on noise):
 * auto without a mesh study (``check_mesh=False``: built on the spec's mesh as is).
 
 With ``--truth`` every configuration's error against the full-order truth of the
-accuracy benchmark is reported (its stored history, ``docs/accuracy-speed-references.npz``,
-where present; else the truth is run again, a few minutes per scene).  Each row also gives
-issue 14's ratio: to the cheapest manual setting plus the refinement that confirms it.
+accuracy benchmark is reported (its stored history,
+``docs/accuracy-speed-references-<scene>.npz``, where present; else the truth is run
+again, a few minutes per scene).  Each row also gives issue 14's ratio: to the cheapest
+manual setting plus the refinement that confirms it.
 
     .venv/bin/python benchmarks/auto_overhead.py [--truth] [--repeat 3]
 
@@ -165,7 +166,7 @@ def add_truth_errors(scene, result: dict, histories: Path, log=print) -> None:
     steps = scene.reference_steps[0][1]
     if histories.exists():
         stored = np.load(histories)
-        name = f"{scene.key}__truth_{steps}"
+        name = f"truth_{steps}"
         ref = {"t": stored[f"{name}_t"], "u": stored[f"{name}_u"]}
         log(f"  {scene.key}: full-order truth from {histories.name}")
     else:
@@ -247,7 +248,8 @@ def main(argv: list[str] | None = None) -> int:
         results.append(run_scene(scenes[key], records[key], args.repeat))
     if args.truth:  # after every timing, so the long solves do not disturb them
         for key, result in zip(args.scenes, results, strict=True):
-            add_truth_errors(scenes[key], result, args.accuracy_json.parent / bench.HISTORIES_FILE)
+            stored = args.accuracy_json.parent / bench.HISTORIES_FILE.format(scene=key)
+            add_truth_errors(scenes[key], result, stored)
     for result in results:
         for row in result["rows"]:
             del row["t"], row["u"]
