@@ -1,0 +1,130 @@
+"""fidelity = "auto" reuses what it has already computed on a mesh — and that changes
+nothing.
+
+Auto's later builds on one mesh (the 12-set rebuild, the stiffened-truncation check's
+larger basis) take their modes from the first eigen-solve and their static responses
+from the first static solves (:class:`preprocess.auto.fidelity.SharedEigenSolve`); the
+build on the mesh study's chosen mesh reuses the study's discretization and its
+factorization of K.  The reference each time is an independent fresh build of the same
+spec (its own mesh, assembly, factorization and eigen-solve).  Tolerances: frequencies
+1e-8 relative (the solvers converge to 1e-10; a cached eigen-solve asked for more pairs
+differs from a fresh one only at that level), mode-shape and S⁽ᵏ⁾ magnitudes 1e-6
+(sign-free: eigenvector signs are arbitrary).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dynamics.motion import SpinUp
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _beam_spec(count: int):
+    from preprocess.spec import spec_from_dict
+
+    return spec_from_dict(
+        {
+            "geometry": {
+                "source": str(REPO / "meshes" / "spin_beam.py"),
+                "parameters": {"length": 10.0, "n_elements": 16},
+            },
+            "materials": {"alu": {"E": 7.0e10, "nu": 0.3, "rho": 3000.0}},
+            "groups": {
+                "boom": {
+                    "family": "beam",
+                    "material": "alu",
+                    # unequal bending stiffnesses: no repeated pair, whose basis is arbitrary
+                    "section": {"type": "rectangle", "width": 0.05, "height": 0.02},
+                }
+            },
+            "modes": {"count": count},
+        },
+        REPO,
+    )
+
+
+def _same_model(model, fresh):
+    assert model.n_modes == fresh.n_modes
+    assert np.allclose(model.omega, fresh.omega, rtol=1e-8, atol=0)
+    scale = np.abs(fresh.phi).max()
+    assert np.allclose(np.abs(model.phi), np.abs(fresh.phi), rtol=0, atol=1e-6 * scale)
+    s_scale = max(np.abs(fresh.motion_stiffness).max(), 1e-300)
+    diag = np.einsum("kii->ki", model.motion_stiffness)
+    fresh_diag = np.einsum("kii->ki", fresh.motion_stiffness)
+    assert np.allclose(diag, fresh_diag, rtol=0, atol=1e-6 * s_scale)
+
+
+def test_builds_sharing_one_eigen_solve_equal_fresh_builds():
+    """Two builds on one shared discretization (6 modes, then 2) equal two fresh builds,
+    and the family's eigen-solver ran once: the 2-mode build took the 6-mode solve's."""
+    from preprocess.auto.fidelity import SharedEigenSolve
+    from preprocess.family import discretize
+    from preprocess.pipeline import build_model
+
+    shared = SharedEigenSolve(discretize(_beam_spec(6)))
+    calls = []
+    solve = shared._inner.eigenpairs
+    shared._inner.eigenpairs = lambda n: calls.append(n) or solve(n)
+    for count in (6, 2):
+        spec = _beam_spec(count)
+        built = build_model(spec, quiet=True, discretization=shared).model
+        _same_model(built, build_model(spec, quiet=True).model)
+    assert len(calls) == 1
+
+
+def test_a_shared_static_solve_returns_the_same_solution_as_a_fresh_one():
+    from preprocess.auto.fidelity import SharedEigenSolve
+    from preprocess.family import discretize
+
+    disc = discretize(_beam_spec(2))
+    shared = SharedEigenSolve(disc)
+    loads = disc.unit_loads()[:, :3]
+    first = shared.static_solve(loads)
+    first[:] = 0.0  # the caller owns what it gets back
+    again = shared.static_solve(loads)
+    fresh = discretize(_beam_spec(2)).static_solve(loads)
+    assert np.allclose(again, fresh, rtol=1e-10, atol=1e-14 * np.abs(fresh).max())
+
+
+def test_auto_model_on_the_studied_mesh_equals_a_fresh_build_of_its_spec():
+    """Auto on the demo cantilever (20 × 2 × 2 spec; the study coarsens it to 10 × 1 × 1,
+    a probe mesh, and builds on that probe's discretization and factorization): its
+    model equals a fresh build of the spec it reports."""
+    pytest.importorskip("dolfinx")
+    from preprocess.auto.fidelity import choose_fidelity
+    from preprocess.pipeline import build_model
+    from preprocess.spec import load_spec
+
+    spec = load_spec(REPO / "meshes" / "cantilever.toml")
+    counts = {"n_length": 20, "n_width": 2, "n_height": 2}
+    spec = dataclasses.replace(
+        spec, mesh=dataclasses.replace(spec.mesh, parameters={**spec.mesh.parameters, **counts})
+    )
+    omega1 = 105.2
+    period = 2 * np.pi / omega1
+    motion = SpinUp([0, 0, 1], 1.5 * omega1, 5 * period)
+    choice = choose_fidelity(spec, motion, 8 * period, 0.03)
+    assert [choice.spec.mesh.parameters[n] for n in counts] == [10, 1, 1]
+    from preprocess.spec import ModesSpec
+
+    # the build auto started from: every mode below its cutoff, its pruned sets, its
+    # tolerance-driven static correction — on a fresh mesh, assembly and factorization
+    below = ModesSpec(count=None, max_frequency_hz=choice.cutoff / (2 * np.pi))
+    fresh = build_model(
+        dataclasses.replace(choice.spec, modes=below),
+        quiet=True,
+        load_sets=choice.load_sets,
+        static_correction_tolerance=0.03,
+    ).model
+    model = choice.report.model
+    assert model.metadata["static_correction_sets"] == fresh.metadata["static_correction_sets"]
+    # auto then drops the modes the motion cannot excite: each one it kept is a fresh one
+    fresh_vib = np.delete(fresh.omega, fresh.static_correction_modes)
+    for i in np.setdiff1d(np.arange(model.n_modes), model.static_correction_modes):
+        assert np.min(np.abs(fresh_vib - model.omega[i])) <= 1e-8 * model.omega[i]
