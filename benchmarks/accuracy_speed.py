@@ -919,6 +919,13 @@ def write_markdown(
             f"{rerun['wall_time_s'] / 60:.1f} min."
             if rerun
             else "."
+        )
+        + (
+            " The truth histories it judges by were stored by `--truth-only` runs (the same"
+            " mesh, step and solver as the first run's truth; their peaks agree with it to"
+            " 1e-6, which `--auto-only` checks); the auto runs have no same-mesh errors."
+            if rerun and rerun.get("truth_only")
+            else ""
         ),
         "",
         "**Truth**: the geometrically nonlinear full-order FE solution",
@@ -1043,6 +1050,7 @@ def rerun_auto(out: Path, keys: list[str], repeat: int, argv: list[str]) -> dict
     start = time.perf_counter()
     data = common.read_json(out / "accuracy-speed.json")
     all_scenes = scenes(data["quick"])
+    truth_only = True  # whether the stored histories are those of --truth-only runs
     for res in data["scenes"]:
         if res["key"] not in keys:
             continue
@@ -1051,6 +1059,7 @@ def rerun_auto(out: Path, keys: list[str], repeat: int, argv: list[str]) -> dict
         _warm_up(scene)
 
         histories = np.load(out / HISTORIES_FILE.format(scene=res["key"]))
+        truth_only &= all(name.startswith("truth_") for name in histories.files)
 
         def history(run, histories=histories):
             name = f"{run['mesh']}_{run['steps_per_period']}"
@@ -1078,6 +1087,7 @@ def rerun_auto(out: Path, keys: list[str], repeat: int, argv: list[str]) -> dict
         _mark_pareto(res["runs"])
     data["auto_rerun"] = {
         "argv": ["--auto-only", *[a for a in argv if a != "--auto-only"]],
+        "truth_only": truth_only,
         "wall_time_s": time.perf_counter() - start,
         "machine": common.machine_line(),
     }

@@ -32,7 +32,14 @@ The choices and the reasoning behind them:
    not-much-finer reference would pass.  A mesh the spec cannot resize is kept and
    P1 and P2 on it are compared and reported (their difference bounds the P1 error
    only); a beam/shell model that cannot be resized is not estimated.
-5. **Time step** — N = max(20, 2π/√(12 tol)) steps per period of the fastest kept
+5. **What it costs** — the builds share one discretization per mesh
+   (:class:`SharedEigenSolve`): where the mesh study solved modes on the mesh it
+   chooses, the build takes that probe's discretization (K, M, and the factorization of
+   K its values-only eigen-solve made); every later build on the mesh (the 12-set
+   rebuild of structures, the stiffened-truncation check's larger basis) takes its modes
+   from the first eigen-solve and its static responses from the first static solves, so
+   it pays only the per-basis stages (static correction, S⁽ᵏ⁾, invariants).
+6. **Time step** — N = max(20, 2π/√(12 tol)) steps per period of the fastest kept
    vibration mode (generalized-α's period error is ≈ (ω dt)²/12) for the implicit
    integrator (the static-correction vectors are stiff but respond
    quasi-statically, and generalized-α is unconditionally stable for them).
@@ -268,7 +275,10 @@ def _check_stiffened_truncation(
     """Grow the basis (doubling the vibration modes) until the stiffened quasi-static
     response agrees with that of a basis twice as large within half the tolerance
     (:mod:`.stiffened_truncation`); skipped where stiffening moves no kept ω² by more
-    than the tolerance."""
+    than the tolerance.  ``build`` works on the shared discretization of the mesh, so the
+    larger basis comes from the same eigen-solve (the first asks for 12 pairs, or
+    ν + 4 for a count) and the same factorization and static solves — no second mesh,
+    assembly or factorization."""
     from dynamics.errors import InputError
 
     share = stiffening_share(report.model, coefficients)
