@@ -511,14 +511,23 @@ def cayley_attitude(
     nt = times.shape[0]
     out = np.empty((nt, 4))
     out[0] = quaternion0
-    for n in range(nt - 1):
-        h = float(times[n + 1] - times[n])
-        wbar = 0.5 * (angular_velocity[n] + angular_velocity[n + 1])
-        half = 0.5 * h * wbar
-        d0, d = 1.0, half
-        e0, e = out[n, 0], out[n, 1:]
-        prod = np.concatenate([[e0 * d0 - e @ d], e0 * d + d0 * e + np.cross(e, d)])
-        out[n + 1] = prod / np.sqrt(1.0 + half @ half)
+    # the step rotations d_n = (1, h ω̄/2)/√(1 + h²|ω̄|²/4) for all steps at once,
+    # then the product chain p_{n+1} = p_n ⊗ d_n in scalar arithmetic
+    h = np.diff(np.asarray(times, dtype=float))
+    half = 0.5 * h[:, None] * 0.5 * (angular_velocity[1:] + angular_velocity[:-1])
+    inv = 1.0 / np.sqrt(1.0 + np.einsum("ni,ni->n", half, half))
+    rot = np.column_stack([inv, half * inv[:, None]]).tolist()
+    e0, e1, e2, e3 = (float(x) for x in quaternion0)
+    rows = [(e0, e1, e2, e3)]
+    for d0, d1, d2, d3 in rot:
+        e0, e1, e2, e3 = (
+            e0 * d0 - e1 * d1 - e2 * d2 - e3 * d3,
+            e0 * d1 + d0 * e1 + e2 * d3 - e3 * d2,
+            e0 * d2 + d0 * e2 + e3 * d1 - e1 * d3,
+            e0 * d3 + d0 * e3 + e1 * d2 - e2 * d1,
+        )
+        rows.append((e0, e1, e2, e3))
+    out[:] = rows
     return out
 
 
@@ -554,14 +563,15 @@ def cayley_position(
     from .kinematics import quaternion_to_matrix
 
     rot = quaternion_to_matrix(quaternions)
+    h = np.diff(np.asarray(times, dtype=float))[:, None]
+    vbar = 0.5 * (velocity[1:] + velocity[:-1])
+    wbar = 0.5 * (angular_velocity[1:] + angular_velocity[:-1])
+    step = (vbar + 0.5 * h * np.cross(wbar, vbar)) / (
+        1.0 + 0.25 * h * h * np.einsum("ni,ni->n", wbar, wbar)[:, None]
+    )
     out = np.empty((times.shape[0], 3))
     out[0] = position0
-    for n in range(times.shape[0] - 1):
-        h = float(times[n + 1] - times[n])
-        vbar = 0.5 * (velocity[n] + velocity[n + 1])
-        wbar = 0.5 * (angular_velocity[n] + angular_velocity[n + 1])
-        step = (vbar + 0.5 * h * np.cross(wbar, vbar)) / (1.0 + 0.25 * h * h * (wbar @ wbar))
-        out[n + 1] = out[n] + h * rot[n] @ step
+    out[1:] = position0 + np.cumsum(h * np.einsum("nab,nb->na", rot[:-1], step), axis=0)
     return out
 
 

@@ -29,6 +29,13 @@ import numpy as np
 
 from . import equations as eqs
 from .errors import SceneError
+from .free_polynomial import (
+    MAX_TABLE_ENTRIES,
+    polynomial_equations,
+    state_derivative,
+    state_jacobian,
+    table_size,
+)
 from .integrators import (
     SCIPY_METHODS,
     cayley_attitude,
@@ -759,9 +766,27 @@ def simulate_free(
     n_state = 6 + 2 * nu
     if method == "implicit-midpoint" and path == "fast":
         times = time_grid(t_end, dt)
-        w, nfev, njev = implicit_midpoint_newton(
-            lambda t, w: evaluate(t, w)[0][:n_state], jacobian_fast, times, z0[:n_state]
-        )
+        if table_size(nu) <= MAX_TABLE_ENTRIES:
+            # fused evaluation and analytic Jacobian from the polynomial form
+            poly = polynomial_equations(terms)
+
+            def derivative_parts(t: float, w: np.ndarray):
+                val, rate = prescribed(t) if axes else (None, None)
+                return state_derivative(poly, w, generalized_forces(t), axes, val, rate)
+
+            def fun_fast(t: float, w: np.ndarray) -> np.ndarray:
+                return derivative_parts(t, w)[0]
+
+            def jacobian_poly(t: float, w: np.ndarray) -> np.ndarray:
+                return state_jacobian(poly, derivative_parts(t, w)[1], axes)
+
+            info["jacobian"] = "analytic (polynomial form)"
+            w, nfev, njev = implicit_midpoint_newton(fun_fast, jacobian_poly, times, z0[:n_state])
+        else:
+            info["jacobian"] = "finite differences (batched)"
+            w, nfev, njev = implicit_midpoint_newton(
+                lambda t, w: evaluate(t, w)[0][:n_state], jacobian_fast, times, z0[:n_state]
+            )
         info["n_jacobians"] = njev
         # work and dissipation by the midpoint rule from the converged midpoint states
         mid = 0.5 * (w[1:] + w[:-1])
