@@ -299,20 +299,18 @@ def state_derivative(
 
 
 def _solve(m: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``m⁻¹ b`` for the symmetric positive definite mass matrix (LAPACK ``dposv``)."""
-    _, x, info = _dposv(m, b)
+    """``m⁻¹ b``: Cholesky (LAPACK ``dposv``) for the mass matrix, LU if it is not definite."""
+    from scipy.linalg.lapack import dgesv, dposv
+
+    _, x, info = dposv(m, b)
+    if info == 0:
+        return x
+    _, _, x, info = dgesv(m, b)
     if info != 0:
         raise np.linalg.LinAlgError(
-            f"mass matrix not positive definite (LAPACK dposv info {info}): "
-            "check the model's mass and inertia"
+            f"mass matrix singular (LAPACK dgesv info {info}): check the model's mass and inertia"
         )
     return x
-
-
-def _dposv(m, b):
-    from scipy.linalg.lapack import dposv
-
-    return dposv(m, b)
 
 
 def state_jacobian(poly: PolynomialEquations, parts, axes: tuple[int, ...] = ()) -> np.ndarray:

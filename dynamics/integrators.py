@@ -391,14 +391,16 @@ def implicit_midpoint_newton(
     *,
     tol: float = 1e-12,
     max_iter: int = 12,
+    reuse_iterations: int = 3,
 ) -> tuple[np.ndarray, int, int]:
     """Implicit midpoint rule with a supplied Jacobian and a reused LU factorization.
 
     The same scheme and convergence test as :func:`implicit_midpoint`; the
     work per step is cut by (i) the Jacobian ``∂f/∂y`` from ``jacobian``
-    (the caller evaluates it in one vectorized call) at the midpoint of the
-    predicted step, (ii) one LU factorization of ``U − (h/2) J`` kept across
-    iterations and steps while Newton converges in at most 4 iterations
+    (analytic, or one vectorized evaluation of finite differences) at the
+    midpoint of the predicted step, (ii) one LU factorization (LAPACK
+    ``dgetrf``/``dgetrs``) of ``U − (h/2) J`` kept across iterations and steps
+    while Newton converges in at most ``reuse_iterations`` iterations
     (refreshed when it needs more; a step where the kept factorization fails
     is redone by full Newton from the predictor, the Jacobian at each
     iterate), and (iii) the start of each step's iteration extrapolated
@@ -415,6 +417,9 @@ def implicit_midpoint_newton(
     tol : float
         Convergence when ``max|Δy| ≤ tol · max(1, |y|)``.
     max_iter : int
+    reuse_iterations : int
+        The factorization is kept for the next step while a step converges
+        in at most this many iterations.
 
     Returns
     -------
@@ -429,7 +434,13 @@ def implicit_midpoint_newton(
     RuntimeError
         If Newton's method does not converge (reduce the step).
     """
-    from scipy.linalg import lu_factor, lu_solve
+    from scipy.linalg.lapack import dgetrf, dgetrs
+
+    def factor(t: float, y_mid: np.ndarray, h: float):
+        lu, piv, info = dgetrf(eye - 0.5 * h * jacobian(t, y_mid))
+        if info != 0:
+            raise _not_converged(t, h)
+        return lu, piv
 
     nt = times.shape[0]
     n = y0.shape[0]
@@ -444,21 +455,21 @@ def implicit_midpoint_newton(
         h = float(times[step + 1] - times[step])
         tm = float(times[step]) + 0.5 * h
         y_old = y[step]
-        scale = max(1.0, float(np.max(np.abs(y_old))))
+        scale = max(1.0, float(np.abs(y_old).max()))
+        limit = tol * scale
         if step == 0:
-            start = y_old + h * fun(tm, y_old)
+            start = h * fun(tm, y_old)
             nfev += 1
         elif step == 1:
-            start = 2.0 * y_old - y[step - 1]
+            start = y_old - y[step - 1]
         else:  # quadratic extrapolation through the last three (uniform) steps
-            start = 3.0 * (y_old - y[step - 1]) + y[step - 2]
-        y_new = start.copy()
+            start = 2.0 * y_old - 3.0 * y[step - 1] + y[step - 2]
+        # Newton on the increment d = y_{n+1} − y_n:  d − h f(t_m, y_n + d/2) = 0
         for attempt in range(2):
-            if attempt == 1:
-                y_new = start.copy()
+            d = start.copy()
             if lu is None or attempt == 1 or abs(h - lu_h) > 1e-9 * h:
                 # the residual's Jacobian is U − (h/2) ∂f/∂y at the midpoint
-                lu = lu_factor(eye - 0.5 * h * jacobian(tm, 0.5 * (y_old + y_new)))
+                lu = factor(tm, y_old + 0.5 * d, h)
                 lu_h = h
                 njev += 1
             converged = False
@@ -466,22 +477,21 @@ def implicit_midpoint_newton(
             for _ in range(max_iter):
                 n_iter += 1
                 if attempt == 1 and n_iter > 1:  # full Newton: Jacobian at each iterate
-                    lu = lu_factor(eye - 0.5 * h * jacobian(tm, 0.5 * (y_old + y_new)))
+                    lu = factor(tm, y_old + 0.5 * d, h)
                     njev += 1
-                res = y_new - y_old - h * fun(tm, 0.5 * (y_old + y_new))
+                delta = dgetrs(lu[0], lu[1], h * fun(tm, y_old + 0.5 * d) - d)[0]
                 nfev += 1
-                delta = lu_solve(lu, -res, check_finite=False)
-                y_new += delta
-                if np.max(np.abs(delta)) <= tol * scale:
+                d += delta
+                if np.abs(delta).max() <= limit:
                     converged = True
                     break
             if converged:
-                if n_iter > 4:
+                if n_iter > reuse_iterations:
                     lu = None
                 break
         else:
             raise _not_converged(float(times[step]), h)
-        y[step + 1] = y_new
+        y[step + 1] = y_old + d
     return y, nfev, njev
 
 
