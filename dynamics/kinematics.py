@@ -339,46 +339,18 @@ class FrameHistory:
         return int(self.velocity.shape[0])
 
 
-def _spin_up_history(motion, t: np.ndarray) -> FrameHistory:
-    """Eq. 1 (``motion.spin_up_rate``) for an array of times, about ``motion.axis``."""
-    big_t, big_omega = float(motion.rise_time), float(motion.final_rate)
-    inside = (t > 0.0) & (t < big_t)
-    s = 2.0 * np.pi * t / big_t
-    rate = np.where(inside, big_omega / big_t * (t - big_t / (2.0 * np.pi) * np.sin(s)), 0.0)
-    rate = np.where(t >= big_t, big_omega, rate)
-    rate_dot = np.where(inside, big_omega / big_t * (1.0 - np.cos(s)), 0.0)
-    zero = np.zeros((t.shape[0], 3))
-    axis = np.asarray(motion.axis, dtype=float)
-    return FrameHistory(zero, zero.copy(), rate[:, None] * axis, rate_dot[:, None] * axis)
-
-
-def _tabulated_history(motion, t: np.ndarray) -> FrameHistory:
-    """Spline values and rates of a ``TabulatedMotion``; end values held outside."""
-    inside = (t > motion.time[0]) & (t < motion.time[-1])
-    tc = np.clip(t, motion.time[0], motion.time[-1])
-    v, w = motion._v(tc), motion._w(tc)
-    mask = inside[:, None]
-    v_rate = np.where(mask, motion._v(tc, 1), 0.0)
-    w_rate = np.where(mask, motion._w(tc, 1), 0.0)
-    before = t <= motion.time[0]
-    after = t >= motion.time[-1]
-    v[before], w[before] = motion.velocity[0], motion.angular_velocity[0]
-    v[after], w[after] = motion.velocity[-1], motion.angular_velocity[-1]
-    return FrameHistory(v, v_rate, w, w_rate)
-
-
 def frame_history(motion, times) -> FrameHistory:
     """States of a prescribed motion of B at all ``times`` at once.
 
-    The built-in profiles of :mod:`dynamics.motion` (``SpinUp``,
-    ``ConstantRates``, ``TabulatedMotion``) are evaluated with array
-    operations; any other object with ``state(t) -> FrameState`` is sampled
-    one instant at a time.  Both give the same numbers as ``motion.state(t)``
-    (tested to round-off).
+    A motion with a vectorized ``states(times) -> FrameHistory`` (the built-in
+    profiles of :mod:`dynamics.motion`: ``SpinUp``, ``ConstantRates``,
+    ``TabulatedMotion``) is evaluated by it; any other object with
+    ``state(t) -> FrameState`` is sampled one instant at a time.  Both give the
+    same numbers as ``motion.state(t)`` (tested to round-off).
 
     Parameters
     ----------
-    motion : object with ``state(t)``
+    motion : object with ``state(t)`` (and optionally ``states(times)``)
     times : (n,) array  [time]
 
     Returns
@@ -386,19 +358,10 @@ def frame_history(motion, times) -> FrameHistory:
     FrameHistory
         Rows in the order of ``times``.
     """
-    from .motion import ConstantRates, SpinUp, TabulatedMotion
-
     t = np.asarray(times, dtype=float).reshape(-1)
-    if type(motion) is SpinUp:
-        return _spin_up_history(motion, t)
-    if type(motion) is ConstantRates:
-        n = t.shape[0]
-        zero = np.zeros((n, 3))
-        v = np.broadcast_to(motion.velocity, (n, 3)).copy()
-        w = np.broadcast_to(motion.angular_velocity, (n, 3)).copy()
-        return FrameHistory(v, zero, w, zero.copy())
-    if type(motion) is TabulatedMotion and hasattr(motion, "_v"):
-        return _tabulated_history(motion, t)
+    vectorized = getattr(motion, "states", None)
+    if callable(vectorized):
+        return vectorized(t)
     states = [motion.state(float(x)) for x in t]
     fields = ("velocity", "velocity_rate", "angular_velocity", "angular_acceleration")
     columns = [

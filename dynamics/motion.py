@@ -3,7 +3,10 @@
 A prescribed motion is any object with a ``state(t)`` method returning a
 :class:`FrameState`: the B-components of the velocity of O, their time
 derivative, the angular velocity of B in N and its derivative.  The built-in
-profiles give analytic derivatives (no finite differences).
+profiles give analytic derivatives (no finite differences) and also a
+vectorized ``states(times)`` returning a
+:class:`~dynamics.kinematics.FrameHistory` (the same numbers as ``state(t)``
+at each time, for the batched fast path and the load-set check).
 """
 
 from __future__ import annotations
@@ -12,9 +15,9 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from .errors import SceneError
+from .kinematics import FrameHistory
 
 __all__ = [
     "FrameState",
@@ -123,6 +126,20 @@ class SpinUp:
         zero = np.zeros(3)
         return FrameState(zero, zero.copy(), rate * self.axis, rate_dot * self.axis)
 
+    def states(self, times) -> FrameHistory:
+        """Eq. 1 at all ``times`` (n,) at once."""
+        t = np.asarray(times, dtype=float).reshape(-1)
+        big_t, big_omega = float(self.rise_time), float(self.final_rate)
+        inside = (t > 0.0) & (t < big_t)
+        s = 2.0 * np.pi * t / big_t
+        rate = np.where(inside, big_omega / big_t * (t - big_t / (2.0 * np.pi) * np.sin(s)), 0.0)
+        rate = np.where(t >= big_t, big_omega, rate)
+        rate_dot = np.where(inside, big_omega / big_t * (1.0 - np.cos(s)), 0.0)
+        zero = np.zeros((t.shape[0], 3))
+        return FrameHistory(
+            zero, zero.copy(), rate[:, None] * self.axis, rate_dot[:, None] * self.axis
+        )
+
 
 @dataclass(frozen=True)
 class ConstantRates:
@@ -141,6 +158,14 @@ class ConstantRates:
     def state(self, t: float) -> FrameState:
         zero = np.zeros(3)
         return FrameState(self.velocity, zero, self.angular_velocity, zero.copy())
+
+    def states(self, times) -> FrameHistory:
+        """The constant rates at all ``times`` (n,)."""
+        n = np.asarray(times, dtype=float).reshape(-1).shape[0]
+        zero = np.zeros((n, 3))
+        v = np.broadcast_to(self.velocity, (n, 3)).copy()
+        w = np.broadcast_to(self.angular_velocity, (n, 3)).copy()
+        return FrameHistory(v, zero, w, zero.copy())
 
 
 @dataclass(frozen=True)
@@ -185,6 +210,8 @@ class TabulatedMotion:
                 raise SceneError(f"motion table: {name} contains NaN or Inf")
             object.__setattr__(self, name, v)
         object.__setattr__(self, "time", t)
+        from scipy.interpolate import CubicSpline  # ~0.15 s to import: only for tables
+
         object.__setattr__(self, "_v", CubicSpline(t, self.velocity, axis=0))
         object.__setattr__(self, "_w", CubicSpline(t, self.angular_velocity, axis=0))
 
@@ -195,3 +222,18 @@ class TabulatedMotion:
             return FrameState(self.velocity[i], zero, self.angular_velocity[i], zero.copy())
         v, w = self._v, self._w
         return FrameState(v(t), v(t, 1), w(t), w(t, 1))
+
+    def states(self, times) -> FrameHistory:
+        """Spline values and rates at all ``times`` (n,); end values held outside."""
+        t = np.asarray(times, dtype=float).reshape(-1)
+        inside = (t > self.time[0]) & (t < self.time[-1])
+        tc = np.clip(t, self.time[0], self.time[-1])
+        v, w = self._v(tc), self._w(tc)
+        mask = inside[:, None]
+        v_rate = np.where(mask, self._v(tc, 1), 0.0)
+        w_rate = np.where(mask, self._w(tc, 1), 0.0)
+        before = t <= self.time[0]
+        after = t >= self.time[-1]
+        v[before], w[before] = self.velocity[0], self.angular_velocity[0]
+        v[after], w[after] = self.velocity[-1], self.angular_velocity[-1]
+        return FrameHistory(v, v_rate, w, w_rate)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import load_coefficients
+from .kinematics import frame_history, load_coefficients
 from .model import LOAD_SET_NAMES, N_LOAD_SETS, STATUS_COMPUTED, FlexibleBodyModel
 from .motion import PrescribedMotion
 
@@ -38,11 +38,10 @@ def load_coefficient_history(
     if table_times is not None:
         inside = table_times[(table_times >= 0) & (table_times <= t_end)]
         times = np.unique(np.concatenate([times, inside]))
-    states = [motion.state(float(t)) for t in times]
-    w = np.array([s.angular_velocity for s in states])
-    alpha = np.array([s.angular_acceleration for s in states])
-    a0 = np.array([s.origin_acceleration for s in states])
-    return times, load_coefficients(w, alpha, a0)
+    hist = frame_history(motion, times)  # vectorized for the built-in motions
+    return times, load_coefficients(
+        hist.angular_velocity, hist.angular_acceleration, hist.origin_acceleration
+    )
 
 
 def active_load_sets(
