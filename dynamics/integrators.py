@@ -141,7 +141,7 @@ def generalized_alpha_linear(
 #: (3ν × 3ν) affine map; above it the loop solves each step's ν × ν system
 #: with the batch-built matrices (measured crossover: benchmarks/dynamics_speed.py).
 AFFINE_MAX_MODES = 12
-_CHUNK_BYTES = 4 * 2**20
+_CHUNK_BYTES = 16 * 2**20
 
 
 def generalized_alpha_affine(
@@ -230,7 +230,10 @@ def generalized_alpha_affine(
             blk -= (1.0 - af) * (1.0 - par.gamma) * hh * g
             blk[:, range(nu), range(nu)] -= am
             rhs[:, :, d] = r
-            sol = np.linalg.solve(lhs, rhs)  # (m, ν, 3ν+1): a_{n+1} = X x_n + y
+            # (m, ν, 3ν+1): a_{n+1} = X x_n + y.  L⁻¹ once per step, then one product:
+            # half the time of a stacked solve with 3ν + 1 right-hand sides, and L is
+            # well conditioned ((1−α_m) U plus O(h) and O(h² ω²) terms)
+            sol = np.matmul(np.linalg.inv(lhs), rhs)
             # augmented maps [[Φ, c], [0, 1]] acting on (x, 1): Φ = P + e ⊗ X with the
             # predictor P = [[U, hU, h²(½−β)U], [0, U, h(1−γ)U], [0, 0, 0]], e = (βh², γh, 1)
             phi = np.empty((m, d + 1, d + 1))
