@@ -140,8 +140,11 @@ def generalized_alpha_linear(
 #: Up to this many modes :func:`generalized_alpha_affine` forms each step's
 #: (3ν × 3ν) affine map; above it the loop solves each step's ν × ν system
 #: with the batch-built matrices (measured crossover: benchmarks/dynamics_speed.py).
-AFFINE_MAX_MODES = 12
-_CHUNK_BYTES = 16 * 2**20
+AFFINE_MAX_MODES = 16
+#: Memory per chunk of batch-built step matrices: larger chunks amortize the stacked
+#: inverse of the affine loop; the per-step loop keeps its matrices nearer the cache.
+_CHUNK_BYTES = 4 * 2**20
+_AFFINE_CHUNK_BYTES = 16 * 2**20
 
 
 def generalized_alpha_affine(
@@ -202,7 +205,7 @@ def generalized_alpha_affine(
     t_f = times[1:] - par.alpha_f * steps
     affine = nu <= AFFINE_MAX_MODES
     per_step = 8 * (nu * nu * (13 if affine else 5) + 4 * nu)
-    chunk = max(16, _CHUNK_BYTES // per_step)
+    chunk = max(16, (_AFFINE_CHUNK_BYTES if affine else _CHUNK_BYTES) // per_step)
     beta_h2 = par.beta * steps * steps
     gamma_h = par.gamma * steps
     # predictor parts of the map: q + h v + h²(½−β) a ; v + h(1−γ) a
