@@ -574,10 +574,12 @@ def simulate_free(
         Spacing of stored output.
     path : str
         ``"fast"``: implicit midpoint by
-        :func:`~dynamics.integrators.implicit_midpoint_newton` (Jacobian from
-        one vectorized evaluation of all perturbed states, LU reused across
-        steps, work and dissipation integrated afterwards from the midpoint
-        states, outputs vectorized); ``"reference"``: the step-by-step path
+        :func:`~dynamics.integrators.implicit_midpoint_newton` with the
+        equations in polynomial form (:mod:`dynamics.free_polynomial`: fused
+        evaluation, analytic Jacobian; above its size limit the batched
+        equations and a finite-difference Jacobian), LU reused across steps,
+        work and dissipation integrated afterwards from the midpoint states,
+        outputs vectorized; ``"reference"``: the step-by-step path
         (:func:`~dynamics.integrators.implicit_midpoint`).  Both converge
         each step to the same tolerance (agreement tested).
 

@@ -107,3 +107,19 @@ def test_too_many_modes_is_refused_with_the_limit():
     big = dataclasses.replace(terms, n_modes=nu)
     with pytest.raises(ValueError, match="batched evaluation"):
         fp.polynomial_equations(big)
+
+
+def test_free_motion_same_with_and_without_the_tables(monkeypatch):
+    # the fallback above the table limit (batched equations, finite-difference
+    # Jacobian) converges to the same steps: both solve each step to 1e-12
+    import dynamics.simulate as sim
+
+    kw = dict(initial_speeds=[0.0, 0.0, 0.0, 0.02, 0.01, 2.0], dt=0.01, q0=[0.01, 0, 0.005, 0])
+    with_tables = sim.simulate_free(_hub_beam(), 0.5, **kw)
+    monkeypatch.setattr(sim, "MAX_TABLE_ENTRIES", 0)
+    without = sim.simulate_free(_hub_beam(), 0.5, **kw)
+    assert with_tables.info["jacobian"].startswith("analytic")
+    assert without.info["jacobian"].startswith("finite")
+    for name in ("q", "qdot", "speeds"):
+        ref = getattr(without, name)
+        assert np.max(np.abs(getattr(with_tables, name) - ref)) <= 1e-10 * np.max(np.abs(ref))
