@@ -9,7 +9,7 @@ times (the minimum is reported, so the sub-second runs are not judged on noise):
 * the cheapest manual setting within the tolerance, built as a user would build it
   (only the modes it keeps, as the accuracy benchmark now charges it too), and as a
   truncation of an N-mode build (how that benchmark charged it before);
-* auto as shipped, split into its mesh study (``preprocess.mesh_study.choose_mesh``),
+* auto as shipped, split into its mesh study (``preprocess.auto.mesh_study.choose_mesh``),
   the rest of its preprocessing and the simulation;
 * auto with no safety factor on the mesh estimate (``MESH_SAFETY = 1``) — a
   counterfactual, to show how much of the gap the safety factor explains;
@@ -60,7 +60,7 @@ def _manual(scene, run: dict, n_build_modes: int) -> dict:
 
 def _auto(scene, level: str, *, safety: float | None = None, check_mesh: bool = True) -> dict:
     """``choose_fidelity`` with the mesh study timed on its own, then the simulation."""
-    from preprocess import fidelity, mesh_study
+    from preprocess.auto import fidelity, mesh_study
 
     study = {"s": 0.0}
     original_choose, original_safety = fidelity.choose_mesh, mesh_study.MESH_SAFETY

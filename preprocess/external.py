@@ -3,11 +3,12 @@
 The paper's own route takes the modes from "NASTRAN or EAL"; this module makes
 a flexbody model from the stiffness and mass matrices such a code writes
 (NASTRAN ``PARAM,EXTOUT`` / DMAP ``OUTPUT4`` converted to Matrix Market, Code
-Aster, Abaqus ``*MATRIX GENERATE``, DOLFINx, …).  Numpy/SciPy only: it reuses
-the structural path's SuperLU factorization and ARPACK mode solver
-(:mod:`preprocess.structural.modes`), the unit fields of
-:func:`dynamics.kinematics.unit_force_fields` and the invariants of
-:func:`preprocess.invariants.body_invariants`.
+Aster, Abaqus ``*MATRIX GENERATE``, DOLFINx, …).  Numpy/SciPy only: an
+:class:`ExternalFamily` behind the discretization interface, built by the one build
+(:func:`preprocess.pipeline.build_discretization`: the shared modal loop on the
+structural family's SuperLU/ARPACK back-end, :mod:`preprocess.structural.modes`), with
+the unit fields of :func:`dynamics.kinematics.unit_force_fields` and the invariants of
+:func:`preprocess.solid.invariants.body_invariants`.
 
 What is needed, and what follows from it (derivation in ``docs/interop.md``):
 
@@ -33,7 +34,6 @@ invariants depend on the element interpolation, which K and M do not reveal.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -45,15 +45,16 @@ import scipy.sparse as sp
 
 from dynamics.errors import FlexbodyError, InputError
 from dynamics.kinematics import unit_force_fields
-from dynamics.model import FlexibleBodyModel, write_model
+from dynamics.model import N_LOAD_SETS, STATUS_NO_ROTARY, FlexibleBodyModel, write_model
 
-from .export import assemble_model
-from .invariants import body_invariants
+from .pipeline import build_discretization
+from .solid.invariants import body_invariants
 from .spec import ModesSpec
-from .structural.modes import compute_modes, factorize
+from .structural.modes import factorize, lowest_frequencies, sparse_eigenpairs
 
 __all__ = [
     "STATUS_NO_STRESS",
+    "ExternalFamily",
     "ExternalImport",
     "read_matrix_market",
     "read_array",
@@ -330,70 +331,165 @@ def import_external_model(
             f"{int(zero_rows[0])}): it looks constrained. Give the unconstrained mass — the "
             "clamped nodes' mass couples into the unit loads"
         )
-    free = np.nonzero(~fixed)[0]
-
-    fields = unit_force_fields(nodes)  # (n, 12, 3)
-    x_flat = fields.transpose(0, 2, 1).reshape(3 * n, 12)
-    loads = -(m_full @ x_flat)
-    loads[fixed] = 0.0
-    k_red = k_full[free][:, free].tocsc()
-    m_red = m_full[free][:, free].tocsc()
-    factor = factorize(k_red)
-    basis = compute_modes(factor, m_red, ModesSpec(count=n_modes), -loads[free, :3].T)
-    nu = basis.omega.size
-    shapes_full = np.zeros((3 * n, nu))
-    shapes_full[free] = basis.vectors
-    static = np.zeros((3 * n, 12))
-    static[free] = factor.solve(loads[free], what="unit load sets")
-    shapes = shapes_full.reshape(n, 3, nu)
-    inv = body_invariants(m_s, nodes, shapes)
-    gram = basis.vectors.T @ (m_red @ basis.vectors)
-    checks["orthonormality_error"] = float(np.abs(gram - np.eye(nu)).max())
-
-    have_stress = cells is not None
-    if have_stress:
-        cells = np.asarray(cells, dtype=np.int64)
-        if cells.ndim != 2 or cells.shape[1] != 4:
-            raise InputError(
-                f"cells must be 4-node tetrahedra (n_cells, 4), got shape {cells.shape}; other "
-                "element types are not supported for S (their stresses need their own shape "
-                "functions)"
-            )
-        if cells.min() < 0 or cells.max() >= n:
-            raise InputError(f"cell node indices must lie in 0..{n - 1} (0-based)")
-        if youngs_modulus is None or poisson_ratio is None:
-            raise InputError("S from cells needs the material: give E and nu")
-        if not (youngs_modulus > 0 and -1 < poisson_ratio < 0.5):
-            raise InputError(f"material E={youngs_modulus}, nu={poisson_ratio} is not admissible")
-        s_force = tetra4_motion_stiffness(
-            nodes, cells, youngs_modulus, poisson_ratio, static, shapes_full
-        )
-    else:
-        s_force = np.zeros((12, nu, nu))
+    if cells is not None:
+        cells = _check_cells(cells, n, youngs_modulus, poisson_ratio)
+    disc = ExternalFamily(k_full, m_full, m_s, nodes, fixed, cells, youngs_modulus, poisson_ratio)
     metadata = {
         "name": name,
         "source": "external FE matrices (Matrix Market)",
-        "n_dofs": int(free.size),
-        "element": "tet4 (given cells)" if have_stress else "unknown (K, M only)",
+        "element": "tet4 (given cells)" if cells is not None else "unknown (K, M only)",
         "materials": (
-            f"body: E={youngs_modulus:g} nu={poisson_ratio:g}" if have_stress else "not given"
+            f"body: E={youngs_modulus:g} nu={poisson_ratio:g}" if cells is not None else "not given"
         ),
-        "preprocess_wall_time_s": 0.0,
     }
-    model = assemble_model(
-        node_coordinates=nodes,
-        omega=basis.omega,
-        mode_shapes=shapes,
-        invariants=inv,
-        force_set_stiffness=s_force,
-        force_set_modal_forcing=shapes_full.T @ loads,
-        units=units,
-        metadata=metadata,
+    report = build_discretization(disc, ModesSpec(count=n_modes), units=units, metadata=metadata)
+    checks["orthonormality_error"] = report.checks["orthonormality_error"]
+    return ExternalImport(
+        model=report.model, checks=checks, motion_stiffness_computed=cells is not None
     )
-    if not have_stress:
-        status = (STATUS_NO_STRESS,) * 12 + model.load_set_status[12:]
-        model = dataclasses.replace(model, load_set_status=status)
-    return ExternalImport(model=model, checks=checks, motion_stiffness_computed=have_stress)
+
+
+def _check_cells(cells, n: int, youngs_modulus, poisson_ratio) -> np.ndarray:
+    cells = np.asarray(cells, dtype=np.int64)
+    if cells.ndim != 2 or cells.shape[1] != 4:
+        raise InputError(
+            f"cells must be 4-node tetrahedra (n_cells, 4), got shape {cells.shape}; other "
+            "element types are not supported for S (their stresses need their own shape "
+            "functions)"
+        )
+    if cells.min() < 0 or cells.max() >= n:
+        raise InputError(f"cell node indices must lie in 0..{n - 1} (0-based)")
+    if youngs_modulus is None or poisson_ratio is None:
+        raise InputError("S from cells needs the material: give E and nu")
+    if not (youngs_modulus > 0 and -1 < poisson_ratio < 0.5):
+        raise InputError(f"material E={youngs_modulus}, nu={poisson_ratio} is not admissible")
+    return cells
+
+
+class ExternalFamily:
+    """An imported body behind the :class:`preprocess.discretization.Discretization`
+    interface: K and M from another code, node-major translations, a set of fixed DOFs.
+
+    The one build (:func:`preprocess.pipeline.build_discretization`) runs on it: the
+    shared modal loop on the structural family's sparse back-end, the 12 force sets
+    ``−M X⁽ᵏ⁾``, S⁽ᵏ⁾ by :func:`tetra4_motion_stiffness` where cells and material are
+    given (else the 12 sets are :data:`STATUS_NO_STRESS`), the invariants from ``M_s``.
+
+    Parameters
+    ----------
+    stiffness, mass : (3n, 3n) csr
+        Unconstrained.
+    scalar_mass_matrix : (n, n) csr
+        ``M_s`` with ``M = M_s ⊗ U``.
+    nodes : (n, 3)
+    fixed : (3n,) bool
+    cells : (c, 4) int or None
+    youngs_modulus, poisson_ratio : float or None
+    """
+
+    family = "external"
+
+    def __init__(
+        self,
+        stiffness,
+        mass,
+        scalar_mass_matrix,
+        nodes,
+        fixed,
+        cells,
+        youngs_modulus,
+        poisson_ratio,
+    ):
+        n = nodes.shape[0]
+        self.node_coordinates = nodes
+        self._m_s = scalar_mass_matrix
+        self._cells, self._e, self._nu = cells, youngs_modulus, poisson_ratio
+        self._free = np.nonzero(~fixed)[0]
+        self.n_dofs = self.n_free = int(self._free.size)
+        self.n_clamped = int(fixed.sum())
+        self.n_cells = 0 if cells is None else int(cells.shape[0])
+        self.clamp_summary = f"the clamp takes {self.n_clamped} of the {3 * n} DOFs"
+        self.exact_zero_sets = {k: STATUS_NO_ROTARY for k in range(12, N_LOAD_SETS)}
+        self.unavailable_sets = (
+            {} if cells is not None else dict.fromkeys(range(12), STATUS_NO_STRESS)
+        )
+        self.dofs_per_node = 3
+        self.constrained_node_dofs = np.nonzero(fixed)[0]
+        self.metadata = {"n_dofs": self.n_free}
+        fields = unit_force_fields(nodes)  # (n, 12, 3)
+        loads = -(mass @ fields.transpose(0, 2, 1).reshape(3 * n, 12))
+        loads[fixed] = 0.0
+        self._loads = np.zeros((self.n_free, N_LOAD_SETS))
+        self._loads[:, :12] = loads[self._free]
+        self._k = stiffness[self._free][:, self._free].tocsc()
+        self._m = mass[self._free][:, self._free].tocsc()
+        self._factor = factorize(self._k)
+
+    def to_node_space(self, columns: np.ndarray) -> np.ndarray:
+        """(3n, m) from free-DOF columns (zeros at the fixed DOFs)."""
+        columns = np.asarray(columns)
+        out = np.zeros((3 * self.node_coordinates.shape[0], columns.shape[1]))
+        out[self._free] = columns
+        return out
+
+    def from_node_space(self, columns: np.ndarray) -> np.ndarray:
+        """The free-DOF rows of node-major columns."""
+        return np.asarray(columns)[self._free]
+
+    def stiffness_times(self, columns: np.ndarray) -> np.ndarray:
+        """``K @ columns`` on the free DOFs."""
+        return np.asarray(self._k @ columns)
+
+    def mass_times(self, columns: np.ndarray) -> np.ndarray:
+        """``M @ columns`` on the free DOFs."""
+        return np.asarray(self._m @ columns)
+
+    def unit_loads(self) -> np.ndarray:
+        """(n_free, 21): ``−M X⁽ᵏ⁾`` for the 12 force sets (fixed rows dropped), couples zero."""
+        return self._loads
+
+    def momentum_rows(self) -> np.ndarray:
+        """(3, n_free): ``rows @ φ = ∫ φ dm``."""
+        return -self._loads[:, :3].T
+
+    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """The lowest pairs on the one SuperLU factorization (:mod:`.structural.modes`)."""
+        return sparse_eigenpairs(self._factor, self._m, count)
+
+    def frequency_probe(self, count: int) -> np.ndarray:
+        """The ``count`` lowest ω, values only."""
+        return lowest_frequencies(self._factor, self._m, count)
+
+    def static_solve(self, rhs: np.ndarray, progress=None) -> np.ndarray:
+        """``K⁻¹ rhs`` on the factorization (residual-checked)."""
+        return self._factor.solve(rhs, what="unit load sets")
+
+    def motion_stiffness(self, static: np.ndarray, modes: np.ndarray, progress=None) -> np.ndarray:
+        """S by :func:`tetra4_motion_stiffness` (only called for computable sets)."""
+        if static.shape[1] == 0:
+            return np.zeros((0, modes.shape[1], modes.shape[1]))
+        return tetra4_motion_stiffness(
+            self.node_coordinates,
+            self._cells,
+            self._e,
+            self._nu,
+            self.to_node_space(static),
+            self.to_node_space(modes),
+        )
+
+    def invariants(self, modes: np.ndarray):
+        """Every invariant from the scalar mass ``M_s`` (exact quadratic forms)."""
+        phi, _ = self.mode_shapes(modes)
+        return body_invariants(self._m_s, self.node_coordinates, phi)
+
+    def mode_shapes(self, modes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(φ, ψ = 0) at the nodes."""
+        phi = self.to_node_space(modes).reshape(self.node_coordinates.shape[0], 3, -1)
+        return phi, np.zeros_like(phi)
+
+    def rotary_inertia_share(self, modes: np.ndarray) -> float:
+        """0: translations only."""
+        return 0.0
 
 
 # ---------------------------------------------------------------------- CLI
