@@ -10,6 +10,14 @@ Example (``meshes/cantilever.toml``)::
     source = "cantilever.py"      # .py (defines build(model, **parameters)), .geo,
                                   # .step/.stp/.iges/.igs/.brep, or .msh; relative to the spec
     parameters = { length = 1.0, width = 0.02, height = 0.04 }
+    # CAD only (docs/cad.md): the file's numbers are read in the unit its header declares
+    # and converted to the model's; override with
+    # unit = "mm"                 # the unit the file's numbers are in (m mm cm um km in ft mil)
+    # scale = 0.001               # or: model length unit per file number
+    # fuse = true                 # bond touching solids (gmsh fragment); false: keep them apart
+    # placement = { origin = "clamp centroid", b1 = [0, 0, 1], b2 = [1, 0, 0] }
+    #                             # B in the CAD frame: origin [x, y, z], "clamp centroid" or
+    #                             # a physical point's name; axes b1, b2 (b3 = b1 × b2)
 
     [mesh]
     order = 2                     # Lagrange degree of the displacement, 1 or 2
@@ -24,6 +32,10 @@ Example (``meshes/cantilever.toml``)::
     # surface_algorithm = "meshadapt"
     #                             # gmsh's 2-D algorithm (default "frontal-delaunay");
     #                             # "meshadapt" where the default fails ("PLC Error")
+    # feature_tolerance = 0.005   # curves shorter than this × bounding-box diagonal are
+    #                             # slivers, not features (elements_per_feature)
+    # max_cells = 300000          # refuse meshes estimated larger than this
+    # volume_tolerance = 0.01     # warn when a solid's mesh volume is off its CAD volume
 
     [materials.steel]             # one table per physical volume group ("body" if none)
     E = 2.1e11
@@ -36,7 +48,11 @@ Example (``meshes/cantilever.toml``)::
     # box = [xmin, ymin, zmin, xmax, ymax, zmax]
     # nearest = [x, y, z]
     # surfaces = [1, 2]
-    # tolerance = 1e-6
+    # tolerance = 1e-6            # nearest: default 1e-3 × the part's bounding-box diagonal
+    # region = { sphere = { center = [0, 0, 0], radius = 0.01 } }
+    #                             # or box = [..6..], cylinder = { center, axis, radius,
+    #                             # length }: clamp only the mesh facets (of the selected
+    #                             # faces, or of the whole boundary) inside it
 
     [modes]
     count = 6                     # or: max_frequency_hz = 200.0
@@ -57,6 +73,8 @@ from pathlib import Path
 import numpy as np
 
 from dynamics.errors import InputError
+
+from .cad import CAD_SUFFIXES, LENGTH_UNITS, ClampRegion, Placement, placement_axes
 
 __all__ = [
     "Material",
@@ -104,6 +122,23 @@ class MeshSpec:
     #: gmsh's surface (2-D) meshing algorithm, a key of ``SURFACE_ALGORITHMS``; None:
     #: gmsh's default (Frontal-Delaunay).
     surface_algorithm: str | None = None
+    #: CAD: the length unit the file's numbers are in (a key of ``cad.LENGTH_UNITS``),
+    #: overriding the one its header declares; None: the declared one.
+    unit: str | None = None
+    #: CAD: model length unit per number of the file (instead of ``unit``).
+    scale: float | None = None
+    #: Several solids: True bonds them (gmsh fragment, shared faces conformal), False
+    #: keeps them as separate bodies, None refuses solids that touch without a bond.
+    fuse: bool | None = None
+    #: Where B sits in the geometry's frame; None: B is the geometry's frame.
+    placement: Placement | None = None
+    #: Curves shorter than this fraction of the bounding-box diagonal are slivers,
+    #: ignored by ``elements_per_feature``.
+    feature_tolerance: float = 0.005
+    #: Refuse to mesh when the estimated cell count exceeds this.
+    max_cells: int = 300_000
+    #: Warn when a solid's mesh volume differs from its CAD volume by more than this.
+    volume_tolerance: float = 0.01
 
 
 def parameter_values(mesh: MeshSpec) -> str:
@@ -134,10 +169,27 @@ class ClampSelector:
     box: tuple[float, ...] | None = None
     nearest: np.ndarray | None = None
     surfaces: tuple[int, ...] | None = None
+    #: Given or 1e-6 (plane, box); see :meth:`tolerance_for` for nearest and region.
     tolerance: float = 1e-6
+    #: Whether the spec gave ``tolerance`` (else nearest and region use 1e-3 × the
+    #: part's bounding-box diagonal).
+    tolerance_given: bool = False
+    #: Clamp only the boundary mesh facets inside this region (of the selected faces,
+    #: or of the whole boundary when no face is selected).
+    region: ClampRegion | None = None
 
     def has_geometric_selector(self) -> bool:
         return any(x is not None for x in (self.plane, self.box, self.nearest, self.surfaces))
+
+    def tolerance_for(self, diagonal: float) -> float:
+        """The selector's tolerance for a part whose bounding-box diagonal is ``diagonal``."""
+        if self.tolerance_given:
+            return self.tolerance
+        if self.nearest is not None or (
+            self.region is not None and self.plane is None and self.box is None
+        ):
+            return 1e-3 * diagonal
+        return 1e-6
 
     def describe(self) -> str:
         if self.plane is not None:
@@ -192,7 +244,7 @@ SURFACE_ALGORITHMS = {"meshadapt": 1, "automatic": 2, "delaunay": 5, "frontal-de
 
 _ALLOWED = {
     "model": {"name", "units"},
-    "geometry": {"source", "parameters"},
+    "geometry": {"source", "parameters", "unit", "scale", "fuse", "placement"},
     "mesh": {
         "order",
         "element",
@@ -201,9 +253,12 @@ _ALLOWED = {
         "density_parameters",
         "size_parameters",
         "surface_algorithm",
+        "feature_tolerance",
+        "max_cells",
+        "volume_tolerance",
     },
     "materials": None,
-    "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance"},
+    "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance", "region"},
     "modes": {"count", "max_frequency_hz", "static_correction"},
     "groups": None,
     "load_sets": {"count"},
@@ -302,6 +357,100 @@ def _scaled_parameters(
     if len(set(names)) != len(names):
         raise InputError(f"{w} = {names!r} names a parameter twice")
     return tuple(names)
+
+
+def _geometry_options(geometry: dict, where: str, source: Path) -> dict:
+    """``unit``, ``scale``, ``fuse`` and ``placement`` of ``[geometry]``, validated."""
+    unit, scale = geometry.get("unit"), geometry.get("scale")
+    if unit is not None and scale is not None:
+        raise InputError(f"{where}: give either unit or scale, not both")
+    if unit is not None and unit not in LENGTH_UNITS:
+        raise InputError(
+            f"{where} unit = {unit!r}; use one of {sorted(LENGTH_UNITS)} (the unit the "
+            "file's numbers are in)"
+        )
+    if scale is not None:
+        scale = _number(scale, f"{where} scale", positive=True)
+    if (unit is not None or scale is not None) and source.suffix.lower() not in CAD_SUFFIXES:
+        raise InputError(
+            f"{where}: unit and scale apply to CAD files ({', '.join(CAD_SUFFIXES)}); a "
+            f"script or mesh ({source.name}) is in the model's units already"
+        )
+    fuse = geometry.get("fuse")
+    if fuse is not None and not isinstance(fuse, bool):
+        raise InputError(f"{where} fuse = {fuse!r}; use true (bond touching solids) or false")
+    placement = None
+    raw = geometry.get("placement")
+    if raw is not None:
+        wp = f"{where} placement"
+        if not isinstance(raw, dict) or not set(raw) <= {"origin", "b1", "b2"}:
+            raise InputError(
+                f"{wp} must be a table with origin, b1, b2, e.g. "
+                '{ origin = "clamp centroid", b1 = [0, 0, 1], b2 = [1, 0, 0] }'
+            )
+        origin = raw.get("origin", [0.0, 0.0, 0.0])
+        if not isinstance(origin, str):
+            origin = _vector(origin, f"{wp}.origin")
+        elif not origin.strip():
+            raise InputError(f'{wp}.origin is empty; give [x, y, z], "clamp centroid" or a name')
+        b1 = _vector(raw.get("b1", [1.0, 0.0, 0.0]), f"{wp}.b1")
+        b2 = _vector(raw.get("b2", [0.0, 1.0, 0.0]), f"{wp}.b2")
+        placement = Placement(origin, placement_axes(b1, b2, wp))
+    return {"unit": unit, "scale": scale, "fuse": fuse, "placement": placement}
+
+
+def _mesh_limits(mesh: dict, where: str) -> dict:
+    """``feature_tolerance``, ``max_cells`` and ``volume_tolerance`` of ``[mesh]``."""
+    out = {}
+    for key, default in (("feature_tolerance", 0.005), ("volume_tolerance", 0.01)):
+        value = _number(mesh.get(key, default), f"{where} {key}", positive=True)
+        if value >= 1:
+            raise InputError(f"{where} {key} = {value!r}; use a fraction in (0, 1)")
+        out[key] = value
+    cells = mesh.get("max_cells", 300_000)
+    if isinstance(cells, bool) or not isinstance(cells, int) or cells < 1:
+        raise InputError(f"{where} max_cells = {cells!r}; use an integer ≥ 1")
+    out["max_cells"] = cells
+    return out
+
+
+def _region(raw, where: str) -> ClampRegion:
+    """``[clamp] region = { box = [..] | sphere = {..} | cylinder = {..} }``."""
+    example = (
+        "region = { box = [xmin, ymin, zmin, xmax, ymax, zmax] }, "
+        "{ sphere = { center = [x, y, z], radius = r } } or "
+        "{ cylinder = { center = [..], axis = [..], radius = r, length = l } }"
+    )
+    if not isinstance(raw, dict) or len(raw) != 1 or next(iter(raw)) not in (
+        "box",
+        "sphere",
+        "cylinder",
+    ):
+        raise InputError(f"{where} region = {raw!r}; use {example}")
+    kind, value = next(iter(raw.items()))
+    w = f"{where} region.{kind}"
+    if kind == "box":
+        box = _vector(value, w, 6)
+        if np.any(box[3:] < box[:3]):
+            raise InputError(f"{w} = {value}: each max must be ≥ its min")
+        return ClampRegion("box", box=box)
+    keys = {"center", "radius"} | ({"axis", "length"} if kind == "cylinder" else set())
+    required = {"center", "radius"} | ({"axis"} if kind == "cylinder" else set())
+    if not isinstance(value, dict) or not required <= set(value) or not set(value) <= keys:
+        raise InputError(f"{w} needs {sorted(required)} (allowed {sorted(keys)}); use {example}")
+    center = _vector(value["center"], f"{w}.center")
+    radius = _number(value["radius"], f"{w}.radius", positive=True)
+    if kind == "sphere":
+        return ClampRegion("sphere", center=center, radius=radius)
+    axis = _vector(value["axis"], f"{w}.axis")
+    if np.linalg.norm(axis) == 0:
+        raise InputError(f"{w}.axis must be non-zero")
+    length = value.get("length")
+    if length is not None:
+        length = _number(length, f"{w}.length", positive=True)
+    return ClampRegion(
+        "cylinder", center=center, radius=radius, axis=axis / np.linalg.norm(axis), length=length
+    )
 
 
 def _static_correction(value, where: str) -> tuple[int, ...]:
@@ -431,7 +580,9 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
 
     clamp_raw = data.get("clamp", {})
     wc = _where(p, "clamp")
-    tol = _number(clamp_raw.get("tolerance", 1e-6), f"{wc} tolerance", positive=True)
+    tol = clamp_raw.get("tolerance")
+    if tol is not None:
+        tol = _number(tol, f"{wc} tolerance", positive=True)
     plane = box = nearest = surfaces = None
     if "plane" in clamp_raw:
         pl = clamp_raw["plane"]
@@ -450,6 +601,11 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         if not isinstance(s, list) or not s or not all(isinstance(i, int) for i in s):
             raise InputError(f"{wc} surfaces must be a non-empty list of surface numbers")
         surfaces = tuple(s)
+    if "region" in clamp_raw and data.get("groups"):
+        raise InputError(
+            f"{wc} region: partial-face clamps apply to solids; a beam/shell spec ([groups]) "
+            "clamps nodes by plane, box, nearest or a physical group"
+        )
     n_sel = sum(x is not None for x in (plane, box, nearest, surfaces))
     if n_sel > 1:
         raise InputError(f"{wc}: give at most one of plane, box, nearest, surfaces")
@@ -459,7 +615,9 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         box=box,
         nearest=nearest,
         surfaces=surfaces,
-        tolerance=tol,
+        tolerance=1e-6 if tol is None else tol,
+        tolerance_given=tol is not None,
+        region=_region(clamp_raw["region"], wc) if "region" in clamp_raw else None,
     )
 
     modes_raw = data.get("modes", {})
@@ -480,7 +638,17 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         name=name,
         units=units,
         mesh=MeshSpec(
-            source, dict(params), int(order), element, size, per_feature, density, sizes, algorithm
+            source,
+            dict(params),
+            int(order),
+            element,
+            size,
+            per_feature,
+            density,
+            sizes,
+            algorithm,
+            **_geometry_options(geometry, _where(p, "geometry"), source),
+            **_mesh_limits(mesh, _where(p, "mesh")),
         ),
         materials=materials,
         clamp=clamp,

@@ -1,0 +1,302 @@
+"""CAD facts as plain data: length units declared by STEP/IGES files, the placement of
+the body frame B in the CAD frame, clamp regions, and mesh measures (pure numpy).
+
+Nothing here imports gmsh: :mod:`preprocess.mesh` asks gmsh for the geometry and the
+mesh and uses these functions on the arrays it gets.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from dynamics.errors import InputError
+
+__all__ = [
+    "CAD_SUFFIXES",
+    "LENGTH_UNITS",
+    "OCC_UNIT_NAMES",
+    "ClampRegion",
+    "Placement",
+    "declared_length_unit",
+    "model_length_unit",
+    "tet_volumes",
+    "tet_centroids",
+    "triangle_areas",
+    "format_box",
+    "placement_axes",
+]
+
+#: File suffixes read through OpenCASCADE.
+CAD_SUFFIXES = (".step", ".stp", ".iges", ".igs", ".brep")
+
+#: Length units a spec or a CAD file may name → metres.
+LENGTH_UNITS = {
+    "m": 1.0,
+    "mm": 1e-3,
+    "cm": 1e-2,
+    "um": 1e-6,
+    "km": 1e3,
+    "in": 0.0254,
+    "ft": 0.3048,
+    "mil": 2.54e-5,
+}
+
+#: Our unit names → OpenCASCADE's (gmsh's ``Geometry.OCCTargetUnit``).
+OCC_UNIT_NAMES = {
+    "m": "M",
+    "mm": "MM",
+    "cm": "CM",
+    "um": "UM",
+    "km": "KM",
+    "in": "INCH",
+    "ft": "FT",
+    "mil": "MIL",
+}
+
+_STEP_PREFIX = {"$": "m", ".MILLI.": "mm", ".CENTI.": "cm", ".MICRO.": "um", ".KILO.": "km"}
+_STEP_NAMED = {
+    "METRE": "m",
+    "METER": "m",
+    "MILLIMETRE": "mm",
+    "MILLIMETER": "mm",
+    "MM": "mm",
+    "CENTIMETRE": "cm",
+    "CENTIMETER": "cm",
+    "INCH": "in",
+    "IN": "in",
+    "FOOT": "ft",
+    "FT": "ft",
+}
+# IGES global parameter 14 (units flag), IGES 5.3 §2.2.4.3.14
+_IGES_FLAGS = {1: "in", 2: "mm", 4: "ft", 6: "m", 7: "km", 8: "mil", 9: "um", 10: "cm"}
+_IGES_NAMES = {"IN": "in", "INCH": "in", "MM": "mm", "FT": "ft", "M": "m", "KM": "km"}
+_IGES_NAMES |= {"MIL": "mil", "UM": "um", "MICRON": "um", "CM": "cm"}
+
+
+def model_length_unit(unit_system: str) -> str:
+    """The length unit of a spec's unit system ("SI" → "m", "inch-lbf-s" → "in")."""
+    return {"SI": "m", "inch-lbf-s": "in"}[unit_system]
+
+
+def declared_length_unit(path: str | Path) -> str | None:
+    """The length unit a STEP or IGES file declares (a key of :data:`LENGTH_UNITS`).
+
+    STEP: the ``LENGTH_UNIT`` entity (``SI_UNIT(prefix, .METRE.)`` or a
+    ``CONVERSION_BASED_UNIT('INCH', …)``). IGES: global parameters 14 (units flag)
+    and 15 (units name). None where the file declares none (BREP) or it cannot be
+    recognised.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    try:
+        text = path.read_text(errors="replace")
+    except OSError:
+        return None
+    if suffix in (".step", ".stp"):
+        return _step_unit(text)
+    if suffix in (".iges", ".igs"):
+        return _iges_unit(text)
+    return None
+
+
+def _step_unit(text: str) -> str | None:
+    data = text.split("DATA;", 1)[-1]
+    for entity in re.finditer(r"#\d+\s*=\s*(\(.*?\))\s*;", data, flags=re.S):
+        body = re.sub(r"\s+", "", entity.group(1)).upper()
+        if "LENGTH_UNIT(" not in body:
+            continue
+        named = re.search(r"CONVERSION_BASED_UNIT\('([^']*)'", body)
+        if named:
+            return _STEP_NAMED.get(named.group(1).strip().upper())
+        si = re.search(r"SI_UNIT\((\$|\.\w+\.),\.METRE\.\)", body)
+        if si:
+            return _STEP_PREFIX.get(si.group(1))
+    return None
+
+
+def _iges_unit(text: str) -> str | None:
+    lines = text.splitlines()
+    glob = "".join(line[:72] for line in lines if len(line) >= 73 and line[72] == "G")
+    if not glob:
+        return None
+    fields = _iges_fields(glob)
+    if len(fields) < 15:
+        return None
+    try:
+        flag = int(float(fields[13])) if fields[13] else 1
+    except ValueError:
+        return None
+    if flag == 3:
+        return _IGES_NAMES.get(fields[14].strip().upper())
+    return _IGES_FLAGS.get(flag)
+
+
+def _iges_fields(glob: str) -> list[str]:
+    """The global section's parameters (Hollerith strings decoded)."""
+    delim, end = ",", ";"
+    if glob.startswith("1H"):
+        delim = glob[2]
+        rest = glob[3:]
+        if rest.startswith(delim):
+            rest = rest[1:]
+        elif rest.startswith("1H"):
+            end, rest = rest[2], rest[3:].lstrip(delim)
+    else:
+        rest = glob[1:] if glob.startswith(",") else glob
+        rest = rest[1:] if rest.startswith(",") else rest
+    fields = [delim, end]
+    i = 0
+    while i < len(rest) and rest[i] != end:
+        m = re.match(r"\s*(\d+)H", rest[i:])
+        if m:
+            n = int(m.group(1))
+            start = i + m.end()
+            fields.append(rest[start : start + n])
+            i = start + n
+        else:
+            j = i
+            while j < len(rest) and rest[j] not in (delim, end):
+                j += 1
+            fields.append(rest[i:j].strip())
+            i = j
+        if i < len(rest) and rest[i] == delim:
+            i += 1
+    return fields
+
+
+def format_box(box, unit: str = "") -> str:
+    """ "[xmin, ymin, zmin] – [xmax, ymax, zmax] m" with 4 significant digits."""
+    b = [float(v) for v in box]
+    lo = ", ".join(f"{v:.4g}" for v in b[:3])
+    hi = ", ".join(f"{v:.4g}" for v in b[3:])
+    return f"[{lo}] – [{hi}]" + (f" {unit}" if unit else "")
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where the body frame B sits in the CAD frame.
+
+    Attributes
+    ----------
+    origin : (3,) array, "clamp centroid" or str
+        O in CAD coordinates (model length unit), the word ``"clamp centroid"`` (the
+        area centroid of the clamped mesh facets), or the name of a physical point
+        (a 0-D physical group) of the geometry.
+    axes : (3, 3) array
+        Rows b1, b2, b3 in CAD components, orthonormal and right-handed.
+    """
+
+    origin: object
+    axes: np.ndarray
+
+    def to_body(self, points: np.ndarray, origin: np.ndarray) -> np.ndarray:
+        """CAD coordinates (n, 3) → B coordinates (n, 3): ``r_B = A (r − O)``."""
+        return (np.asarray(points, dtype=float) - origin) @ self.axes.T
+
+    def describe(self, origin: np.ndarray | None = None) -> str:
+        where = (
+            f"{self.origin!r}" if isinstance(self.origin, str) else str(list(self.origin))
+        ) + (f" = ({', '.join(f'{v:.6g}' for v in origin)})" if origin is not None else "")
+        axes = "; ".join(
+            f"b{i + 1} = ({', '.join(f'{v:.4g}' for v in row)})" for i, row in enumerate(self.axes)
+        )
+        return f"O at {where}, {axes} (CAD components)"
+
+
+def placement_axes(b1, b2, where: str) -> np.ndarray:
+    """Orthonormal rows (b1, b2, b3 = b1 × b2) from two given vectors, refusing
+    zero, parallel or non-orthogonal ones (|cos| > 1e-6)."""
+    a = np.asarray(b1, dtype=float)
+    b = np.asarray(b2, dtype=float)
+    na, nb = np.linalg.norm(a), np.linalg.norm(b)
+    if na == 0 or nb == 0:
+        raise InputError(f"{where}: axis vectors must be non-zero, got b1 = {b1}, b2 = {b2}")
+    a, b = a / na, b / nb
+    if abs(a @ b) > 1e-6:
+        raise InputError(
+            f"{where}: b1 = {b1} and b2 = {b2} are not perpendicular (cos = {a @ b:.3g}); "
+            "give two perpendicular vectors (b3 = b1 × b2)"
+        )
+    return np.array([a, b, np.cross(a, b)])
+
+
+@dataclass(frozen=True)
+class ClampRegion:
+    """A region of space; the boundary facets inside it are clamped.
+
+    Attributes
+    ----------
+    kind : {"box", "sphere", "cylinder"}
+    box : (6,) array, for "box": xmin, ymin, zmin, xmax, ymax, zmax
+    center : (3,) array, for "sphere" and "cylinder" (a point on the axis)
+    radius : float
+    axis : (3,) unit array, for "cylinder" (infinite along its axis unless ``length``)
+    length : float or None, for "cylinder": extent along the axis, centred on ``center``
+    """
+
+    kind: str
+    box: np.ndarray | None = None
+    center: np.ndarray | None = None
+    radius: float = 0.0
+    axis: np.ndarray | None = None
+    length: float | None = None
+
+    def contains(self, points: np.ndarray, tolerance: float) -> np.ndarray:
+        """Whether each point (n, 3) lies in the region grown by ``tolerance``, (n,) bool."""
+        p = np.asarray(points, dtype=float)
+        if self.kind == "box":
+            lo, hi = self.box[:3] - tolerance, self.box[3:] + tolerance
+            return np.all((p >= lo) & (p <= hi), axis=1)
+        d = p - self.center
+        if self.kind == "sphere":
+            return np.linalg.norm(d, axis=1) <= self.radius + tolerance
+        along = d @ self.axis
+        radial = np.linalg.norm(d - np.outer(along, self.axis), axis=1)
+        inside = radial <= self.radius + tolerance
+        if self.length is not None:
+            inside &= np.abs(along) <= self.length / 2 + tolerance
+        return inside
+
+    def bounding_box(self) -> np.ndarray:
+        """An axis-aligned box around the region (6,); infinite cylinders are unbounded."""
+        if self.kind == "box":
+            return np.asarray(self.box, dtype=float)
+        if self.kind == "sphere" or self.length is not None:
+            half = self.radius if self.kind == "sphere" else self.radius + self.length / 2
+            return np.concatenate([self.center - half, self.center + half])
+        return np.array([-np.inf] * 3 + [np.inf] * 3)
+
+    def describe(self) -> str:
+        if self.kind == "box":
+            return f"region box {list(map(float, self.box))}"
+        if self.kind == "sphere":
+            return f"region sphere(center={self.center.tolist()}, radius={self.radius:g})"
+        extra = f", length={self.length:g}" if self.length is not None else ""
+        return (
+            f"region cylinder(center={self.center.tolist()}, axis={self.axis.tolist()}, "
+            f"radius={self.radius:g}{extra})"
+        )
+
+
+def tet_volumes(corners: np.ndarray) -> np.ndarray:
+    """Volumes of straight-sided tetrahedra, corners (t, 4, 3) → (t,) [length³]."""
+    a = corners[:, 1] - corners[:, 0]
+    b = corners[:, 2] - corners[:, 0]
+    c = corners[:, 3] - corners[:, 0]
+    return np.abs(np.einsum("ij,ij->i", a, np.cross(b, c))) / 6.0
+
+
+def tet_centroids(corners: np.ndarray) -> np.ndarray:
+    """Centroids of tetrahedra, corners (t, 4, 3) → (t, 3)."""
+    return corners.mean(axis=1)
+
+
+def triangle_areas(corners: np.ndarray) -> np.ndarray:
+    """Areas of triangles, corners (t, 3, 3) → (t,) [length²]."""
+    return 0.5 * np.linalg.norm(
+        np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1
+    )
