@@ -191,6 +191,11 @@ class FlexibleBodyModel:
     units : Units
     metadata : mapping of str to str, int or float
         Provenance (source mesh, material, timings, ...).
+    mesh_attributes : mapping of str to str, float or array
+        Attributes of ``/mesh`` (docs/model-format.md): where the nodes came from —
+        the CAD unit, bounding box, the placement of B in the CAD frame
+        (``placement_origin`` (3,), ``placement_axes`` (3, 3), rows b1..b3), the
+        clamped area and the CAD's mass and centre of mass.  Optional.
     """
 
     nodes: np.ndarray
@@ -210,6 +215,7 @@ class FlexibleBodyModel:
     modal_forcing: np.ndarray
     units: Units = field(default_factory=Units)
     metadata: Mapping[str, str | int | float] = field(default_factory=dict)
+    mesh_attributes: Mapping[str, str | float | np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         n = np.asarray(self.nodes).shape[0] if np.ndim(self.nodes) == 2 else None
@@ -242,6 +248,7 @@ class FlexibleBodyModel:
         if np.any(self.omega < 0) or np.any(np.diff(self.omega) < 0):
             raise ModelFileError("model frequencies 'omega' must be non-negative and ascending")
         object.__setattr__(self, "metadata", dict(self.metadata))
+        object.__setattr__(self, "mesh_attributes", dict(self.mesh_attributes))
 
     # ------------------------------------------------------------------ views
     @property
@@ -439,6 +446,8 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             f["/motion_stiffness"].attrs["load_set_names"] = np.array(
                 LOAD_SET_NAMES, dtype=h5py.string_dtype()
             )
+            for key, value in model.mesh_attributes.items():
+                f["/mesh"].attrs[key] = value
             meta = f.create_group("/metadata")
             for key, value in model.metadata.items():
                 meta.attrs[key] = value
@@ -506,6 +515,13 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
                 elif isinstance(value, np.generic):
                     value = value.item()
                 metadata[key] = value
+        mesh_attributes = {}
+        for key, value in f["/mesh"].attrs.items():
+            if isinstance(value, bytes):
+                value = value.decode()
+            elif isinstance(value, np.generic):
+                value = value.item()
+            mesh_attributes[key] = value
         system = f.attrs.get("unit_system", "SI")
         if isinstance(system, bytes):
             system = system.decode()
@@ -517,6 +533,7 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
             load_set_status=status,
             units=Units(str(system)),
             metadata=metadata,
+            mesh_attributes=mesh_attributes,
         )
     except ModelFileError as exc:
         raise ModelFileError(f"{path}: {exc}") from exc

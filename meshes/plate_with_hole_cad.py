@@ -18,6 +18,8 @@ OUT = Path(__file__).with_name("plate_with_hole.step")
 def main() -> None:
     gmsh.initialize(readConfigFiles=False)
     gmsh.option.setNumber("General.Terminal", 0)
+    # the model's numbers are metres: the STEP file then declares mm with mm numbers
+    gmsh.option.setString("Geometry.OCCTargetUnit", "M")
     gmsh.model.add("plate_with_hole")
     occ = gmsh.model.occ
     plate = occ.addBox(0.0, -0.05, -0.004, 0.30, 0.10, 0.008)

@@ -28,6 +28,7 @@ __all__ = [
     "triangle_areas",
     "format_box",
     "placement_axes",
+    "point_triangle_distances",
 ]
 
 #: File suffixes read through OpenCASCADE.
@@ -198,9 +199,9 @@ class Placement:
         return (np.asarray(points, dtype=float) - origin) @ self.axes.T
 
     def describe(self, origin: np.ndarray | None = None) -> str:
-        where = (
-            f"{self.origin!r}" if isinstance(self.origin, str) else str(list(self.origin))
-        ) + (f" = ({', '.join(f'{v:.6g}' for v in origin)})" if origin is not None else "")
+        where = (f"{self.origin!r}" if isinstance(self.origin, str) else str(list(self.origin))) + (
+            f" = ({', '.join(f'{v:.6g}' for v in origin)})" if origin is not None else ""
+        )
         axes = "; ".join(
             f"b{i + 1} = ({', '.join(f'{v:.4g}' for v in row)})" for i, row in enumerate(self.axes)
         )
@@ -300,3 +301,34 @@ def triangle_areas(corners: np.ndarray) -> np.ndarray:
     return 0.5 * np.linalg.norm(
         np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1
     )
+
+
+def point_triangle_distances(point: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """Exact distances from one point (3,) to triangles with corners (t, 3, 3), (t,).
+
+    Inside the triangle's prism the distance is that to its plane; elsewhere it is the
+    distance to the nearest of its three edges (segments).
+    """
+    p = np.asarray(point, dtype=float)
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    n = np.cross(b - a, c - a)
+    nn = np.einsum("ij,ij->i", n, n)
+    safe = np.where(nn > 0, nn, 1.0)
+    # barycentric coordinates of the projection of p on each plane
+    w = p - a
+    height = np.einsum("ij,ij->i", w, n) / safe
+    proj = p - height[:, None] * n
+    inside = np.ones(len(corners), dtype=bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("ij,ij->i", np.cross(v - u, proj - u), n) >= 0
+    inside &= nn > 0
+    plane = np.abs(height) * np.sqrt(nn)
+
+    def segment(u, v):
+        d = v - u
+        dd = np.einsum("ij,ij->i", d, d)
+        t = np.clip(np.einsum("ij,ij->i", p - u, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+        return np.linalg.norm(p - (u + t[:, None] * d), axis=1)
+
+    edges = np.minimum(np.minimum(segment(a, b), segment(b, c)), segment(c, a))
+    return np.where(inside, plane, edges)

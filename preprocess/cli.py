@@ -45,9 +45,9 @@ def _build(args: argparse.Namespace) -> int:
 
 
 def _inspect(args: argparse.Namespace) -> int:
-    from .inspect_geometry import format_entities, list_entities
+    from .inspect_geometry import format_entities, inspect_geometry
 
-    print(format_entities(list_entities(args.file)))
+    print(format_entities(inspect_geometry(args.file)))
     return 0
 
 
@@ -199,8 +199,8 @@ def _parser() -> argparse.ArgumentParser:
         help="compute only the load sets this scene's motion excites (others flagged pruned)",
     )
     b.set_defaults(handler=_build)
-    i = sub.add_parser("inspect", help="list a CAD file's volumes and faces")
-    i.add_argument("file", help="STEP/IGES/BREP (or .geo/.msh) file")
+    i = sub.add_parser("inspect", help="list a geometry's volumes and faces (CAD, .py, .geo, .msh or a spec)")
+    i.add_argument("file", help="STEP/IGES/BREP, .py/.geo script, .msh, or a spec .toml")
     i.set_defaults(handler=_inspect)
     m = sub.add_parser(
         "mesh-check",

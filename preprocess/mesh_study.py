@@ -197,14 +197,15 @@ class _MeshFamily:
 
             self.groups = parse_groups(spec.groups, spec.materials, spec.spec_path)
             return  # each level meshes in its own gmsh session (read_structural_mesh)
-        self.active = False  # whether this family holds an initialized gmsh session
+        self.session = meshing.GmshSession()
+        self.geometry = None  # the GeometryReport of the geometry gmsh holds
         self._start_session()
         if not self.by_parameters:
             if spec.mesh.size is not None:
                 self.base_size = float(spec.mesh.size)
             else:
                 try:
-                    feature = meshing.smallest_feature()
+                    feature = meshing.smallest_feature(spec.mesh.feature_tolerance)
                 except BaseException:
                     self._end_session()
                     raise
@@ -212,29 +213,19 @@ class _MeshFamily:
 
     def _start_session(self) -> None:
         """A fresh gmsh session; for a size-controlled spec with its geometry built."""
-        import gmsh
-
         from . import mesh as meshing
 
-        gmsh.initialize(readConfigFiles=False)
-        self.active = True
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.option.setNumber("General.Verbosity", 1)
+        self.session.start()
         try:
             if not self.by_parameters:
-                gmsh.clear()
-                meshing.build_gmsh_model(self.spec.mesh, self.spec.clamp)
-                meshing._keep_only_clamp_surface_group(self.spec.clamp.group)
+                self.geometry = meshing.build_gmsh_model(self.spec.mesh, self.spec.clamp)
+                meshing.keep_only_clamp_surface_group(self.spec.clamp.group)
         except BaseException:
             self._end_session()
             raise
 
     def _end_session(self) -> None:
-        import gmsh
-
-        if self.active:
-            self.active = False
-            gmsh.finalize()
+        self.session.close()
 
     def _restart_session(self) -> None:
         """After a failed generation gmsh's later ``generate`` calls silently make no
@@ -330,8 +321,8 @@ class _MeshFamily:
         if self.by_parameters:
             try:
                 gmsh.clear()
-                meshing.build_gmsh_model(mesh_spec, self.spec.clamp)
-                meshing._keep_only_clamp_surface_group(self.spec.clamp.group)
+                self.geometry = meshing.build_gmsh_model(mesh_spec, self.spec.clamp)
+                meshing.keep_only_clamp_surface_group(self.spec.clamp.group)
             except InputError:
                 raise
             except Exception as exc:  # the script's geometry at these parameters (OCC)
@@ -342,7 +333,7 @@ class _MeshFamily:
                 ) from exc
         else:
             gmsh.model.mesh.clear()
-        meshing._generate(mesh_spec)
+        meshing.generate_mesh(mesh_spec)
 
     def _failure(self, mesh_spec: MeshSpec, scale: float, message: str) -> str:
         return (
@@ -365,16 +356,10 @@ class _MeshFamily:
 
     def current_body(self):
         """The mesh gmsh holds now (that of the last :meth:`level`) in DOLFINx."""
-        import gmsh
-        from mpi4py import MPI
-
-        from . import fem
         from . import mesh as meshing
 
-        volumes, surfaces = meshing._physical_names(3), meshing._physical_names(2)
-        n_nodes = int(gmsh.model.mesh.getNodes()[0].size)
-        dmesh, cell_tags, facet_tags = fem.mesh_from_gmsh(gmsh.model, MPI.COMM_WORLD)
-        return meshing.MeshedBody(dmesh, cell_tags, facet_tags, volumes, surfaces, n_nodes)
+        spec = self.current.mesh if self.current is not None else self.spec.mesh
+        return meshing.to_dolfinx(spec, self.spec.clamp, self.geometry, spec.order)
 
 
 class MeshingFailed(InputError):

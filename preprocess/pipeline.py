@@ -6,6 +6,7 @@ runs.  One factorization of K serves the eigen-solve and all static solves.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -123,7 +124,7 @@ def build_model(
     t0 = time.perf_counter()
     with timer.stage("mesh"):
         if body is None:
-            body = mesh.mesh_body(spec.mesh, spec.clamp)
+            body = mesh.mesh_body(spec.mesh, spec.clamp, progress=not quiet)
         disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
     n_nodes = disc.n_nodes
     n_cells = body.mesh.topology.index_map(3).size_local
@@ -223,6 +224,7 @@ def build_model(
         force_sets_computed=wanted,
         pruned_reason=load_set_reason,
     )
+    model = dataclasses.replace(model, mesh_attributes=mesh.mesh_attributes(body, spec.materials))
     for name, err in truncation_errors.items():
         model.metadata[f"truncation_error_{name}"] = err
     for name, seconds in timer.timings.items():

@@ -6,7 +6,7 @@ import numpy as np
 
 from .pipeline import PipelineReport
 
-__all__ = ["summary_table", "mode_direction"]
+__all__ = ["summary_table", "mode_direction", "cad_lines"]
 
 _AXIS = ("b1", "b2", "b3")
 
@@ -21,6 +21,38 @@ def mode_direction(second_moment_diag: np.ndarray) -> str:
     return f"{_AXIS[a]} {second_moment_diag[a]:.2f}"
 
 
+def cad_lines(m) -> list[str]:
+    """The geometry's unit, CAD bounding box, placement and the CAD's mass and centre of
+    mass beside the model's (from ``model.mesh_attributes``; none for other models)."""
+    a, u = m.mesh_attributes, m.units
+    if "length_unit_note" not in a:
+        return []
+    box = np.asarray(a["cad_bounding_box"], dtype=float)
+    lines = [
+        f"geometry: {a['length_unit_note']}",
+        f"  bounding box (CAD frame) [{', '.join(f'{v:.4g}' for v in box[:3])}] – "
+        f"[{', '.join(f'{v:.4g}' for v in box[3:])}] {u.length}",
+    ]
+    origin, axes = np.asarray(a["placement_origin"]), np.asarray(a["placement_axes"])
+    if np.any(origin != 0) or np.any(axes != np.eye(3)):
+        lines.append(
+            f"  B placed at O = ({', '.join(f'{v:.4g}' for v in origin)}) {u.length} (CAD), "
+            + "; ".join(
+                f"b{i + 1} = ({', '.join(f'{v:.3g}' for v in r)})" for i, r in enumerate(axes)
+            )
+        )
+    if "cad_mass" in a:
+        c = np.asarray(a["cad_centre_of_mass"], dtype=float)
+        lines.append(
+            f"  CAD: mass {a['cad_mass']:.6g} {u.mass} (model {m.mass / a['cad_mass'] - 1:+.2%}), "
+            f"centre of mass ({', '.join(f'{v:.4g}' for v in c)}) {u.length} (model off by "
+            f"{np.linalg.norm(m.first_moment / m.mass - c):.3g})"
+        )
+    if np.isfinite(a.get("clamped_area", np.nan)):
+        lines.append(f"  clamped area {a['clamped_area']:.6g} {u.length}²")
+    return lines
+
+
 def summary_table(report: PipelineReport) -> str:
     """Multi-line summary for the terminal."""
     m = report.model
@@ -30,6 +62,7 @@ def summary_table(report: PipelineReport) -> str:
         f"{m.metadata.get('element', '')}, units {u.system}",
         f"mass {m.mass:.6g} {u.mass}; centre of mass "
         f"({', '.join(f'{v:.4g}' for v in m.first_moment / m.mass)}) {u.length}",
+        *cad_lines(m),
         "",
         f"{'mode':>4} {'omega [rad/s]':>14} {'f [Hz]':>11}  {'direction':<10} {'-S(4)_ii':>9}",
     ]

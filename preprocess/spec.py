@@ -74,7 +74,14 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from .cad import CAD_SUFFIXES, LENGTH_UNITS, ClampRegion, Placement, placement_axes
+from .cad import (
+    CAD_SUFFIXES,
+    LENGTH_UNITS,
+    ClampRegion,
+    Placement,
+    model_length_unit,
+    placement_axes,
+)
 
 __all__ = [
     "Material",
@@ -132,6 +139,8 @@ class MeshSpec:
     fuse: bool | None = None
     #: Where B sits in the geometry's frame; None: B is the geometry's frame.
     placement: Placement | None = None
+    #: The model's length unit ("m" for SI, "in" for inch-lbf-s): CAD is converted to it.
+    length_unit: str = "m"
     #: Curves shorter than this fraction of the bounding-box diagonal are slivers,
     #: ignored by ``elements_per_feature``.
     feature_tolerance: float = 0.005
@@ -379,6 +388,11 @@ def _geometry_options(geometry: dict, where: str, source: Path) -> dict:
     fuse = geometry.get("fuse")
     if fuse is not None and not isinstance(fuse, bool):
         raise InputError(f"{where} fuse = {fuse!r}; use true (bond touching solids) or false")
+    if fuse is not None and source.suffix.lower() not in CAD_SUFFIXES:
+        raise InputError(
+            f"{where} fuse: applies to CAD files; a script bonds its solids itself "
+            "(gmsh.model.occ.fragment) and names its physical groups after that"
+        )
     placement = None
     raw = geometry.get("placement")
     if raw is not None:
@@ -421,10 +435,15 @@ def _region(raw, where: str) -> ClampRegion:
         "{ sphere = { center = [x, y, z], radius = r } } or "
         "{ cylinder = { center = [..], axis = [..], radius = r, length = l } }"
     )
-    if not isinstance(raw, dict) or len(raw) != 1 or next(iter(raw)) not in (
-        "box",
-        "sphere",
-        "cylinder",
+    if (
+        not isinstance(raw, dict)
+        or len(raw) != 1
+        or next(iter(raw))
+        not in (
+            "box",
+            "sphere",
+            "cylinder",
+        )
     ):
         raise InputError(f"{where} region = {raw!r}; use {example}")
     kind, value = next(iter(raw.items()))
@@ -649,6 +668,7 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
             algorithm,
             **_geometry_options(geometry, _where(p, "geometry"), source),
             **_mesh_limits(mesh, _where(p, "mesh")),
+            length_unit=model_length_unit(units),
         ),
         materials=materials,
         clamp=clamp,

@@ -19,6 +19,7 @@ def _write_step(path: Path, build) -> Path:
     gmsh.initialize(readConfigFiles=False)
     gmsh.option.setNumber("General.Terminal", 0)
     try:
+        gmsh.option.setString("Geometry.OCCTargetUnit", "M")  # numbers are metres
         gmsh.model.add("t")
         build(gmsh.model.occ)
         gmsh.model.occ.synchronize()
@@ -96,8 +97,17 @@ def test_selector_matching_no_face(tmp_path):
     from preprocess.pipeline import build_model
     from preprocess.spec import spec_from_dict
 
-    spec = _spec(STEP, box=[1.0, 1.0, 1.0, 2.0, 2.0, 2.0])
+    # inside the part's bounding box, but holding no whole face
+    spec = _spec(STEP, box=[0.1, -0.01, -0.001, 0.11, 0.01, 0.001])
     with pytest.raises(InputError, match=r"clamp selector box\(.*\) matches no surface"):
+        build_model(spec_from_dict(spec, tmp_path), quiet=True)
+    # outside it (a selector in mm on a part read in m): both boxes named
+    spec = _spec(STEP, box=[299.0, -50.0, -4.0, 301.0, 50.0, 20.0])
+    with pytest.raises(
+        InputError,
+        match=r"box\(.*\) \(its box \[299, -50, -4\] – \[301, 50, 20\] m\) lies outside the "
+        r"part's bounding box \[-1e-07, -0.05, -0.004\] – \[0.3, 0.05, 0.02\] m",
+    ):
         build_model(spec_from_dict(spec, tmp_path), quiet=True)
 
 
@@ -106,7 +116,7 @@ def test_not_cad_for_inspect(tmp_path):
 
     bad = tmp_path / "notes.txt"
     bad.write_text("hello")
-    with pytest.raises(InputError, match="not a CAD file"):
+    with pytest.raises(InputError, match="not a CAD file or geometry"):
         list_entities(bad)
 
 

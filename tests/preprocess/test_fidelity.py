@@ -527,7 +527,7 @@ def test_mesh_study_falls_back_to_meshadapt_and_the_chosen_spec_remakes_the_mesh
 
 
 def test_surface_algorithm_applies_to_one_generation_only():
-    """`_generate` sets gmsh's Mesh.Algorithm for its own mesh and restores the value it
+    """`generate_mesh` sets gmsh's Mesh.Algorithm for its own mesh and restores the value it
     found (a script's own choice, or the study's next mesh, is not overridden)."""
     import gmsh
 
@@ -539,7 +539,7 @@ def test_surface_algorithm_applies_to_one_generation_only():
         gmsh.option.setNumber("General.Terminal", 0)
         meshing.build_gmsh_model(spec.mesh, spec.clamp)
         gmsh.option.setNumber("Mesh.Algorithm", 5)  # as a script might
-        meshing._generate(dataclasses.replace(spec.mesh, surface_algorithm="meshadapt"))
+        meshing.generate_mesh(dataclasses.replace(spec.mesh, surface_algorithm="meshadapt"))
         assert gmsh.option.getNumber("Mesh.Algorithm") == 5
         assert sum(len(t) for t in gmsh.model.mesh.getElements(3)[1]) > 0
     finally:
