@@ -137,35 +137,32 @@ def _iges_unit(text: str) -> str | None:
 
 
 def _iges_fields(glob: str) -> list[str]:
-    """The global section's parameters (Hollerith strings decoded)."""
-    delim, end = ",", ";"
-    if glob.startswith("1H"):
-        delim = glob[2]
-        rest = glob[3:]
-        if rest.startswith(delim):
-            rest = rest[1:]
-        elif rest.startswith("1H"):
-            end, rest = rest[2], rest[3:].lstrip(delim)
-    else:
-        rest = glob[1:] if glob.startswith(",") else glob
-        rest = rest[1:] if rest.startswith(",") else rest
-    fields = [delim, end]
+    """The global section's parameters, Hollerith strings (``4Hpart``) decoded.
+
+    Parameters 1 and 2 name the parameter and record delimiters (default "," and
+    ";"); a field may be empty (its default).
+    """
+    delim = glob[2] if glob.startswith("1H") else ","
+    end = ";"
+    fields: list[str] = []
     i = 0
-    while i < len(rest) and rest[i] != end:
-        m = re.match(r"\s*(\d+)H", rest[i:])
+    while i < len(glob):
+        m = re.match(r"\s*(\d+)H", glob[i:])
         if m:
-            n = int(m.group(1))
             start = i + m.end()
-            fields.append(rest[start : start + n])
-            i = start + n
+            n = int(m.group(1))
+            value, i = glob[start : start + n], start + n
         else:
             j = i
-            while j < len(rest) and rest[j] not in (delim, end):
+            while j < len(glob) and glob[j] not in (delim, end):
                 j += 1
-            fields.append(rest[i:j].strip())
-            i = j
-        if i < len(rest) and rest[i] == delim:
-            i += 1
+            value, i = glob[i:j].strip(), j
+        fields.append(value)
+        if len(fields) == 2 and value:
+            end = value
+        if i >= len(glob) or glob[i] == end:
+            break
+        i += 1  # the delimiter
     return fields
 
 

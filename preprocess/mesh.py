@@ -52,9 +52,10 @@ __all__ = [
 
 SCRIPT_SUFFIXES = (".py", ".geo")
 MSH_SUFFIXES = (".msh",)
-#: Cells per h³ of volume for gmsh's tetrahedra at Mesh.MeshSizeMax = h (measured on
-#: the shipped parts: 6.4–7.6; a regular tetrahedron of edge h would give 8.5).
-CELLS_PER_SIZE_CUBED = 7.0
+#: Tetrahedra per h³ of volume that gmsh makes at Mesh.MeshSizeMax = h: measured 5.8
+#: (fitting at 2 mm, plate at 6 mm), 6.9 (bracket at 8 mm); more (8.6–12) where h
+#: exceeds a wall's thickness, so the estimate is a floor.
+CELLS_PER_SIZE_CUBED = 6.0
 _ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
 
 
@@ -318,7 +319,7 @@ def _check_selector_inside(selector: ClampSelector, geometry: GeometryReport, un
     if outside:
         own = f" (its box {cad.format_box(selector_box, unit)})" if selector_box is not None else ""
         raise InputError(
-            f"clamp {what}{own} lies outside the part's bounding box "
+            f"clamp {what}{own} matches no surface: it lies outside the part's bounding box "
             f"{cad.format_box(box, unit)} ({geometry.unit_note}); is the selector in another "
             "unit? `python -m preprocess inspect FILE` lists the faces in the model's unit"
         )
@@ -348,6 +349,26 @@ def _check_script_parameters(source, build, parameters: dict) -> None:
             )
 
 
+def _prime_occ_units() -> None:
+    """gmsh 4.8 sets ``Geometry.OCCTargetUnit`` before it makes its first IGES reader,
+    when OpenCASCADE's unit table does not exist yet ("Could not set OpenCASCADE
+    target unit"); reading any STEP file first (here an empty one, which fails)
+    creates the table. Done in a throwaway model."""
+    current = gmsh.model.getCurrent()
+    with tempfile.TemporaryDirectory() as folder:
+        empty = os.path.join(folder, "empty.step")
+        open(empty, "w").close()
+        gmsh.model.add("flexbody-unit-table")
+        try:
+            with _native_output_captured():
+                gmsh.model.occ.importShapes(empty)
+        except Exception:
+            pass  # expected: the empty file holds nothing
+        finally:
+            gmsh.model.remove()
+            gmsh.model.setCurrent(current)
+
+
 def _import_cad(spec: MeshSpec) -> str:
     """Import a STEP/IGES/BREP file in the model's length unit; returns the unit note."""
     source = spec.source
@@ -358,6 +379,8 @@ def _import_cad(spec: MeshSpec) -> str:
     # OpenCASCADE keeps this setting process-wide: always set it
     gmsh.option.setString("Geometry.OCCTargetUnit", cad.OCC_UNIT_NAMES[target])
     gmsh.model.add(source.stem)
+    if suffix in (".iges", ".igs"):
+        _prime_occ_units()
     error = None
     try:
         with _native_output_captured() as chatter:

@@ -14,19 +14,9 @@ STEP = REPO / "meshes" / "plate_with_hole.step"
 
 
 def _write_step(path: Path, build) -> Path:
-    import gmsh
+    from ._cad_parts import write_part
 
-    gmsh.initialize(readConfigFiles=False)
-    gmsh.option.setNumber("General.Terminal", 0)
-    try:
-        gmsh.option.setString("Geometry.OCCTargetUnit", "M")  # numbers are metres
-        gmsh.model.add("t")
-        build(gmsh.model.occ)
-        gmsh.model.occ.synchronize()
-        gmsh.write(str(path))
-    finally:
-        gmsh.finalize()
-    return path
+    return write_part(path, build)
 
 
 def _spec(source: Path, **clamp) -> dict:
@@ -105,7 +95,7 @@ def test_selector_matching_no_face(tmp_path):
     spec = _spec(STEP, box=[299.0, -50.0, -4.0, 301.0, 50.0, 20.0])
     with pytest.raises(
         InputError,
-        match=r"box\(.*\) \(its box \[299, -50, -4\] – \[301, 50, 20\] m\) lies outside the "
+        match=r"box\(.*\) \(its box \[299, -50, -4\] – \[301, 50, 20\] m\) matches no surface: it lies outside the "
         r"part's bounding box \[-1e-07, -0.05, -0.004\] – \[0.3, 0.05, 0.02\] m",
     ):
         build_model(spec_from_dict(spec, tmp_path), quiet=True)

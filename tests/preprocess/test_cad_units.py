@@ -1,0 +1,213 @@
+"""CAD length units (issue 18 item 1, item 8): the unit a file declares is read and
+converted to the model's, the spec can override it, and the unit and bounding box are
+printed; real parts (meshes/cad/) build from a spec with no geometry script."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dynamics.errors import InputError
+
+REPO = Path(__file__).resolve().parents[2]
+FITTING = REPO / "meshes" / "cad" / "t20_data.step"
+BRACKET = REPO / "meshes" / "cad" / "part.step"
+STEEL_RHO = 7850.0
+
+
+def _fitting_spec(**geometry):
+    import tomllib
+
+    from preprocess.spec import spec_from_dict
+
+    data = tomllib.loads((REPO / "meshes" / "t20_fitting.toml").read_text())
+    data["geometry"].update(geometry)
+    data["modes"] = {"count": 2}
+    return spec_from_dict(data, REPO / "meshes")
+
+
+def _cad_volume(path: Path, unit: str = "M") -> float:
+    import gmsh
+
+    from preprocess.mesh import GmshSession
+
+    with GmshSession():
+        gmsh.option.setString("Geometry.OCCTargetUnit", unit)
+        gmsh.model.occ.importShapes(str(path))
+        gmsh.model.occ.synchronize()
+        return sum(gmsh.model.occ.getMass(3, t) for _, t in gmsh.model.getEntities(3))
+
+
+def test_declared_units_of_real_files(tmp_path):
+    from ._cad_parts import write_iges, write_part
+
+    from preprocess.cad import declared_length_unit
+
+    assert declared_length_unit(FITTING) == "mm"  # SI_UNIT(.MILLI.,.METRE.) over 3 lines
+    assert declared_length_unit(BRACKET) == "m"  # CONVERSION_BASED_UNIT('METRE', …)
+    box = write_part(tmp_path / "box.step", lambda occ: occ.addBox(0, 0, 0, 1, 1, 1))
+    assert declared_length_unit(box) == "mm"  # OpenCASCADE's STEP writer
+    brep = write_part(tmp_path / "box.brep", lambda occ: occ.addBox(0, 0, 0, 1, 1, 1))
+    assert declared_length_unit(brep) is None
+    for flag, unit in ((1, "in"), (2, "mm"), (6, "m")):
+        iges = write_iges(tmp_path / f"p{flag}.igs", "116,10.,20.,30.,0;", 116, flag)
+        assert declared_length_unit(iges) == unit
+
+
+def test_iges_read_in_its_declared_unit_and_overridden(tmp_path):
+    """An IGES point at (10, 20, 30) in a file declaring mm is at (0.01, 0.02, 0.03) m —
+    also as the first IGES of a process (gmsh 4.8 otherwise fails to set the target
+    unit); with unit = "in" the numbers are inches: (0.254, 0.508, 0.762) m."""
+    import gmsh
+    from ._cad_parts import write_iges
+
+    from preprocess.mesh import GmshSession, load_geometry_source
+    from preprocess.spec import MeshSpec
+
+    iges = write_iges(tmp_path / "point.igs", "116,10.,20.,30.,0;", 116, 2)
+    for unit, expected in ((None, [0.01, 0.02, 0.03]), ("in", [0.254, 0.508, 0.762])):
+        with GmshSession():
+            note = load_geometry_source(MeshSpec(iges, unit=unit))
+            box = np.array(gmsh.model.getBoundingBox(-1, -1))
+        assert box[:3] == pytest.approx(expected, rel=1e-9)
+        assert ("declared in the IGS header" in note) == (unit is None)
+
+
+def test_rejected_iges_gives_a_clean_message(tmp_path):
+    """An IGES whose only entity OpenCASCADE cannot make into a shape: one plain line
+    naming the file and what to do — no raw OCC exception text with ANSI colour codes."""
+    from ._cad_parts import write_iges
+
+    from preprocess.cli import main
+
+    bad = write_iges(tmp_path / "bad.igs", "144,99,1,0,77;", 144)
+    with pytest.raises(InputError) as info:
+        from preprocess.inspect_geometry import list_entities
+
+        list_entities(bad)
+    message = str(info.value)
+    assert "\x1b[" not in message
+    assert message.startswith(f"{bad}: OpenCASCADE could not read this IGS file")
+    assert "re-export the part" in message
+    assert main(["inspect", str(bad)]) == 2
+
+
+def test_fitting_built_from_a_spec_without_script():
+    """The mm fitting in an SI model: 0.144 kg of steel (ρ × the CAD's own volume, to the
+    1 % the straight-sided tetrahedra leave on its curved faces) and f₁ = 15.9 kHz (the
+    value issue 18 gives for this part clamped on its end face; 1 %: the P2 mesh at
+    4 mm). The same model — every array equal — whether the spec says nothing, says
+    unit = "mm", or says scale = 0.001."""
+    from preprocess.pipeline import build_model
+
+    plain = build_model(_fitting_spec(), quiet=True).model
+    volume = _cad_volume(FITTING)
+    assert STEEL_RHO * volume == pytest.approx(0.1443, rel=1e-3)
+    assert plain.mass == pytest.approx(STEEL_RHO * volume, rel=0.01)
+    assert plain.omega[0] / (2 * math.pi) == pytest.approx(15.9e3, rel=0.01)
+    assert plain.mesh_attributes["cad_mass"] == pytest.approx(STEEL_RHO * volume, rel=1e-9)
+    for override in ({"unit": "mm"}, {"scale": 0.001}):
+        other = build_model(_fitting_spec(**override), quiet=True).model
+        assert np.array_equal(other.nodes, plain.nodes)
+        assert np.array_equal(other.omega, plain.omega)
+        assert other.mass == plain.mass
+
+
+def test_a_wrong_unit_scales_the_part_as_dimensional_analysis_says():
+    """unit = "m" on the mm fitting makes it 1000× larger: with the element size and the
+    clamp plane scaled alike the mesh has the same nodes, so m ∝ L³ (×1e9, to 1e-6) and
+    ω ∝ 1/L (×1e-3) for the same E and ρ. gmsh's absolute tolerances move a few nodes of
+    the 1000× part slightly, which splits the near-equal pair ω₁ ≈ ω₂ (0.04 % apart)
+    differently: 0.2 % on ω, while reading it as mm by mistake would be off by 1000×."""
+    from preprocess.pipeline import build_model
+
+    base = _fitting_spec()
+    base = dataclasses.replace(base, mesh=dataclasses.replace(base.mesh, order=1))
+    big = _fitting_spec(unit="m")
+    big = dataclasses.replace(
+        big,
+        mesh=dataclasses.replace(big.mesh, order=1, size=4.0),
+        clamp=dataclasses.replace(
+            big.clamp, plane=(big.clamp.plane[0], 1000 * big.clamp.plane[1]), tolerance=1e-3
+        ),
+    )
+    small_model = build_model(base, quiet=True).model
+    big_model = build_model(big, quiet=True).model
+    assert big_model.nodes.shape == small_model.nodes.shape
+    assert big_model.mass == pytest.approx(1e9 * small_model.mass, rel=1e-6)
+    assert big_model.omega == pytest.approx(1e-3 * small_model.omega, rel=2e-3)
+
+
+def test_bracket_in_metres_with_a_metre_selector(capsys):
+    """The Onshape bracket declares metres: a metre selector finds its underside, the
+    0.22 mm sliver curves are ignored (size = its 4.75 mm curve), and the mass is
+    ρ × the CAD volume within 1 %."""
+    import tomllib
+
+    from preprocess.pipeline import build_model
+    from preprocess.spec import spec_from_dict
+
+    data = tomllib.loads((REPO / "meshes" / "bracket.toml").read_text())
+    data["mesh"]["order"] = 1
+    data["modes"] = {"count": 1}
+    report = build_model(spec_from_dict(data, REPO / "meshes"), quiet=False)
+    err = capsys.readouterr().err
+    assert "file numbers in m (declared in the STEP header)" in err
+    assert "smallest feature 0.00475" in err and "2 sliver curve(s)" in err
+    assert report.model.mass == pytest.approx(2700.0 * _cad_volume(BRACKET), rel=0.01)
+    assert report.model.mesh_attributes["clamped_area"] == pytest.approx(0.010449, rel=1e-3)
+
+
+def test_brep_declares_no_unit(tmp_path):
+    """BREP numbers are taken in the model unit (said so); unit = "mm" scales them."""
+    import gmsh
+    from ._cad_parts import write_part
+
+    from preprocess.mesh import GmshSession, load_geometry_source
+    from preprocess.spec import MeshSpec
+
+    brep = write_part(tmp_path / "box.brep", lambda occ: occ.addBox(0, 0, 0, 0.3, 0.1, 0.02))
+    for unit, top in ((None, 0.3), ("mm", 3e-4)):
+        with GmshSession():
+            note = load_geometry_source(MeshSpec(brep, unit=unit))
+            assert gmsh.model.getBoundingBox(-1, -1)[3] == pytest.approx(top, rel=1e-6)
+        assert ("BREP files declare no unit" in note) == (unit is None)
+
+
+def test_unit_keys_are_validated(tmp_path):
+    from preprocess.spec import spec_from_dict
+
+    base = {
+        "geometry": {"source": str(FITTING)},
+        "materials": {"body": {"E": 2e11, "nu": 0.3, "rho": 7850.0}},
+    }
+    for geometry, match in (
+        ({"unit": "furlong"}, "unit = 'furlong'; use one of"),
+        ({"unit": "mm", "scale": 0.001}, "either unit or scale"),
+        ({"scale": -1.0}, "scale must be > 0"),
+    ):
+        data = dict(base, geometry={**base["geometry"], **geometry})
+        with pytest.raises(InputError, match=match):
+            spec_from_dict(data, tmp_path)
+    script = dict(base, geometry={"source": str(REPO / "meshes" / "cantilever.py"), "unit": "mm"})
+    with pytest.raises(InputError, match="unit and scale apply to CAD files"):
+        spec_from_dict(script, tmp_path)
+
+
+def test_inspect_prints_unit_and_bounding_box(capsys):
+    """`inspect` on the fitting, a gmsh script and a spec: unit and bounding box first."""
+    from preprocess.cli import main
+
+    assert main(["inspect", str(FITTING)]) == 0
+    out = capsys.readouterr().out
+    assert "geometry: file numbers in mm (declared in the STEP header), model unit m" in out
+    assert "bounding box [-0.02136, 0.1559, -0.01855] – [0.02136, 0.1888, 0.01855] m" in out
+    assert main(["inspect", str(REPO / "meshes" / "cantilever.py")]) == 0
+    out = capsys.readouterr().out
+    assert "(a .py source)" in out and "body" in out
+    assert main(["inspect", str(REPO / "meshes" / "t20_fitting.toml")]) == 0
+    assert "21 face(s)" in capsys.readouterr().out
