@@ -174,7 +174,8 @@ def test_brep_declares_no_unit(tmp_path):
     for unit, top in ((None, 0.3), ("mm", 3e-4)):
         with GmshSession():
             note = load_geometry_source(MeshSpec(brep, unit=unit))
-            assert gmsh.model.getBoundingBox(-1, -1)[3] == pytest.approx(top, rel=1e-6)
+            # OpenCASCADE pads bounding boxes by its 1e-7 tolerance
+            assert gmsh.model.getBoundingBox(-1, -1)[3] == pytest.approx(top, abs=2e-7)
         assert ("BREP files declare no unit" in note) == (unit is None)
 
 
