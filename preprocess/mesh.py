@@ -273,7 +273,8 @@ def _select_surfaces(selector: ClampSelector, geometry: GeometryReport) -> list[
         if not ranked or ranked[0][0] > tol:
             raise InputError(
                 f"clamp selector {selector.describe()}: the nearest face is farther than the "
-                f"tolerance {tol:.3g} (nearest: {listing}); move the point onto the face to "
+                f"tolerance {tol:.3g} (nearest: {listing}; the part's bounding box is "
+                f"{cad.format_box(geometry.bounding_box)}); move the point onto the face to "
                 "clamp, or raise [clamp] tolerance"
             )
         near = [f for d, f in ranked if d <= tol]
@@ -308,8 +309,7 @@ def _check_selector_inside(selector: ClampSelector, geometry: GeometryReport, un
         corners = np.array([[x, y, z] for x in box[0::3] for y in box[1::3] for z in box[2::3]])
         dist = (corners - point) @ normal
         outside = bool(dist.min() > tol or dist.max() < -tol)
-    elif selector.nearest is not None:
-        outside = bool(np.any(selector.nearest < lo) or np.any(selector.nearest > hi))
+    # nearest: refused by its distance to the faces (_select_surfaces), which names them
     if not outside and selector.region is not None:
         selector_box = selector.region.bounding_box()
         outside = bool(np.any(selector_box[3:] < lo) or np.any(selector_box[:3] > hi))
