@@ -199,7 +199,9 @@ def _parser() -> argparse.ArgumentParser:
         help="compute only the load sets this scene's motion excites (others flagged pruned)",
     )
     b.set_defaults(handler=_build)
-    i = sub.add_parser("inspect", help="list a geometry's volumes and faces (CAD, .py, .geo, .msh or a spec)")
+    i = sub.add_parser(
+        "inspect", help="list a geometry's volumes and faces (CAD, .py, .geo, .msh or a spec)"
+    )
     i.add_argument("file", help="STEP/IGES/BREP, .py/.geo script, .msh, or a spec .toml")
     i.set_defaults(handler=_inspect)
     m = sub.add_parser(

@@ -18,7 +18,7 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from ..mesh import load_geometry_source
+from ..mesh import GmshSession, load_geometry_source
 from ..spec import MeshSpec
 
 __all__ = ["GroupCells", "StructuralMesh", "read_structural_mesh", "structural_mesh_from_arrays"]
@@ -136,11 +136,7 @@ def read_structural_mesh(spec: MeshSpec) -> StructuralMesh:
     InputError
         Unreadable source, no physical groups, or higher-order cells.
     """
-    gmsh.initialize(readConfigFiles=False)
-    gmsh.option.setNumber("General.Terminal", 0)
-    gmsh.option.setNumber("General.Verbosity", 1)
-    try:
-        gmsh.clear()
+    with GmshSession():
         load_geometry_source(spec)
         physical = gmsh.model.getPhysicalGroups()
         if not physical:
@@ -151,8 +147,6 @@ def read_structural_mesh(spec: MeshSpec) -> StructuralMesh:
         top = max(d for d, _ in physical)
         _generate(spec, min(top, 2))
         coords, groups = _read_groups(spec.source)
-    finally:
-        gmsh.finalize()
     nodes = _renumber(coords, groups)
     return StructuralMesh(nodes, groups, str(spec.source))
 

@@ -95,8 +95,8 @@ def test_selector_matching_no_face(tmp_path):
     spec = _spec(STEP, box=[299.0, -50.0, -4.0, 301.0, 50.0, 20.0])
     with pytest.raises(
         InputError,
-        match=r"box\(.*\) \(its box \[299, -50, -4\] – \[301, 50, 20\] m\) matches no surface: it lies outside the "
-        r"part's bounding box \[-1e-07, -0.05, -0.004\] – \[0.3, 0.05, 0.02\] m",
+        match=r"box\(.*\) \(its box \[299, -50, -4\] – \[301, 50, 20\] m\) matches no surface: "
+        r"it lies outside the part's bounding box \[-1e-07, -0.05, -0.004\] – \[0.3, 0.05, 0.02\] m",
     ):
         build_model(spec_from_dict(spec, tmp_path), quiet=True)
 

@@ -157,5 +157,3 @@ def test_placement_keys_are_validated(box_step):
         _build(_spec(box_step, clamp, placement={"origin": "hub"}))
     with pytest.raises(InputError, match="placement must be a table with origin, b1, b2"):
         _spec(box_step, clamp, placement={"centre": [0, 0, 0]})
-
-

@@ -61,7 +61,9 @@ def test_sliver_curves_are_ignored(stepped_bar, capsys):
     assert "sliver curve(s) ≤ 0.00102 ignored" in err
     assert report.n_cells < 20_000
     tight = _spec(stepped_bar, {"elements_per_feature": 2, "feature_tolerance": 1e-9})
-    with pytest.raises(InputError, match=r"about [\d,]+ cells .* above \[mesh\] max_cells = 300,000"):
+    with pytest.raises(
+        InputError, match=r"about [\d,]+ cells .* above \[mesh\] max_cells = 300,000"
+    ):
         _build(tight)
 
 

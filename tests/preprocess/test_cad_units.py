@@ -43,9 +43,9 @@ def _cad_volume(path: Path, unit: str = "M") -> float:
 
 
 def test_declared_units_of_real_files(tmp_path):
-    from ._cad_parts import write_iges, write_part
-
     from preprocess.cad import declared_length_unit
+
+    from ._cad_parts import write_iges, write_part
 
     assert declared_length_unit(FITTING) == "mm"  # SI_UNIT(.MILLI.,.METRE.) over 3 lines
     assert declared_length_unit(BRACKET) == "m"  # CONVERSION_BASED_UNIT('METRE', …)
@@ -63,10 +63,11 @@ def test_iges_read_in_its_declared_unit_and_overridden(tmp_path):
     also as the first IGES of a process (gmsh 4.8 otherwise fails to set the target
     unit); with unit = "in" the numbers are inches: (0.254, 0.508, 0.762) m."""
     import gmsh
-    from ._cad_parts import write_iges
 
     from preprocess.mesh import GmshSession, load_geometry_source
     from preprocess.spec import MeshSpec
+
+    from ._cad_parts import write_iges
 
     iges = write_iges(tmp_path / "point.igs", "116,10.,20.,30.,0;", 116, 2)
     for unit, expected in ((None, [0.01, 0.02, 0.03]), ("in", [0.254, 0.508, 0.762])):
@@ -80,9 +81,9 @@ def test_iges_read_in_its_declared_unit_and_overridden(tmp_path):
 def test_rejected_iges_gives_a_clean_message(tmp_path):
     """An IGES whose only entity OpenCASCADE cannot make into a shape: one plain line
     naming the file and what to do — no raw OCC exception text with ANSI colour codes."""
-    from ._cad_parts import write_iges
-
     from preprocess.cli import main
+
+    from ._cad_parts import write_iges
 
     bad = write_iges(tmp_path / "bad.igs", "144,99,1,0,77;", 144)
     with pytest.raises(InputError) as info:
@@ -165,10 +166,11 @@ def test_bracket_in_metres_with_a_metre_selector(capsys):
 def test_brep_declares_no_unit(tmp_path):
     """BREP numbers are taken in the model unit (said so); unit = "mm" scales them."""
     import gmsh
-    from ._cad_parts import write_part
 
     from preprocess.mesh import GmshSession, load_geometry_source
     from preprocess.spec import MeshSpec
+
+    from ._cad_parts import write_part
 
     brep = write_part(tmp_path / "box.brep", lambda occ: occ.addBox(0, 0, 0, 0.3, 0.1, 0.02))
     for unit, top in ((None, 0.3), ("mm", 3e-4)):
