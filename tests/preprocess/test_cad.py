@@ -96,7 +96,8 @@ def test_selector_matching_no_face(tmp_path):
     with pytest.raises(
         InputError,
         match=r"box\(.*\) \(its box \[299, -50, -4\] – \[301, 50, 20\] m\) matches no surface: "
-        r"it lies outside the part's bounding box \[-1e-07, -0.05, -0.004\] – \[0.3, 0.05, 0.02\] m",
+        r"it lies outside the part's bounding box "
+        r"\[-1e-07, -0.05, -0.004\] – \[0.3, 0.05, 0.02\] m",
     ):
         build_model(spec_from_dict(spec, tmp_path), quiet=True)
 
