@@ -219,7 +219,7 @@ def placement_axes(b1, b2, where: str) -> np.ndarray:
             f"{where}: b1 = {b1} and b2 = {b2} are not perpendicular (cos = {a @ b:.3g}); "
             "give two perpendicular vectors (b3 = b1 × b2)"
         )
-    return np.array([a, b, np.cross(a, b)])
+    return np.array([a, b, np.cross(a, b)]) + 0.0  # no negative zeros
 
 
 @dataclass(frozen=True)
