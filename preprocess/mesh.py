@@ -228,6 +228,12 @@ def _nearest_faces(point: np.ndarray, diagonal: float) -> list[tuple[float, int]
     try:
         gmsh.model.mesh.generate(2)
         triangles = _face_triangles(surfaces)
+    except Exception as exc:  # gmsh's plain Exceptions ("PLC Error: …")
+        raise InputError(
+            f"clamp selector nearest({point.tolist()}): gmsh could not mesh the faces to "
+            f"measure their distances ({_plain(str(exc))}); use [clamp] surfaces = [..] "
+            "with the face numbers `python -m preprocess inspect FILE` lists"
+        ) from exc
     finally:
         gmsh.model.mesh.clear()
         gmsh.option.setNumber("Mesh.MeshSizeMax", saved)
