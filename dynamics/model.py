@@ -463,6 +463,18 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
     return path
 
 
+def _plain_attributes(node) -> dict:
+    """An HDF5 object's attributes as Python values (str for bytes, scalars unwrapped)."""
+    out = {}
+    for key, value in node.attrs.items():
+        if isinstance(value, bytes):
+            value = value.decode()
+        elif isinstance(value, np.generic):
+            value = value.item()
+        out[key] = value
+    return out
+
+
 def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
     """Read a model file, refusing unknown formats, versions and incomplete files.
 
@@ -507,21 +519,8 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
         values = {attr: f[dset][()] for dset, attr in _DATASETS.items()}
         raw_status = f["/motion_stiffness/status"][()]
         status = tuple(s.decode() if isinstance(s, bytes) else str(s) for s in raw_status)
-        metadata = {}
-        if "/metadata" in f:
-            for key, value in f["/metadata"].attrs.items():
-                if isinstance(value, bytes):
-                    value = value.decode()
-                elif isinstance(value, np.generic):
-                    value = value.item()
-                metadata[key] = value
-        mesh_attributes = {}
-        for key, value in f["/mesh"].attrs.items():
-            if isinstance(value, bytes):
-                value = value.decode()
-            elif isinstance(value, np.generic):
-                value = value.item()
-            mesh_attributes[key] = value
+        metadata = _plain_attributes(f["/metadata"]) if "/metadata" in f else {}
+        mesh_attributes = _plain_attributes(f["/mesh"])
         system = f.attrs.get("unit_system", "SI")
         if isinstance(system, bytes):
             system = system.decode()

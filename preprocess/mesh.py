@@ -785,9 +785,30 @@ def _cell_corners() -> dict[int, np.ndarray]:
     return out
 
 
+def _check_no_orphan_nodes(spec: MeshSpec) -> None:
+    """Refuse mesh nodes that belong to no 3-D cell (a free point, curve or surface in
+    the geometry): DOLFINx 0.5 crashes on them (a segmentation fault)."""
+    all_nodes = gmsh.model.mesh.getNodes()[0]
+    used = np.unique(np.concatenate([n for n in gmsh.model.mesh.getElements(3)[2]] or [[]]))
+    orphans = all_nodes.size - np.intersect1d(all_nodes, used).size
+    if orphans:
+        free = [
+            f"{('point', 'curve', 'surface')[d]} {t}"
+            for d in (0, 1, 2)
+            for _, t in gmsh.model.getEntities(d)
+            if not gmsh.model.getAdjacencies(d, t)[0].size
+        ][:6]
+        raise InputError(
+            f"{spec.source}: {orphans} mesh node(s) belong to no 3-D cell — free entities of "
+            f"the geometry ({', '.join(free) or 'not bounding any volume'}); embed them in the "
+            "volume (gmsh `Point{..} In Volume{..}`) or delete them"
+        )
+
+
 def _check_mesh(spec: MeshSpec, geometry: GeometryReport, order: int) -> dict:
     """Mesh volume against CAD volume per solid (warn past ``volume_tolerance``) and
     elements across the part against what the element order needs (warn)."""
+    _check_no_orphan_nodes(spec)
     corners = _cell_corners()
     stats: dict = {"mesh_volume": {}, "mesh_centroid": {}}
     for tag, tets in corners.items():

@@ -620,6 +620,12 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         if not isinstance(s, list) or not s or not all(isinstance(i, int) for i in s):
             raise InputError(f"{wc} surfaces must be a non-empty list of surface numbers")
         surfaces = tuple(s)
+    geometry_solid_only = sorted({"unit", "scale", "fuse", "placement"} & set(geometry))
+    if geometry_solid_only and data.get("groups"):
+        raise InputError(
+            f"{_where(p, 'geometry')} {', '.join(geometry_solid_only)}: apply to solid CAD "
+            "specs; a beam/shell spec ([groups]) is built in its script's units and frame"
+        )
     if "region" in clamp_raw and data.get("groups"):
         raise InputError(
             f"{wc} region: partial-face clamps apply to solids; a beam/shell spec ([groups]) "

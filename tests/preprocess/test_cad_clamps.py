@@ -157,3 +157,24 @@ def test_placement_keys_are_validated(box_step):
         _build(_spec(box_step, clamp, placement={"origin": "hub"}))
     with pytest.raises(InputError, match="placement must be a table with origin, b1, b2"):
         _spec(box_step, clamp, placement={"centre": [0, 0, 0]})
+
+
+def test_placement_at_a_named_point_and_free_points_refused(tmp_path):
+    """origin = the name of a physical point (here a corner of a .geo box): with the
+    CAD axes, the nodes are r − O, so their minimum is −O; the stored origin is that
+    corner. A free point (not on the solid) is refused before DOLFINx, which would
+    crash on its orphan node."""
+    box = 'SetFactory("OpenCASCADE");\nBox(1) = {0, 0, 0, 0.2, 0.02, 0.04};\n'
+    groups = 'Physical Volume("body") = {1};\nPhysical Surface("clamp") = {1};\n'
+    geo = tmp_path / "box.geo"
+    geo.write_text(box + 'Physical Point("corner") = {2};\n' + groups)
+    spec = _spec(geo, {"group": "clamp"}, placement={"origin": "corner"})
+    model = _build(spec).model
+    origin = model.mesh_attributes["placement_origin"]
+    corners = [[x, y, z] for x in (0, L) for y in (0, W) for z in (0, H)]
+    assert any(np.allclose(origin, c, atol=1e-12) for c in corners)
+    assert model.nodes.min(axis=0) == pytest.approx(-origin, abs=1e-12)
+    free = tmp_path / "free.geo"
+    free.write_text(box + "Point(100) = {0.2, 0.01, 0.02};\n" + groups)
+    with pytest.raises(InputError, match=r"1 mesh node\(s\) belong to no 3-D cell .*\(point 100\)"):
+        _build(_spec(free, {"group": "clamp"}))
