@@ -8,7 +8,7 @@ mesh and uses these functions on the arrays it gets.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +27,7 @@ __all__ = [
     "tet_centroids",
     "triangle_areas",
     "format_box",
+    "GeometryReport",
     "placement_axes",
     "point_triangle_distances",
 ]
@@ -329,3 +330,35 @@ def point_triangle_distances(point: np.ndarray, corners: np.ndarray) -> np.ndarr
 
     edges = np.minimum(np.minimum(segment(a, b), segment(b, c)), segment(c, a))
     return np.where(inside, plane, edges)
+
+
+@dataclass
+class GeometryReport:
+    """Facts about the geometry gmsh holds, in the model's length unit, CAD frame.
+
+    Attributes
+    ----------
+    unit_note : str
+        Which length unit the file's numbers were read in and why.
+    bounding_box : (6,) array
+        xmin, ymin, zmin, xmax, ymax, zmax of the whole part.
+    volumes, centroids : dict of int to float / (3,) array
+        CAD (OpenCASCADE) volume and centroid per volume entity; empty where the
+        geometry is not OpenCASCADE's.
+    volume_groups : dict of int to str
+        Volume entity → its physical group.
+    notes : list of str
+        What was done to the geometry (fused solids, ignored slivers, ...).
+    """
+
+    unit_note: str
+    bounding_box: np.ndarray
+    volumes: dict[int, float] = field(default_factory=dict)
+    centroids: dict[int, np.ndarray] = field(default_factory=dict)
+    volume_groups: dict[int, str] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def diagonal(self) -> float:
+        b = self.bounding_box
+        return float(np.linalg.norm(b[3:] - b[:3]))
