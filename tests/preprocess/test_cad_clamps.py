@@ -178,3 +178,30 @@ def test_placement_at_a_named_point_and_free_points_refused(tmp_path):
     free.write_text(box + "Point(100) = {0.2, 0.01, 0.02};\n" + groups)
     with pytest.raises(InputError, match=r"1 mesh node\(s\) belong to no 3-D cell .*\(point 100\)"):
         _build(_spec(free, {"group": "clamp"}))
+
+
+def test_cylinder_region_is_the_disc_it_cuts_from_the_face(box_step):
+    """A cylinder along x through the end face's centre, of length 2 mm, cuts the disc
+    of its radius from the plane x = 0, as the sphere of that radius centred there
+    does: the same facets, so the same clamped area and frequencies (the impeller-hub
+    use of a region). Unbounded along its axis it also takes the disc of the far end
+    face x = L."""
+    import dataclasses
+
+    r, centre = 0.0095, [0.0, W / 2, H / 2]
+    shapes = (
+        {"sphere": {"center": centre, "radius": r}},
+        {"cylinder": {"center": centre, "axis": [2, 0, 0], "radius": r, "length": 0.002}},
+        {"cylinder": {"center": centre, "axis": [1, 0, 0], "radius": r}},
+    )
+    models = []
+    for shape in shapes:
+        spec = _spec(box_step, {"region": shape})
+        spec = dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, size=0.004))
+        models.append(_build(spec).model)
+    sphere, short, long = models
+    assert short.mesh_attributes["clamped_area"] == sphere.mesh_attributes["clamped_area"]
+    assert np.array_equal(short.omega, sphere.omega)
+    assert long.mesh_attributes["clamped_area"] > 1.5 * sphere.mesh_attributes["clamped_area"]
+    fixed = np.all(long.phi == 0, axis=(1, 2))
+    assert np.abs(long.nodes[fixed, 0] - L).min() < 1e-12

@@ -181,6 +181,24 @@ def test_brep_declares_no_unit(tmp_path):
         assert ("BREP files declare no unit" in note) == (unit is None)
 
 
+def test_inch_model_reads_the_fitting_in_inches():
+    """An inch-lbf-s model reads the mm fitting in inches: its bounding box is the
+    metre one / 0.0254, and the declared unit is said."""
+    import gmsh
+
+    from preprocess.mesh import GmshSession, load_geometry_source
+    from preprocess.spec import MeshSpec
+
+    boxes = {}
+    for unit in ("m", "in"):
+        with GmshSession():
+            note = load_geometry_source(MeshSpec(FITTING, length_unit=unit))
+            boxes[unit] = np.array(gmsh.model.getBoundingBox(-1, -1))
+        assert note == f"file numbers in mm (declared in the STEP header), model unit {unit}"
+    # OpenCASCADE pads each box by 1e-7 of its own unit
+    assert boxes["in"] == pytest.approx(boxes["m"] / 0.0254, abs=1e-5)
+
+
 def test_unit_keys_are_validated(tmp_path):
     from preprocess.spec import spec_from_dict
 
