@@ -19,15 +19,24 @@ BRACKET = REPO / "meshes" / "cad" / "part.step"
 STEEL_RHO = 7850.0
 
 
-def _fitting_spec(**geometry):
+def _fitting_spec(order: int = 2, **geometry):
     import tomllib
 
     from preprocess.spec import spec_from_dict
 
     data = tomllib.loads((REPO / "meshes" / "t20_fitting.toml").read_text())
     data["geometry"].update(geometry)
+    data["mesh"]["order"] = order
     data["modes"] = {"count": 2}
     return spec_from_dict(data, REPO / "meshes")
+
+
+@pytest.fixture(scope="module")
+def fitting_p1():
+    """The fitting as its spec reads it, with P1 elements (cheap, for comparisons)."""
+    from preprocess.pipeline import build_model
+
+    return build_model(_fitting_spec(order=1), quiet=True).model
 
 
 def _cad_volume(path: Path, unit: str = "M") -> float:
@@ -97,12 +106,12 @@ def test_rejected_iges_gives_a_clean_message(tmp_path):
     assert main(["inspect", str(bad)]) == 2
 
 
-def test_fitting_built_from_a_spec_without_script():
+def test_fitting_built_from_a_spec_without_script(fitting_p1):
     """The mm fitting in an SI model: 0.144 kg of steel (ρ × the CAD's own volume, to the
     1 % the straight-sided tetrahedra leave on its curved faces) and f₁ = 15.9 kHz (the
     value issue 18 gives for this part clamped on its end face; 1 %: the P2 mesh at
     4 mm). The same model — every array equal — whether the spec says nothing, says
-    unit = "mm", or says scale = 0.001."""
+    unit = "mm", or says scale = 0.001 (compared with P1 elements, to save time)."""
     from preprocess.pipeline import build_model
 
     plain = build_model(_fitting_spec(), quiet=True).model
@@ -111,14 +120,14 @@ def test_fitting_built_from_a_spec_without_script():
     assert plain.mass == pytest.approx(STEEL_RHO * volume, rel=0.01)
     assert plain.omega[0] / (2 * math.pi) == pytest.approx(15.9e3, rel=0.01)
     assert plain.mesh_attributes["cad_mass"] == pytest.approx(STEEL_RHO * volume, rel=1e-9)
-    for override in ({"unit": "mm"}, {"scale": 0.001}):
-        other = build_model(_fitting_spec(**override), quiet=True).model
-        assert np.array_equal(other.nodes, plain.nodes)
-        assert np.array_equal(other.omega, plain.omega)
-        assert other.mass == plain.mass
+    for override in ({"unit": "mm"}, {"scale": 0.001}):  # compared on the P1 model
+        other = build_model(_fitting_spec(order=1, **override), quiet=True).model
+        assert np.array_equal(other.nodes, fitting_p1.nodes)
+        assert np.array_equal(other.omega, fitting_p1.omega)
+        assert other.mass == fitting_p1.mass
 
 
-def test_a_wrong_unit_scales_the_part_as_dimensional_analysis_says():
+def test_a_wrong_unit_scales_the_part_as_dimensional_analysis_says(fitting_p1):
     """unit = "m" on the mm fitting makes it 1000× larger: with the element size and the
     clamp plane scaled alike the mesh has the same nodes, so m ∝ L³ (×1e9, to 1e-6) and
     ω ∝ 1/L (×1e-3) for the same E and ρ. gmsh's absolute tolerances move a few nodes of
@@ -126,8 +135,6 @@ def test_a_wrong_unit_scales_the_part_as_dimensional_analysis_says():
     differently: 0.2 % on ω, while reading it as mm by mistake would be off by 1000×."""
     from preprocess.pipeline import build_model
 
-    base = _fitting_spec()
-    base = dataclasses.replace(base, mesh=dataclasses.replace(base.mesh, order=1))
     big = _fitting_spec(unit="m")
     big = dataclasses.replace(
         big,
@@ -136,7 +143,7 @@ def test_a_wrong_unit_scales_the_part_as_dimensional_analysis_says():
             big.clamp, plane=(big.clamp.plane[0], 1000 * big.clamp.plane[1]), tolerance=1e-3
         ),
     )
-    small_model = build_model(base, quiet=True).model
+    small_model = fitting_p1
     big_model = build_model(big, quiet=True).model
     assert big_model.nodes.shape == small_model.nodes.shape
     assert big_model.mass == pytest.approx(1e9 * small_model.mass, rel=1e-6)
