@@ -196,6 +196,12 @@ class FlexibleBodyModel:
         the CAD unit, bounding box, the placement of B in the CAD frame
         (``placement_origin`` (3,), ``placement_axes`` (3, 3), rows b1..b3), the
         clamped area and the CAD's mass and centre of mass.  Optional.
+    second_order_nodes : (p,) int array
+        Output nodes that carry second-order (foreshortening) matrices; empty
+        when the model was built without output points.
+    second_order_matrices : (p, 3, ν, ν)
+        ``S_P,e = Φᵀ K_G(σ_P,e) Φ`` for the unit point load at node P along
+        b_e: ``e·u₂(P) = −½ qᵀ S_P,e q`` (docs/theory.md).
     """
 
     nodes: np.ndarray
@@ -216,6 +222,8 @@ class FlexibleBodyModel:
     units: Units = field(default_factory=Units)
     metadata: Mapping[str, str | int | float] = field(default_factory=dict)
     mesh_attributes: Mapping[str, str | float | np.ndarray] = field(default_factory=dict)
+    second_order_nodes: np.ndarray | None = None
+    second_order_matrices: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = np.asarray(self.nodes).shape[0] if np.ndim(self.nodes) == 2 else None
@@ -249,6 +257,28 @@ class FlexibleBodyModel:
             raise ModelFileError("model frequencies 'omega' must be non-negative and ascending")
         object.__setattr__(self, "metadata", dict(self.metadata))
         object.__setattr__(self, "mesh_attributes", dict(self.mesh_attributes))
+        self._check_second_order(n, nu)
+
+    def _check_second_order(self, n_nodes: int | None, nu: int | None) -> None:
+        """Normalize the optional second-order datasets (empty when absent)."""
+        nodes = self.second_order_nodes
+        nodes = np.zeros(0, dtype=np.int64) if nodes is None else np.asarray(nodes)
+        if nodes.ndim != 1 or (nodes.size and nodes.dtype.kind not in "iu"):
+            raise ModelFileError(
+                f"second_order_nodes must be a 1-D integer array, got shape {nodes.shape} "
+                f"of {nodes.dtype}"
+            )
+        nodes = nodes.astype(np.int64)
+        if nodes.size and (nodes.min() < 0 or (n_nodes is not None and nodes.max() >= n_nodes)):
+            raise ModelFileError(
+                f"second_order_nodes {nodes.tolist()} out of range for {n_nodes} nodes"
+            )
+        matrices = self.second_order_matrices
+        if matrices is None or nodes.size == 0:
+            matrices = np.zeros((nodes.size, 3, nu or 0, nu or 0))
+        matrices = _as_float("second_order_matrices", matrices, (nodes.size, 3, nu, nu))
+        object.__setattr__(self, "second_order_nodes", nodes)
+        object.__setattr__(self, "second_order_matrices", matrices)
 
     # ------------------------------------------------------------------ views
     @property
@@ -364,6 +394,7 @@ class FlexibleBodyModel:
             modal_cross_moment=self.modal_cross_moment[ix],
             motion_stiffness=self.motion_stiffness[:, idx][:, :, idx],
             modal_forcing=self.modal_forcing[idx],
+            second_order_matrices=self.second_order_matrices[:, :, idx][:, :, :, idx],
         )
 
     def truncated(self, n_modes: int, *, cluster_tol: float = 1e-3) -> FlexibleBodyModel:
@@ -412,6 +443,9 @@ _DATASETS: dict[str, str] = {
     "/loads/modal_forcing": "modal_forcing",
 }
 _REQUIRED = (*_DATASETS, "/inertia/m", "/motion_stiffness/status")
+#: Optional (additive, schema 1.x): second-order output matrices (docs/model-format.md).
+_SECOND_ORDER_NODES = "/second_order/nodes"
+_SECOND_ORDER_MATRICES = "/second_order/S"
 
 
 def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
@@ -448,6 +482,9 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             )
             for key, value in model.mesh_attributes.items():
                 f["/mesh"].attrs[key] = value
+            if model.second_order_nodes.size:
+                f.create_dataset(_SECOND_ORDER_NODES, data=model.second_order_nodes)
+                f.create_dataset(_SECOND_ORDER_MATRICES, data=model.second_order_matrices)
             meta = f.create_group("/metadata")
             for key, value in model.metadata.items():
                 meta.attrs[key] = value
@@ -525,6 +562,17 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
         if isinstance(system, bytes):
             system = system.decode()
         mass = float(f["/inertia/m"][()])
+        second_order = {}
+        if (_SECOND_ORDER_NODES in f) != (_SECOND_ORDER_MATRICES in f):
+            raise ModelFileError(
+                f"{path}: {_SECOND_ORDER_NODES!r} and {_SECOND_ORDER_MATRICES!r} come together; "
+                "one is missing (rebuild the model)"
+            )
+        if _SECOND_ORDER_NODES in f:
+            second_order = {
+                "second_order_nodes": f[_SECOND_ORDER_NODES][()],
+                "second_order_matrices": f[_SECOND_ORDER_MATRICES][()],
+            }
     try:
         return FlexibleBodyModel(
             **values,
@@ -533,6 +581,7 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
             units=Units(str(system)),
             metadata=metadata,
             mesh_attributes=mesh_attributes,
+            **second_order,
         )
     except ModelFileError as exc:
         raise ModelFileError(f"{path}: {exc}") from exc
