@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +21,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .atomic import remove_stale_temporaries, temporary_path
 from .errors import ModelFileError
 
 __all__ = [
@@ -37,6 +37,11 @@ __all__ = [
     "angular_momentum_from_first_moment",
     "STATUS_COMPUTED",
     "STATUS_NO_ROTARY",
+    "STATUS_ROTARY_NEGLECTED",
+    "INVARIANT_FIELDS",
+    "status_is_exact_zero",
+    "SYMMETRY_TOLERANCE",
+    "motion_stiffness_asymmetry",
 ]
 
 FORMAT_NAME = "flexbody-model"
@@ -53,6 +58,32 @@ LOAD_SET_NAMES: tuple[str, ...] = (
 
 STATUS_COMPUTED = "computed"
 STATUS_NO_ROTARY = "not computed (no rotational inertia)"
+#: Couple sets of a body whose rotatory inertia the model neglects (paper Eq. 42,
+#: ``[load_sets] count = 12``): S⁽ᵏ⁾ and the forcing are stored as zero.
+STATUS_ROTARY_NEGLECTED = (
+    "not computed: zero by paper Eq. 42 (rotatory inertia neglected, [load_sets] count = 12)"
+)
+
+#: The eight rigid and modal inertia invariants of DESIGN.md §4, as attribute names of
+#: :class:`FlexibleBodyModel` (the one list: builders pass exactly these).
+INVARIANT_FIELDS: tuple[str, ...] = (
+    "mass",
+    "first_moment",
+    "inertia",
+    "modal_momentum",
+    "modal_angular_momentum",
+    "modal_first_moment",
+    "modal_second_moment",
+    "modal_cross_moment",
+)
+
+
+def status_is_exact_zero(status: str) -> bool:
+    """True for a load-set status whose S⁽ᵏ⁾ and forcing are zero by the theory
+    (no rotational inertia, or rotatory inertia neglected by Eq. 42), so a scene
+    exciting that set is still simulated exactly by the model."""
+    return status in (STATUS_NO_ROTARY, STATUS_ROTARY_NEGLECTED)
+
 
 _UNIT_SYSTEMS = {
     "SI": {"length": "m", "mass": "kg", "time": "s", "force": "N"},
@@ -196,6 +227,9 @@ class FlexibleBodyModel:
         the CAD unit, bounding box, the placement of B in the CAD frame
         (``placement_origin`` (3,), ``placement_axes`` (3, 3), rows b1..b3), the
         clamped area and the CAD's mass and centre of mass.  Optional.
+    static_correction_modes : (r,) int
+        0-based indices of the basis vectors that are static-correction vectors (static
+        responses to unit load sets, not vibration modes); empty when none.
     second_order_nodes : (p,) int array
         Output nodes that carry second-order (foreshortening) matrices; empty
         when the model was built without output points.
@@ -222,6 +256,7 @@ class FlexibleBodyModel:
     units: Units = field(default_factory=Units)
     metadata: Mapping[str, str | int | float] = field(default_factory=dict)
     mesh_attributes: Mapping[str, str | float | np.ndarray] = field(default_factory=dict)
+    static_correction_modes: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     second_order_nodes: np.ndarray | None = None
     second_order_matrices: np.ndarray | None = None
 
@@ -257,6 +292,9 @@ class FlexibleBodyModel:
             raise ModelFileError("model frequencies 'omega' must be non-negative and ascending")
         object.__setattr__(self, "metadata", dict(self.metadata))
         object.__setattr__(self, "mesh_attributes", dict(self.mesh_attributes))
+        object.__setattr__(
+            self, "static_correction_modes", _as_mode_indices(self.static_correction_modes, nu)
+        )
         self._check_second_order(n, nu)
 
     def _check_second_order(self, n_nodes: int | None, nu: int | None) -> None:
@@ -281,6 +319,11 @@ class FlexibleBodyModel:
         object.__setattr__(self, "second_order_matrices", matrices)
 
     # ------------------------------------------------------------------ views
+    @property
+    def n_vibration_modes(self) -> int:
+        """Number of basis vectors that are vibration modes (ν − static-correction vectors)."""
+        return self.n_modes - int(self.static_correction_modes.size)
+
     @property
     def n_modes(self) -> int:
         """Number of modes ν."""
@@ -394,6 +437,7 @@ class FlexibleBodyModel:
             modal_cross_moment=self.modal_cross_moment[ix],
             motion_stiffness=self.motion_stiffness[:, idx][:, :, idx],
             modal_forcing=self.modal_forcing[idx],
+            static_correction_modes=np.flatnonzero(np.isin(idx, self.static_correction_modes)),
             second_order_matrices=self.second_order_matrices[:, :, idx][:, :, :, idx],
         )
 
@@ -448,6 +492,161 @@ _SECOND_ORDER_NODES = "/second_order/nodes"
 _SECOND_ORDER_MATRICES = "/second_order/S"
 
 
+def _as_mode_indices(value, nu: int | None) -> np.ndarray:
+    """Sorted unique 0-based mode indices as int64, refusing non-integers and out-of-range."""
+    arr = np.asarray(value)
+    if arr.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    if arr.ndim != 1 or not np.issubdtype(arr.dtype, np.integer):
+        raise ModelFileError(
+            f"static_correction_modes must be a 1-D integer array, got {arr.dtype} {arr.shape}"
+        )
+    if nu is not None and (arr.min() < 0 or arr.max() >= nu):
+        raise ModelFileError(
+            f"static_correction_modes {arr.tolist()} out of range: the model has {nu} modes"
+        )
+    return np.unique(arr.astype(np.int64))
+
+
+#: Relative asymmetry ``max|S − Sᵀ| / max|S|`` above which a file's S⁽ᵏ⁾ is refused.
+#: ``S⁽ᵏ⁾ = Φᵀ K_G⁽ᵏ⁾ Φ`` with symmetric ``K_G`` is symmetric up to round-off of
+#: the assembly and projection, which is ~1e-12 relative in double precision.
+SYMMETRY_TOLERANCE = 1e-8
+
+
+def motion_stiffness_asymmetry(stiffness: np.ndarray) -> np.ndarray:
+    """Relative asymmetry of each ``S⁽ᵏ⁾``.
+
+    Parameters
+    ----------
+    stiffness : (21, ν, ν) ndarray
+        The motion-stiffness matrices.
+
+    Returns
+    -------
+    (21,) ndarray
+        ``max|S − Sᵀ| / max|S|`` per load set; 0 where ``S⁽ᵏ⁾`` is all zeros.
+    """
+    s = np.asarray(stiffness, dtype=float)
+    if s.shape[1] == 0:
+        return np.zeros(s.shape[0])
+    scale = np.max(np.abs(s), axis=(1, 2))
+    skew = np.max(np.abs(s - np.transpose(s, (0, 2, 1))), axis=(1, 2))
+    return np.divide(skew, scale, out=np.zeros_like(skew), where=scale > 0)
+
+
+def _numeric(path: Path, dataset, shape: tuple[int | None, ...]) -> np.ndarray:
+    """A dataset's values as float64 after checking dtype and shape, naming the dataset."""
+    name = dataset.name
+    kind = dataset.dtype.kind
+    if kind not in "fiu":
+        what = {
+            "S": "strings",
+            "O": "strings or objects",
+            "U": "strings",
+            "c": "complex numbers",
+            "b": "booleans",
+            "V": "a compound type",
+        }.get(kind, f"dtype {dataset.dtype}")
+        raise ModelFileError(
+            f"{path}: dataset {name!r} holds {what} (dtype {dataset.dtype}), expected real "
+            "numbers (float64); fix: rebuild the model with preprocess"
+        )
+    actual = tuple(dataset.shape)
+    if len(actual) != len(shape) or any(
+        want is not None and want != got for want, got in zip(shape, actual, strict=False)
+    ):
+        want = "(" + ", ".join("·" if s is None else str(s) for s in shape) + ")"
+        raise ModelFileError(
+            f"{path}: dataset {name!r} has shape {actual}, expected {want}; fix: rebuild the "
+            "model with preprocess"
+        )
+    values = np.asarray(dataset[()], dtype=float)
+    if not np.all(np.isfinite(values)):
+        raise ModelFileError(f"{path}: dataset {name!r} contains NaN or Inf")
+    return values
+
+
+def _integers(path: Path, dataset) -> np.ndarray:
+    """A 1-D integer dataset as int64, naming it when it is not one."""
+    if dataset.ndim != 1:
+        raise ModelFileError(
+            f"{path}: dataset {dataset.name!r} has shape {dataset.shape}, expected (·,); fix: "
+            "rebuild the model with preprocess"
+        )
+    return np.asarray(dataset[()], dtype=np.int64)
+
+
+def _checked_datasets(path: Path, f) -> dict[str, np.ndarray]:
+    """Every array of the schema, dtype and shape checked; S⁽ᵏ⁾ and J symmetric."""
+    for dset in ("/mesh/nodes", "/modes/omega"):
+        if not isinstance(f[dset], h5py.Dataset):
+            raise ModelFileError(f"{path}: {dset!r} is a group, expected a dataset")
+    n = f["/mesh/nodes"].shape[0] if len(f["/mesh/nodes"].shape) == 2 else None
+    nu = f["/modes/omega"].shape[0] if len(f["/modes/omega"].shape) == 1 else None
+    shapes = {
+        "/mesh/nodes": (None, 3),
+        "/modes/omega": (None,),
+        "/modes/phi": (n, 3, nu),
+        "/modes/psi": (n, 3, nu),
+        "/inertia/c": (3,),
+        "/inertia/J": (3, 3),
+        "/inertia/C": (nu, 3),
+        "/inertia/Gamma": (nu, 3),
+        "/inertia/D": (nu, 3, 3),
+        "/inertia/E": (nu, nu, 3, 3),
+        "/inertia/g": (nu, nu, 3),
+        "/motion_stiffness/S": (N_LOAD_SETS, nu, nu),
+        "/loads/modal_forcing": (nu, N_LOAD_SETS),
+    }
+    values = {}
+    for dset, attr in _DATASETS.items():
+        if not isinstance(f[dset], h5py.Dataset):
+            raise ModelFileError(f"{path}: {dset!r} is a group, expected a dataset")
+        values[attr] = _numeric(path, f[dset], shapes[dset])
+    omega = values["omega"]
+    if np.any(omega < 0) or np.any(np.diff(omega) < 0):
+        raise ModelFileError(
+            f"{path}: dataset '/modes/omega' must be non-negative and ascending, got "
+            f"{np.array2string(omega[:8], precision=6)}; fix: rebuild the model with preprocess"
+        )
+    asymmetry = motion_stiffness_asymmetry(values["motion_stiffness"])
+    for k in np.nonzero(asymmetry > SYMMETRY_TOLERANCE)[0][:1]:
+        raise ModelFileError(
+            f"{path}: dataset '/motion_stiffness/S' set {k + 1} ({LOAD_SET_NAMES[k]}) is not "
+            f"symmetric: max|S − Sᵀ|/max|S| = {asymmetry[k]:.3g} (allowed "
+            f"{SYMMETRY_TOLERANCE:g}); the schema promises S⁽ᵏ⁾ = Φᵀ K_G⁽ᵏ⁾ Φ symmetric; fix: "
+            "rebuild the model with preprocess"
+        )
+    inertia = values["inertia"]
+    if np.max(np.abs(inertia - inertia.T)) > SYMMETRY_TOLERANCE * np.max(np.abs(inertia)):
+        raise ModelFileError(
+            f"{path}: dataset '/inertia/J' is not symmetric; fix: rebuild the model"
+        )
+    return values
+
+
+def _checked_status(path: Path, dataset) -> tuple[str, ...]:
+    """The 21 load-set status strings, refusing numbers or a wrong count."""
+    if not isinstance(dataset, h5py.Dataset) or dataset.dtype.kind not in "SOU":
+        raise ModelFileError(
+            f"{path}: dataset '/motion_stiffness/status' must hold {N_LOAD_SETS} strings; fix: "
+            "rebuild the model with preprocess"
+        )
+    raw = dataset[()]
+    if np.ndim(raw) != 1 or len(raw) != N_LOAD_SETS:
+        raise ModelFileError(
+            f"{path}: dataset '/motion_stiffness/status' has shape {np.shape(raw)}, expected "
+            f"({N_LOAD_SETS},); fix: rebuild the model with preprocess"
+        )
+    try:
+        return tuple(s.decode() if isinstance(s, bytes) else str(s) for s in raw)
+    except UnicodeDecodeError as exc:
+        raise ModelFileError(
+            f"{path}: dataset '/motion_stiffness/status' is not UTF-8 text"
+        ) from exc
+
+
 def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
     """Write ``model`` to ``path`` atomically (temporary file, then rename).
 
@@ -461,8 +660,8 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    remove_stale_temporaries(path)
+    tmp = temporary_path(path)  # NAME.<pid>-<hex>.tmp: a later run can tell it is stale
     try:
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT_NAME
@@ -473,6 +672,7 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             for dset, attr in _DATASETS.items():
                 f.create_dataset(dset, data=getattr(model, attr))
             f.create_dataset("/inertia/m", data=model.mass)
+            f.create_dataset("/modes/static_correction", data=model.static_correction_modes)
             f.create_dataset(
                 "/motion_stiffness/status",
                 data=np.array(model.load_set_status, dtype=h5py.string_dtype()),
@@ -489,27 +689,12 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             for key, value in model.metadata.items():
                 meta.attrs[key] = value
             f.flush()
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual file mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
     return path
-
-
-def _plain_attributes(node) -> dict:
-    """An HDF5 object's attributes as Python values (str for bytes, scalars unwrapped)."""
-    out = {}
-    for key, value in node.attrs.items():
-        if isinstance(value, bytes):
-            value = value.decode()
-        elif isinstance(value, np.generic):
-            value = value.item()
-        out[key] = value
-    return out
 
 
 def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
@@ -531,48 +716,97 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
         f = h5py.File(path, "r")
     except OSError as exc:
         raise ModelFileError(f"{path}: not an HDF5 file ({exc})") from exc
-    with f:
-        fmt = f.attrs.get("format")
-        if isinstance(fmt, bytes):
-            fmt = fmt.decode()
-        if fmt != FORMAT_NAME:
+    try:
+        with f:
+            return _read_open(path, f)
+    except ModelFileError:
+        raise
+    except (OSError, KeyError, ValueError, TypeError, AttributeError, UnicodeDecodeError) as exc:
+        # a damaged file (truncated, a dataset of another kind): say so, never a traceback
+        raise ModelFileError(
+            f"{path}: cannot be read as a flexbody model ({type(exc).__name__}: {exc}); fix: "
+            "rebuild the model with preprocess"
+        ) from exc
+
+
+def _plain_attributes(node) -> dict:
+    """An HDF5 object's attributes as Python values (str for bytes, scalars unwrapped)."""
+    out = {}
+    for key, value in node.attrs.items():
+        if isinstance(value, bytes):
+            value = value.decode()
+        elif isinstance(value, np.generic):
+            value = value.item()
+        out[key] = value
+    return out
+
+
+def _read_open(path: Path, f) -> FlexibleBodyModel:
+    """The model in the open HDF5 file ``f`` (see :func:`read_model`)."""
+    fmt = f.attrs.get("format")
+    if isinstance(fmt, bytes):
+        fmt = fmt.decode()
+    if fmt != FORMAT_NAME:
+        raise ModelFileError(
+            f"{path}: root attribute 'format' is {fmt!r}, expected {FORMAT_NAME!r} "
+            "(not a flexbody model file)"
+        )
+    version = f.attrs.get("format_version")
+    if isinstance(version, bytes):
+        version = version.decode()
+    major = str(version).split(".")[0]
+    if major != FORMAT_VERSION.split(".")[0]:
+        raise ModelFileError(
+            f"{path}: format_version {version!r} is not supported; this flexbody reads "
+            f"major version {FORMAT_VERSION.split('.')[0]} (rebuild the model with this "
+            "version of preprocess)"
+        )
+    for name in _REQUIRED:
+        if name not in f:
+            raise ModelFileError(f"{path}: required dataset {name!r} is missing")
+    values = _checked_datasets(path, f)
+    status = _checked_status(path, f["/motion_stiffness/status"])
+    metadata = _plain_attributes(f["/metadata"]) if "/metadata" in f else {}
+    mesh_attributes = _plain_attributes(f["/mesh"])
+    system = f.attrs.get("unit_system", "SI")
+    if isinstance(system, bytes):
+        system = system.decode()
+    mass = float(_numeric(path, f["/inertia/m"], ()))
+    static_correction = (
+        _integers(path, f["/modes/static_correction"])
+        if "/modes/static_correction" in f
+        else np.zeros(0, dtype=np.int64)
+    )
+    second_order = {}
+    if (_SECOND_ORDER_NODES in f) != (_SECOND_ORDER_MATRICES in f):
+        raise ModelFileError(
+            f"{path}: {_SECOND_ORDER_NODES!r} and {_SECOND_ORDER_MATRICES!r} come together; "
+            "one is missing (rebuild the model)"
+        )
+    if _SECOND_ORDER_NODES in f:
+        nodes = f[_SECOND_ORDER_NODES]
+        if not isinstance(nodes, h5py.Dataset) or nodes.dtype.kind not in "iu":
             raise ModelFileError(
-                f"{path}: root attribute 'format' is {fmt!r}, expected {FORMAT_NAME!r} "
-                "(not a flexbody model file)"
+                f"{path}: dataset {_SECOND_ORDER_NODES!r} must hold integer node indices; fix: "
+                "rebuild the model with preprocess"
             )
-        version = f.attrs.get("format_version")
-        if isinstance(version, bytes):
-            version = version.decode()
-        major = str(version).split(".")[0]
-        if major != FORMAT_VERSION.split(".")[0]:
+        nu = values["omega"].shape[0]
+        matrices = _numeric(
+            path, f[_SECOND_ORDER_MATRICES], (nodes.shape[0] if nodes.ndim else -1, 3, nu, nu)
+        )
+        asymmetry = motion_stiffness_asymmetry(matrices.reshape(-1, nu, nu))
+        if asymmetry.size and asymmetry.max() > SYMMETRY_TOLERANCE:
+            k = int(np.argmax(asymmetry))
             raise ModelFileError(
-                f"{path}: format_version {version!r} is not supported; this flexbody reads "
-                f"major version {FORMAT_VERSION.split('.')[0]} (rebuild the model with this "
-                "version of preprocess)"
+                f"{path}: dataset {_SECOND_ORDER_MATRICES!r} point {k // 3 + 1}, direction "
+                f"b{k % 3 + 1} is not symmetric: max|S − Sᵀ|/max|S| = {asymmetry[k]:.3g} "
+                f"(allowed {SYMMETRY_TOLERANCE:g}); S_P,e = Φᵀ K_G Φ is symmetric; fix: rebuild "
+                "the model with preprocess"
             )
-        for name in _REQUIRED:
-            if name not in f:
-                raise ModelFileError(f"{path}: required dataset {name!r} is missing")
-        values = {attr: f[dset][()] for dset, attr in _DATASETS.items()}
-        raw_status = f["/motion_stiffness/status"][()]
-        status = tuple(s.decode() if isinstance(s, bytes) else str(s) for s in raw_status)
-        metadata = _plain_attributes(f["/metadata"]) if "/metadata" in f else {}
-        mesh_attributes = _plain_attributes(f["/mesh"])
-        system = f.attrs.get("unit_system", "SI")
-        if isinstance(system, bytes):
-            system = system.decode()
-        mass = float(f["/inertia/m"][()])
-        second_order = {}
-        if (_SECOND_ORDER_NODES in f) != (_SECOND_ORDER_MATRICES in f):
-            raise ModelFileError(
-                f"{path}: {_SECOND_ORDER_NODES!r} and {_SECOND_ORDER_MATRICES!r} come together; "
-                "one is missing (rebuild the model)"
-            )
-        if _SECOND_ORDER_NODES in f:
-            second_order = {
-                "second_order_nodes": f[_SECOND_ORDER_NODES][()],
-                "second_order_matrices": f[_SECOND_ORDER_MATRICES][()],
-            }
+        second_order = {
+            "second_order_nodes": _integers(path, nodes),
+            "second_order_matrices": matrices,
+        }
     try:
         return FlexibleBodyModel(
             **values,
@@ -581,6 +815,7 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
             units=Units(str(system)),
             metadata=metadata,
             mesh_attributes=mesh_attributes,
+            static_correction_modes=static_correction,
             **second_order,
         )
     except ModelFileError as exc:

@@ -1,75 +1,205 @@
 """Command line: ``python -m preprocess SPEC.toml -o MODEL.h5``, ``... inspect FILE``,
-``... mesh-check SPEC.toml`` and ``... reference SCENE.toml -o DIR``."""
+``... mesh-check SPEC.toml`` and ``... reference SCENE.toml -o DIR``.
+
+The public ``*_command`` functions are what the umbrella ``flexbody`` command
+calls (:mod:`flexbody.cli`); each checks its output path before any work
+(:func:`dynamics.atomic.check_output_file`: never an input, never an unusable
+location).  Errors, OS errors and Ctrl-C end as one line (exit 2 / 130,
+:func:`dynamics.cli_support.run_guarded`).
+"""
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 
-from dynamics.errors import FlexbodyError
+from dynamics.cli_support import run_guarded
 
-__all__ = ["main"]
+__all__ = [
+    "auto_build_command",
+    "build_command",
+    "inspect_command",
+    "main",
+    "reference_command",
+]
 
 _SUBCOMMANDS = ("build", "inspect", "reference", "mesh-check", "mesh-convergence")
 
 
-def _build(args: argparse.Namespace) -> int:
+def _keep_ctrl_c_in_python() -> None:
+    """Give Ctrl-C back to Python after gmsh's module took it.
+
+    Importing gmsh (4.8) sets SIGINT to SIG_DFL, so Ctrl-C would kill the process
+    without a word (exit −2) until ``gmsh.finalize``.  Importing it here first and
+    restoring Python's handler makes Ctrl-C a KeyboardInterrupt as everywhere else
+    (one line, exit 130); during a gmsh call it takes effect when the call returns.
+    """
+    try:
+        import gmsh  # noqa: F401
+    except ImportError:  # no gmsh: nothing took the signal
+        return
+    if signal.getsignal(signal.SIGINT) is signal.SIG_DFL:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def build_command(
+    spec_path: str | Path,
+    output: str | Path | None = None,
+    *,
+    scene: str | Path | None = None,
+    quiet: bool = False,
+    output_points: str | Path | None = None,
+) -> int:
+    """Build the model of ``spec_path`` into ``output`` (default ``<name>.h5``); exit code.
+
+    With ``scene`` only the load sets its motion excites are computed; the output
+    points of ``output_points`` (a scene file; default ``scene``) get second-order
+    (foreshortening) matrices.
+    """
+    _keep_ctrl_c_in_python()
+    from dynamics.atomic import check_output_file
+
+    from .family import require_family
     from .pipeline import build_model
     from .report import summary_table
     from .spec import load_spec
 
-    spec = load_spec(args.spec)
-    output = args.output or f"{spec.name}.h5"
-    print(f"preprocess {args.spec} -> {output}", file=sys.stderr)
+    spec = load_spec(spec_path)
+    require_family(spec)  # a solid spec without DOLFINx: one line, before any work
+    output = Path(output or f"{spec.name}.h5")
+    check_output_file(
+        output,
+        inputs=[spec_path, spec.mesh.source, scene, output_points],
+        what="model file",
+        option="-o",
+    )
+    print(f"preprocess {spec_path} -> {output}", file=sys.stderr)
     load_sets, reason = None, ""
-    if args.scene:
+    if scene:
         from dynamics.model import LOAD_SET_NAMES
         from dynamics.pruning import active_load_sets
         from dynamics.scene import load_scene_motion
 
-        motion, duration = load_scene_motion(args.scene)
+        motion, duration = load_scene_motion(scene)
         load_sets = active_load_sets(motion, duration)
         names = [LOAD_SET_NAMES[k] for k in range(12) if load_sets[k]]
-        reason = f"A_k = 0 throughout scene {args.scene}"
-        print(
-            f"scene {args.scene} excites force sets {', '.join(names) or 'none'}", file=sys.stderr
-        )
-    points_scene = args.output_points or args.scene
-    output_points = None
+        reason = f"A_k = 0 throughout scene {scene}"
+        print(f"scene {scene} excites force sets {', '.join(names) or 'none'}", file=sys.stderr)
+    points_scene = output_points or scene
+    positions = None
     if points_scene:
         from dynamics.scene import load_scene_point_positions
 
-        output_points = load_scene_point_positions(points_scene)
+        positions = load_scene_point_positions(points_scene)
         print(
-            f"second-order matrices for the {len(output_points)} output points of {points_scene}",
+            f"second-order matrices for the {len(positions)} output points of {points_scene}",
             file=sys.stderr,
         )
     report = build_model(
         spec,
         output,
-        quiet=args.quiet,
+        quiet=quiet,
         load_sets=load_sets,
         load_set_reason=reason,
-        output_points=output_points,
+        output_points=positions,
     )
     print(summary_table(report))
     return 0
 
 
-def _inspect(args: argparse.Namespace) -> int:
+def auto_build_command(scene_path: str | Path, model_path: str | Path | None = None) -> float:
+    """``fidelity = "auto"``: choose the model for the scene, report why, build it.
+
+    Parameters
+    ----------
+    scene_path : path
+        Scene file with ``[scene] spec`` (its tolerance and motion drive the choice).
+    model_path : path, optional
+        Model file to write; default ``[scene] model``.
+
+    Returns
+    -------
+    float
+        The chosen time step (also stored as the model's ``auto_time_step``).
+    """
+    _keep_ctrl_c_in_python()
+    from dynamics.atomic import check_output_file
+    from dynamics.errors import SceneError
+    from dynamics.model import write_model
+    from dynamics.scene_file import load_scene_file
+
+    from .auto.fidelity import choose_fidelity
+    from .report import summary_table
+    from .spec import load_spec
+
+    scene = load_scene_file(scene_path)
+    if scene.spec_path is None:
+        raise SceneError(
+            f"scene file {scene.path}: [scene] spec is missing; fix: name the preprocess spec "
+            'of the model (e.g. spec = "../meshes/cantilever.toml")'
+        )
+    spec = load_spec(scene.spec_path)
+    model_path = Path(model_path or scene.model_path)
+    check_output_file(
+        model_path,
+        inputs=[scene.path, scene.spec_path, spec.mesh.source],
+        what="model file",
+        option="[scene] model",
+    )
+    print(
+        f"fidelity = auto (tolerance {scene.tolerance:g}) for {scene.path.name}:", file=sys.stderr
+    )
+    positions = np.array([p.position for p in scene.points], dtype=float).reshape(-1, 3)
+    choice = choose_fidelity(
+        spec, scene.motion, scene.duration, scene.tolerance, output_points=positions
+    )
+    for line in choice.reasons:
+        print(f"  {line}", file=sys.stderr)
+    report = choice.report  # the model built with the chosen settings
+    model = report.model
+    model.metadata["fidelity"] = "auto"
+    model.metadata["auto_time_step"] = float(choice.time_step)
+    model.metadata["auto_reasons"] = " | ".join(choice.reasons)
+    report.output = write_model(model_path, model)
+    print(summary_table(report))
+    return float(choice.time_step)
+
+
+def _build(args: argparse.Namespace) -> int:
+    return build_command(
+        args.spec,
+        args.output,
+        scene=args.scene,
+        quiet=args.quiet,
+        output_points=args.output_points,
+    )
+
+
+def inspect_command(file: str | Path) -> int:
+    """Print the unit, bounding box, volumes and faces of a geometry (CAD, script, .geo,
+    .msh or a spec's; for clamp selectors); exit code."""
+    _keep_ctrl_c_in_python()
     from .inspect_geometry import format_entities, inspect_geometry
 
-    print(format_entities(inspect_geometry(args.file)))
+    print(format_entities(inspect_geometry(file)))
     return 0
+
+
+def _inspect(args: argparse.Namespace) -> int:
+    return inspect_command(args.file)
 
 
 def _mesh_check(args: argparse.Namespace) -> int:
     from dynamics.errors import InputError
 
-    from .mesh_study import choose_mesh, resizable
+    from .auto.mesh_study import choose_mesh, resizable
+
+    _keep_ctrl_c_in_python()
     from .spec import load_spec, parameter_values
 
     if not 0 < args.tolerance < 1:
@@ -109,8 +239,10 @@ def _mesh_check(args: argparse.Namespace) -> int:
 
 
 def _mesh_convergence(args: argparse.Namespace) -> int:
-    from .mesh_study import convergence_table
+    from .auto.mesh_study import convergence_table
     from .spec import load_spec
+
+    _keep_ctrl_c_in_python()
 
     spec = load_spec(args.spec)
     cutoff = _checked_cutoff(args)
@@ -148,32 +280,43 @@ def _checked_cutoff(args: argparse.Namespace) -> float:
     if args.scene:
         from dynamics.scene import load_scene_motion
 
-        from .fidelity import mode_cutoff
+        from .auto.fidelity import mode_cutoff
 
         motion, duration = load_scene_motion(args.scene)
         cutoff, why = mode_cutoff(motion, duration)
         print(why)
         return cutoff
     if args.max_frequency_hz is not None:
-        if not args.max_frequency_hz > 0:
-            raise InputError(f"--max-frequency-hz {args.max_frequency_hz}: must be > 0")
+        if not 0 < args.max_frequency_hz < np.inf:
+            raise InputError(
+                f"--max-frequency-hz {args.max_frequency_hz}: must be a finite number > 0"
+            )
         print(f"modes checked: those below {args.max_frequency_hz:g} Hz (at least the first)")
         return 2 * np.pi * args.max_frequency_hz
     print("modes checked: the first (give --scene or --max-frequency-hz for more)")
     return 0.0
 
 
-def _reference(args: argparse.Namespace) -> int:
-    from .reference_scene import load_reference_scene, run_reference_scene, write_reference
+def reference_command(
+    scene_path: str | Path, output: str | Path, *, dt: float | None = None
+) -> int:
+    """The full-order nonlinear FE run of a scene into the folder ``output``; exit code."""
+    _keep_ctrl_c_in_python()
+    from dynamics.atomic import check_output_folder
 
-    scene = load_reference_scene(args.scene, dt=args.dt)
+    from .reference.scene import load_reference_scene, run_reference_scene, write_reference
+
+    scene = load_reference_scene(scene_path, dt=dt)
+    check_output_folder(
+        output, inputs=[scene.path, scene.spec_path], names=("results.h5", "results.csv")
+    )
     print(
         f"full-order reference: {scene.name}, mesh of {scene.spec_path}, dt {scene.dt:g}, "
         f"{scene.duration:g} long",
         file=sys.stderr,
     )
     result = run_reference_scene(scene)
-    files = write_reference(args.output, scene, result)
+    files = write_reference(output, scene, result)
     for name in scene.points:
         peak = float(np.abs(result.displacements[name]).max())
         print(
@@ -189,6 +332,10 @@ def _reference(args: argparse.Namespace) -> int:
     for path in files.values():
         print(f"  wrote {path}")
     return 0
+
+
+def _reference(args: argparse.Namespace) -> int:
+    return reference_command(args.scene, args.output, dt=args.dt)
 
 
 def _add_cutoff_arguments(parser: argparse.ArgumentParser) -> None:
@@ -271,14 +418,10 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status (2 on a user error, with a message)."""
+    """Entry point; returns the exit status (2 on a user error, 130 on Ctrl-C, with a line)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] not in _SUBCOMMANDS and not argv[0].startswith("-"):
         argv.insert(0, "build")
     args = _parser().parse_args(argv)
     warnings.filterwarnings("ignore", message="Module .* was already imported")
-    try:
-        return args.handler(args)
-    except FlexbodyError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    return run_guarded("flexbody-preprocess", lambda: args.handler(args))

@@ -433,7 +433,7 @@ def to_dolfinx(
     """
     from mpi4py import MPI
 
-    from . import fem
+    from .solid import fem
 
     comm = comm or MPI.COMM_WORLD
     stats: dict = {}

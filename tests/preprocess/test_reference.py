@@ -3,7 +3,7 @@
 Body: a 1 m × 20 mm (b2) × 40 mm (b3) steel cantilever along b1, clamped at
 x1 = 0 (meshes/cantilever.py), 10 × 2 × 2 P2 hexahedra (1575 DOFs).  The
 answers come from outside the code under test: the exact modal solution of
-the *linear* FE equations (K, M assembled here from preprocess.forms, all modes
+the *linear* FE equations (K, M assembled here from preprocess.solid.forms, all modes
 by dense scipy eigh, closed-form Duhamel integrals), the Southwell formula
 ω² = ω₀² + K Ω² with the beam-theory coefficient, and Greenhill's critical
 base acceleration ρ A a L³ / EI = 7.837.
@@ -59,15 +59,15 @@ def _spec():
 class LinearFE:
     """Linear FE model of the same mesh (B components, free DOFs), lowest modes by scipy.
 
-    K and M come from preprocess.forms (linear elasticity, consistent mass), not
+    K and M come from preprocess.solid.forms (linear elasticity, consistent mass), not
     from the code under test; eigenpairs by ARPACK shift-invert (σ = 0).
     """
 
     def __init__(self, disc, n_modes: int = 40):
         import scipy.sparse.linalg as spla
 
-        from preprocess import fem, forms
-        from preprocess.invariants import petsc_to_scipy
+        from preprocess.solid import fem, forms
+        from preprocess.solid.invariants import petsc_to_scipy
 
         k = fem.compile_form(
             forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)
@@ -119,7 +119,8 @@ class LinearFE:
 
 @pytest.fixture(scope="module")
 def disc():
-    from preprocess import fem, mesh
+    from preprocess import mesh
+    from preprocess.solid import fem
 
     spec = _spec()
     body = mesh.mesh_body(spec.mesh, spec.clamp)

@@ -36,7 +36,8 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from .spec import MeshSpec, PreprocessSpec, mesh_resolution, parameter_values
+from ..discretization import family_traits
+from ..spec import MeshSpec, PreprocessSpec, mesh_resolution, parameter_values
 
 __all__ = [
     "MESH_SAFETY",
@@ -76,7 +77,7 @@ def resizable(spec: PreprocessSpec) -> bool:
     m = spec.mesh
     if m.density_parameters or m.size_parameters or m.size is not None:
         return True
-    return m.elements_per_feature is not None and not spec.groups
+    return m.elements_per_feature is not None and family_traits(spec).resizable_by_size_alone
 
 
 @dataclass
@@ -183,20 +184,18 @@ class _MeshFamily:
     """
 
     def __init__(self, spec: PreprocessSpec):
-        from . import mesh as meshing
+        from .. import mesh as meshing
 
         self.spec = spec
         mesh = spec.mesh
         self.by_parameters = bool(mesh.density_parameters or mesh.size_parameters)
-        self.structural = bool(spec.groups)
+        traits = family_traits(spec)
+        self.structural = not traits.resizable_by_size_alone
         self.current: MeshLevel | None = None  # the level whose mesh gmsh holds
         self.base_size = mesh.size
         self.rate, self.dimension, self.elements = _error_law(spec)
         if self.structural:
-            from .structural.spec import parse_groups
-
-            self.groups = parse_groups(spec.groups, spec.materials, spec.spec_path)
-            return  # each level meshes in its own gmsh session (read_structural_mesh)
+            return  # each level meshes in its own gmsh session (preprocess.family.mesh_of)
         self.session = meshing.GmshSession()
         self.geometry = None  # the GeometryReport of the geometry gmsh holds
         self._start_session()
@@ -213,7 +212,7 @@ class _MeshFamily:
 
     def _start_session(self) -> None:
         """A fresh gmsh session; for a size-controlled spec with its geometry built."""
-        from . import mesh as meshing
+        from .. import mesh as meshing
 
         self.session.start()
         try:
@@ -265,7 +264,7 @@ class _MeshFamily:
         ``solve(n_cells)`` agrees), also solve the lowest modes below it on that mesh."""
         import gmsh
 
-        from . import mesh as meshing
+        from .. import mesh as meshing
 
         if self.structural:
             return self._structural_level(mesh_spec, scale, cutoff, solve)
@@ -316,7 +315,7 @@ class _MeshFamily:
         cannot mesh it, MeshingFailed where a script cannot build its geometry)."""
         import gmsh
 
-        from . import mesh as meshing
+        from .. import mesh as meshing
 
         if self.by_parameters:
             try:
@@ -342,21 +341,21 @@ class _MeshFamily:
         )
 
     def _structural_level(self, mesh_spec, scale, cutoff, solve) -> MeshLevel:
-        from .structural.mesh import read_structural_mesh
-        from .structural.pipeline import count_cells, frequency_solver
+        from ..family import discretize, mesh_of
 
-        structure = read_structural_mesh(mesh_spec)
-        n_cells = count_cells(structure, self.groups, self.spec.clamp.group)
+        level_spec = dataclasses.replace(self.spec, mesh=mesh_spec)
+        disc = discretize(level_spec, mesh_of(level_spec))
         size = None if self.by_parameters else float(mesh_spec.size)
-        result = MeshLevel(size, n_cells, None, float(scale), mesh_spec)
-        if cutoff is None or (solve is not None and not solve(n_cells)):
+        result = MeshLevel(size, int(disc.n_cells), None, float(scale), mesh_spec)
+        if cutoff is None or (solve is not None and not solve(disc.n_cells)):
             return result
-        result.omega = _below_cutoff(frequency_solver(self.spec, structure), cutoff)
+        result.omega = _below_cutoff(disc.frequency_probe, cutoff)
         return result
 
     def current_body(self):
-        """The mesh gmsh holds now (that of the last :meth:`level`) in DOLFINx."""
-        from . import mesh as meshing
+        """The mesh gmsh holds now (that of the last :meth:`level`) in DOLFINx, placed
+        in B and checked as a build's (:func:`preprocess.mesh.to_dolfinx`)."""
+        from .. import mesh as meshing
 
         spec = self.current.mesh if self.current is not None else self.spec.mesh
         return meshing.to_dolfinx(spec, self.spec.clamp, self.geometry, spec.order)
@@ -369,15 +368,12 @@ class MeshingFailed(InputError):
 def _lowest_modes(spec: PreprocessSpec, body, cutoff: float, count: int = 3) -> np.ndarray:
     """Frequencies below ``cutoff`` (at least the first) of a meshed body [rad/time].
 
-    ``count`` eigenvalues are solved (values only, :func:`preprocess.solver.lowest_eigenvalues`);
-    while all of them lie below the cutoff the count is doubled."""
-    from . import solver
-    from .pipeline import solid_eigenproblem
+    ``count`` eigenvalues are solved (values only, the family's
+    :meth:`~preprocess.discretization.Discretization.frequency_probe`); while all of them
+    lie below the cutoff the count is doubled."""
+    from ..family import discretize
 
-    stiffness, mass, _ = solid_eigenproblem(spec, body)
-    return _below_cutoff(
-        lambda n: np.sqrt(solver.lowest_eigenvalues(stiffness, mass, n)), cutoff, count
-    )
+    return _below_cutoff(discretize(spec, body).frequency_probe, cutoff, count)
 
 
 def _below_cutoff(lowest, cutoff: float, count: int = 3) -> np.ndarray:
@@ -401,13 +397,8 @@ def _error_law(spec: PreprocessSpec) -> tuple[float, float, str]:
     features, only some directions' counts named, beams mixed with shells): the h ratio
     of two probes is then underestimated and the error overestimated — conservative.
     """
-    if not spec.groups:
-        p = spec.mesh.order
-        return 2.0 * p, 3.0, f"P{p} solids"
-    families = {str(t.get("family", "")) for t in spec.groups.values() if isinstance(t, dict)}
-    if families & {"shell", "membrane"}:
-        return 2.0, 2.0, "DKT/CST shells"
-    return 4.0, 1.0, "Hermite beams"
+    traits = family_traits(spec)
+    return traits.error_rate, traits.dimension, traits.elements
 
 
 def richardson_coefficient(
@@ -745,9 +736,9 @@ def mesh_error_estimate(
     -------
     (error, suggested_size or None, sentence)
     """
-    from .pipeline import modal_analysis
+    from ..pipeline import modal_analysis
 
-    if spec.groups:
+    if not family_traits(spec).compares_orders:
         return (
             None,
             None,

@@ -12,34 +12,20 @@ applied) every integral is an exact quadratic form of nodal fields, because
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import scipy.sparse as sp
 
-from dynamics.model import angular_momentum_from_first_moment, cross_moment_from_second_moment
+from dynamics.model import angular_momentum_from_first_moment
 
-__all__ = ["BodyInvariants", "body_invariants", "petsc_to_scipy"]
+from ..discretization import BodyInvariants
+
+__all__ = ["body_invariants", "petsc_to_scipy"]
 
 
 def petsc_to_scipy(matrix) -> sp.csr_matrix:
     """A (serial) PETSc AIJ matrix as a SciPy CSR matrix."""
     indptr, indices, values = matrix.getValuesCSR()
     return sp.csr_matrix((values, indices, indptr), shape=matrix.getSize())
-
-
-@dataclass
-class BodyInvariants:
-    """Rigid and modal inertia invariants (shapes as in dynamics.model)."""
-
-    mass: float
-    first_moment: np.ndarray
-    inertia: np.ndarray
-    modal_momentum: np.ndarray
-    modal_angular_momentum: np.ndarray
-    modal_first_moment: np.ndarray
-    modal_second_moment: np.ndarray
-    modal_cross_moment: np.ndarray
 
 
 def body_invariants(
@@ -63,7 +49,6 @@ def body_invariants(
     mass = float(ones @ m_ones)
     first_moment = x.T @ m_ones
     second = x.T @ m_x  # ∫ x_a x_b dm
-    inertia = np.trace(second) * np.eye(3) - second
     nu = mode_shapes.shape[2]
     # C_j[a] = 1ᵀ M φ_j,a ; D_j[a, b] = x_bᵀ M φ_j,a
     modal_momentum = np.einsum("n,nak->ka", m_ones, mode_shapes)
@@ -72,13 +57,13 @@ def body_invariants(
     m_phi = (ms @ flat).reshape(x.shape[0], 3, nu)
     modal_second_moment = np.einsum("naj,nbk->jkab", mode_shapes, m_phi)
     modal_angular_momentum = angular_momentum_from_first_moment(modal_first_moment)
-    return BodyInvariants(
+    return BodyInvariants.from_integrals(
         mass=mass,
         first_moment=first_moment,
-        inertia=0.5 * (inertia + inertia.T),
+        second_moment=second,
+        rotary_inertia=np.zeros((3, 3)),
         modal_momentum=modal_momentum,
         modal_angular_momentum=modal_angular_momentum,
         modal_first_moment=modal_first_moment,
         modal_second_moment=modal_second_moment,
-        modal_cross_moment=cross_moment_from_second_moment(modal_second_moment),
     )
