@@ -73,7 +73,7 @@ def test_fused_halves_have_the_frequencies_of_one_box(parts, capsys):
     body = mesh_body(spec.mesh, spec.clamp)
     assert "fused 2 solids into 2 bonded ones" in capsys.readouterr().err
     # conformal: one connected mesh (the halves share the nodes of x = L/2)
-    from preprocess.fem import connected_cell_components
+    from preprocess.solid.fem import connected_cell_components
 
     assert np.max(connected_cell_components(body.mesh)) == 0
 
