@@ -99,8 +99,9 @@ def static_path(spec_obj, model, ratios) -> list[dict]:
     from dynamics import equations as eqs
     from dynamics.motion import FrameState
     from dynamics.validity import max_nodal_deflection
-    from preprocess import fem, mesh
+    from preprocess import mesh
     from preprocess.reference import NewtonConvergenceError, static_equilibrium
+    from preprocess.solid import fem
 
     body = mesh.mesh_body(spec_obj.mesh, spec_obj.clamp)
     disc = fem.discretize_solid(body, spec_obj.materials, spec_obj.clamp.group, spec_obj.mesh.order)

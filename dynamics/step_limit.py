@@ -74,9 +74,7 @@ def period_error(omega_dt: float, rho_inf: float = 0.9) -> float:
 
 def vibration_modes(model: FlexibleBodyModel) -> np.ndarray:
     """0-based indices of the model's vibration modes (not static-correction vectors)."""
-    listed = str(model.metadata.get("static_correction_modes", "")).split(",")
-    static = {int(s) - 1 for s in listed if s.strip().isdigit()}
-    return np.array([i for i in range(model.n_modes) if i not in static], dtype=int)
+    return np.setdiff1d(np.arange(model.n_modes), model.static_correction_modes)
 
 
 def peak_spin_rate(motion, duration: float, n_samples: int = 2001) -> float:

@@ -84,7 +84,7 @@ def test_campbell_crossing_warning_on_the_shipped_spinup(models, capsys) -> None
         ("conventional", validity.STATUS_WARNING),
     ]
     # the run prints it and exits 0: only the comparison theory diverges
-    code = main(["run", str(scene.path), "-o", str(folder / "run"), "--dt", "5e-4"])
+    code = main(["run", str(scene.path), "-o", str(folder / "run"), "--dt", "5e-4", "--force"])
     out = capsys.readouterr().out
     assert code == 0
     assert "campbell [conventional]: WARNING: the scene passes a Campbell zero crossing" in out
