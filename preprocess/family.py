@@ -46,8 +46,9 @@ def require_family(spec: PreprocessSpec) -> None:
         raise
 
 
-def mesh_of(spec: PreprocessSpec):
-    """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody`` or a ``StructuralMesh``)."""
+def mesh_of(spec: PreprocessSpec, *, progress: bool = False):
+    """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody`` or a ``StructuralMesh``);
+    ``progress``: a solid's unit, bounding box and meshing progress on stderr."""
     if uses_structural_families(spec):
         from .structural.mesh import read_structural_mesh
 
@@ -55,7 +56,7 @@ def mesh_of(spec: PreprocessSpec):
     try:
         from . import mesh
 
-        return mesh.mesh_body(spec.mesh, spec.clamp)
+        return mesh.mesh_body(spec.mesh, spec.clamp, progress=progress)
     except ImportError as exc:
         if _missing_solid_stack(exc):
             raise _refuse_solid(spec, exc) from None
