@@ -115,6 +115,8 @@ def build_model(
     with timer.stage("mesh"):
         if body is None and discretization is None:
             body = family.mesh_of(spec, progress=not quiet)
+        elif body is None:
+            body = getattr(discretization, "body", None)  # a solid's mesh, for /mesh
     with timer.stage("assemble K, M"):
         disc = discretization or family.discretize(
             spec,
