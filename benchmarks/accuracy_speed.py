@@ -338,6 +338,7 @@ def criterion_runs(
     if cheapest is not None:
         refinement = confirming_refinement(runs, cheapest, list(scene.meshes))
     totals: dict[str, list[float]] = {"cheapest": [], "refinement": []}
+    errors: dict[str, float] = {}  # of the manual runs as built now, against the truth
     best_auto: dict[str, dict] = {}
     for i in range(repeat):
         log(f"  criterion pass {i + 1}/{repeat}: manual, refinement, auto ...")
@@ -345,6 +346,7 @@ def criterion_runs(
             if run is not None:
                 m = time_manual(scene, run)
                 totals[name].append(m["preprocess_s"] + m["simulate_s"])
+                errors[name] = common.peak_relative_error(m["t"], m["u"], t_ref, u_ref)
         for level, kwargs in scene.meshes.items():
             a = _auto(scene, kwargs, level, t_ref, u_ref, same_mesh.get(level))
             a["total_s"] = a["preprocess_s"] + a["simulate_s"]
@@ -359,7 +361,7 @@ def criterion_runs(
                     k: run[k]
                     for k in ("mesh", "n_vibration_modes", "static_correction", "steps_per_period")
                 }
-                | {"error": run["error"], "label": _label(run)}
+                | {"error": errors[name], "first_run_error": run["error"], "label": _label(run)}
                 | _stats(totals[name])
             )
     autos = []
@@ -897,7 +899,7 @@ def write_markdown(
     ``--auto-only`` pass that measured auto and the cost criterion again, if any)."""
     command = [" ".join([COMMAND, *argv]).strip()]
     if rerun is not None:
-        command.append(" ".join([COMMAND, *rerun["argv"]]).strip())
+        command += [f"{COMMAND} {c}".strip() for c in rerun["commands"]]
     lines = [
         "# Accuracy against wall time (DESIGN.md §6.5, issue 5)",
         "",
@@ -914,9 +916,10 @@ def write_markdown(
         f"Machine: {common.machine_line()} (2 cores shared with other work, so wall times",
         f"carry ±30 % noise). Whole run: {wall / 60:.1f} min"
         + (
-            f"; the `--auto-only` pass (auto and the cost criterion measured again with the "
-            f"current auto code, against the truth and manual runs stored by the first): "
-            f"{rerun['wall_time_s'] / 60:.1f} min."
+            f"; the `--auto-only` passes (auto and the cost criterion — the cheapest manual "
+            "setting and its refinement built and timed again — measured with the current "
+            "code against the truth stored by the first; the other manual and full-order "
+            f"rows are the first run's): {rerun['wall_time_s'] / 60:.1f} min."
             if rerun
             else "."
         )
@@ -1085,11 +1088,17 @@ def rerun_auto(out: Path, keys: list[str], repeat: int, argv: list[str]) -> dict
         )
         res["runs"] = runs + autos
         _mark_pareto(res["runs"])
+        res["auto_rerun"] = {
+            "argv": ["--auto-only", *[a for a in argv if a != "--auto-only"]],
+            "wall_time_s": time.perf_counter() - start,
+            "machine": common.machine_line(),
+        }
+        start = time.perf_counter()
+    passes = [r["auto_rerun"] for r in data["scenes"] if "auto_rerun" in r]
     data["auto_rerun"] = {
-        "argv": ["--auto-only", *[a for a in argv if a != "--auto-only"]],
-        "truth_only": truth_only,
-        "wall_time_s": time.perf_counter() - start,
-        "machine": common.machine_line(),
+        "commands": list(dict.fromkeys(" ".join(p["argv"]) for p in passes)),
+        "truth_only": truth_only and data.get("auto_rerun", {}).get("truth_only", True),
+        "wall_time_s": sum(p["wall_time_s"] for p in passes),
     }
     return data
 
