@@ -899,6 +899,9 @@ def write_markdown(
     ``--auto-only`` pass that measured auto and the cost criterion again, if any)."""
     command = [" ".join([COMMAND, *argv]).strip()]
     if rerun is not None:
+        if rerun.get("truth_only"):
+            scenes_run = [r["key"] for r in results if "auto_rerun" in r]
+            command += [f"{COMMAND} --truth-only --scenes {k}" for k in scenes_run]
         command += [f"{COMMAND} {c}".strip() for c in rerun["commands"]]
     lines = [
         "# Accuracy against wall time (DESIGN.md §6.5, issue 5)",
@@ -948,7 +951,9 @@ def write_markdown(
         "",
         f'**`fidelity = "auto"`** (issue 7, tolerance {AUTO_TOLERANCE:.0%}) is timed from the',
         "spec to the finished simulation: its preprocessing is the whole `choose_fidelity` call",
-        "(motion sampling, the mesh study, the one model build). Auto chooses the mesh itself",
+        "(motion sampling, the mesh study, the model build and the stiffened-truncation",
+        "check's larger basis, both on the discretization the study made or the build's own,",
+        "sharing its factorization and eigen-solve). Auto chooses the mesh itself",
         "(`preprocess.auto.mesh_study`): for the plate's `[mesh] size` gmsh remeshes the CAD, for",
         "the cantilever's structured script the `[mesh] density_parameters` (its element",
         "counts) are scaled together. Modes on two probe meshes give a Richardson estimate",
