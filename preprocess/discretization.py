@@ -190,9 +190,12 @@ class Discretization(Protocol):
     def momentum_rows(self) -> np.ndarray:
         """(3, n_dofs): ``rows @ φ = ∫ φ dm``."""
 
-    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+    def eigenpairs(
+        self, count: int, progress: Callable | None = None, note: Callable | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The ``count`` lowest (λ, vectors), λ ascending, vectors (n_dofs, count)
-        M-orthonormal (Rayleigh–Ritz refined)."""
+        M-orthonormal (Rayleigh–Ritz refined); ``progress(converged, count)`` as pairs
+        converge, ``note(text)`` for facts worth printing (the memory estimate)."""
 
     def frequency_probe(self, count: int) -> np.ndarray:
         """The ``count`` lowest ω [rad/time], values only (mesh studies)."""

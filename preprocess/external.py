@@ -452,9 +452,13 @@ class ExternalFamily:
         """(3, n_free): ``rows @ φ = ∫ φ dm``."""
         return -self._loads[:, :3].T
 
-    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
-        """The lowest pairs on the one SuperLU factorization (:mod:`.structural.modes`)."""
-        return sparse_eigenpairs(self._factor, self._m, count)
+    def eigenpairs(self, count: int, progress=None, note=None) -> tuple[np.ndarray, np.ndarray]:
+        """The lowest pairs on the one SuperLU factorization (:mod:`.structural.modes`);
+        ``progress`` is told when the solve ends, ``note`` is unused."""
+        pairs = sparse_eigenpairs(self._factor, self._m, count)
+        if progress:
+            progress(pairs[0].size, count)
+        return pairs
 
     def frequency_probe(self, count: int) -> np.ndarray:
         """The ``count`` lowest ω, values only."""

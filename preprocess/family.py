@@ -11,7 +11,7 @@ from dynamics.errors import InputError
 from .discretization import SOLID_INSTALL_HINT, Discretization, uses_structural_families
 from .spec import PreprocessSpec
 
-__all__ = ["discretize", "mesh_of", "require_family"]
+__all__ = ["discretize", "mesh_of", "mesh_size", "require_family"]
 
 _SOLID_MODULES = ("dolfinx", "petsc4py", "slepc4py", "ufl", "basix", "ffcx", "mpi4py")
 
@@ -60,6 +60,16 @@ def mesh_of(spec: PreprocessSpec):
         if _missing_solid_stack(exc):
             raise _refuse_solid(spec, exc) from None
         raise
+
+
+def mesh_size(spec: PreprocessSpec, body) -> tuple[int, int, int] | None:
+    """(DOFs, elements, nodes) of a solid body's mesh, known right after meshing (before
+    assembly); None for structures (their DOFs are counted when they are discretized)."""
+    if uses_structural_families(spec):
+        return None
+    from .solid import fem
+
+    return fem.mesh_size(body.mesh, spec.mesh.order)
 
 
 def discretize(spec: PreprocessSpec, body=None, **solid_options) -> Discretization:

@@ -128,7 +128,7 @@ def _refuse_impossible_count(disc: Discretization, spec: ModesSpec) -> None:
         )
 
 
-def compute_modes(disc: Discretization, spec: ModesSpec) -> ModalBasis:
+def compute_modes(disc: Discretization, spec: ModesSpec, timer=None) -> ModalBasis:
     """Solve for the modes the spec asks for on any family.
 
     Parameters
@@ -136,6 +136,8 @@ def compute_modes(disc: Discretization, spec: ModesSpec) -> ModalBasis:
     disc : Discretization
     spec : ModesSpec
         A mode count, or all modes below ``max_frequency_hz``.
+    timer : preprocess.progress.StageTimer, optional
+        Shows the converged pairs of each request and the memory estimate.
 
     Raises
     ------
@@ -149,7 +151,14 @@ def compute_modes(disc: Discretization, spec: ModesSpec) -> ModalBasis:
     n_request = min((spec.count + 4) if spec.count is not None else 12, n_free)
     omega_max = None if spec.max_frequency_hz is None else 2 * np.pi * spec.max_frequency_hz
     while True:
-        lam, vecs = disc.eigenpairs(n_request)
+        if timer is None:
+            lam, vecs = disc.eigenpairs(n_request)
+        else:
+            lam, vecs = disc.eigenpairs(
+                n_request,
+                progress=lambda i, n: timer.item("modes", i, n, " pairs"),
+                note=timer.note,
+            )
         if lam.size and (lam[0] <= 0 or not np.all(np.isfinite(lam))):
             raise InputError(
                 f"the lowest eigenvalue is {lam[0]:.3e} (not positive): the body has a "

@@ -53,6 +53,9 @@ class PipelineReport:
     truncation_errors : dict of str to float
         Relative energy-norm error of the modal representation of each solved
         load set's static response (:mod:`preprocess.truncation`).
+    modes_details : dict of str to float
+        Parts of the modes stage [s] where the family times them (solids: ``"factorize
+        K"``, ``"Krylov-Schur iterations"`` of the last request).
     """
 
     model: FlexibleBodyModel
@@ -62,6 +65,7 @@ class PipelineReport:
     n_cells: int
     checks: dict[str, float] = field(default_factory=dict)
     truncation_errors: dict[str, float] = field(default_factory=dict)
+    modes_details: dict[str, float] = field(default_factory=dict)
 
 
 def build_model(
@@ -110,6 +114,9 @@ def build_model(
     with timer.stage("mesh"):
         if body is None:
             body = family.mesh_of(spec)
+    size = family.mesh_size(spec, body)
+    if size is not None:
+        timer.note(f"mesh: {size[1]} elements, {size[0]} DOFs ({size[2]} nodes × 3)")
     with timer.stage("assemble K, M"):
         disc = family.discretize(
             spec,
@@ -165,9 +172,11 @@ def build_discretization(
     """
     timer = timer or StageTimer(quiet=True)
     t0 = time.perf_counter() if started is None else started
+    timer.note(f"{disc.n_cells} elements, {disc.n_free} free DOFs: {disc.clamp_summary}")
     unit_loads = disc.unit_loads()  # (N, 21)
     with timer.stage("modes"):
-        basis = modal.compute_modes(disc, modes_spec)
+        basis = modal.compute_modes(disc, modes_spec, timer)
+    modes_details = dict(getattr(disc, "solver_timings", {}))
     zero_sets = dict(disc.exact_zero_sets)
     unavailable = dict(disc.unavailable_sets)
     possible = np.array([k not in zero_sets and k not in unavailable for k in range(N_LOAD_SETS)])
@@ -248,6 +257,8 @@ def build_discretization(
         meta[f"truncation_error_{name}"] = err
     for name, seconds in timer.timings.items():
         meta[f"time_{name.split(' ')[0].replace(',', '')}_s"] = round(seconds, 4)
+    for name, seconds in modes_details.items():
+        meta[f"time_modes_{name.split(' ')[0].lower()}_s"] = round(seconds, 4)
     model = assemble_model(
         node_coordinates=disc.node_coordinates,
         omega=omega,
@@ -276,6 +287,7 @@ def build_discretization(
         int(disc.n_cells),
         checks,
         truncation_errors,
+        modes_details,
     )
 
 

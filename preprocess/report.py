@@ -45,6 +45,9 @@ def summary_table(report: PipelineReport) -> str:
     for name, seconds in report.timings.items():
         lines.append(f"  {name:<28s} {seconds:8.2f} s")
         total += seconds
+        if name == "modes":
+            for part, part_seconds in report.modes_details.items():
+                lines.append(f"    {part:<26s} {part_seconds:8.2f} s")
     lines.append(f"  {'total':<28s} {total:8.2f} s")
     if report.truncation_errors:
         lines.append(

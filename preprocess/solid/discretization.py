@@ -73,6 +73,8 @@ class SolidFamily:
         self.stiffness = fem.assemble(k_form, [self.fe.clamp_bc], diagonal=1.0)
         self.mass = fem.assemble(self._m_form, [self.fe.clamp_bc], diagonal=0.0)
         self._static_solver: solver.StaticSolver | None = None
+        #: Wall times of the last eigen-solve's sub-stages [s] (factorization, iterations).
+        self.solver_timings: dict[str, float] = {}
         self._unit_loads: np.ndarray | None = None
         n_nodes = self.fe.n_nodes
         self.node_coordinates = self.fe.node_coordinates
@@ -128,13 +130,21 @@ class SolidFamily:
         return -self.unit_loads()[:, :3].T
 
     # ------------------------------------------------------------ eigenpairs
-    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+    def eigenpairs(
+        self, count: int, progress: Callable | None = None, note: Callable | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The lowest (λ, M-orthonormal vectors) SLEPc converged for ``count`` wanted
-        (possibly fewer); keeps the shift-invert factorization for the static solves."""
+        (possibly fewer); keeps the shift-invert factorization for the static solves.
+        ``progress(converged, wanted)`` follows the iterations, ``note`` gets the memory
+        estimate made before factorizing."""
+        if self._static_solver is not None:  # a larger request: free the old factors first
+            self._static_solver.ksp.destroy()
+            self._static_solver = None
         sol = solver.solve_generalized_eigenproblem(
-            self.stiffness, self.mass, count, require_all=False
+            self.stiffness, self.mass, count, require_all=False, progress=progress, note=note
         )
         self._static_solver = sol.static_solver
+        self.solver_timings = dict(sol.timings)
         return _rayleigh_ritz(self.stiffness_times, self.mass_times, sol.vectors)
 
     def frequency_probe(self, count: int) -> np.ndarray:

@@ -28,12 +28,23 @@ __all__ = [
     "compile_form",
     "connected_cell_components",
     "QuadratureEvaluator",
+    "mesh_size",
 ]
 
 
 def mesh_from_gmsh(model, comm):
     """DOLFINx mesh, cell tags and facet tags from the gmsh model on rank 0."""
     return gmshio.model_to_mesh(model, comm, 0, gdim=3)
+
+
+def mesh_size(mesh, order: int) -> tuple[int, int, int]:
+    """(DOFs, cells, nodes) of the vector Lagrange space of ``order`` on ``mesh``, over
+    all ranks (3 DOFs per node, clamp included)."""
+    scalar = dolfinx.fem.FunctionSpace(mesh, ("Lagrange", order))
+    index_map = scalar.dofmap.index_map
+    n_nodes = int(index_map.size_global * scalar.dofmap.index_map_bs)
+    n_cells = int(mesh.topology.index_map(mesh.topology.dim).size_global)
+    return 3 * n_nodes, n_cells, n_nodes
 
 
 def compile_form(expr):

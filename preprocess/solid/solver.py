@@ -7,13 +7,17 @@ solve of the unit load sets.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 from petsc4py import PETSc
 from slepc4py import SLEPc
 
 from dynamics.errors import InputError
+
+from . import memory
 
 __all__ = [
     "EigenSolution",
@@ -108,15 +112,21 @@ class EigenSolution:
         Eigenvectors (not yet normalized).
     static_solver : StaticSolver
         The shift-invert factorization of K, for reuse.
+    timings : dict of str to float
+        ``"factorize K"`` (SLEPc's set-up: MUMPS analysis and LU) and
+        ``"Krylov-Schur iterations"`` [s].
     """
 
     eigenvalues: np.ndarray
     vectors: np.ndarray
     static_solver: StaticSolver
+    timings: dict[str, float] = field(default_factory=dict)
 
 
-def factorize(stiffness: PETSc.Mat) -> StaticSolver:
-    """A :class:`StaticSolver` on a fresh MUMPS LU factorization of K."""
+def factorize(stiffness: PETSc.Mat, *, note: Callable[[str], None] | None = None) -> StaticSolver:
+    """A :class:`StaticSolver` on a fresh MUMPS LU factorization of K (memory checked
+    first, :func:`preprocess.solid.memory.check_factorization_memory`)."""
+    memory.check_factorization_memory(stiffness, 0, note=note)
     ksp = PETSc.KSP().create(stiffness.getComm())
     ksp.setOperators(stiffness)
     ksp.setType(PETSc.KSP.Type.PREONLY)
@@ -127,12 +137,33 @@ def factorize(stiffness: PETSc.Mat) -> StaticSolver:
     return StaticSolver(ksp, stiffness)
 
 
-def _shift_invert_solve(stiffness, mass, nev: int, ncv: int, tolerance, max_iterations):
-    """Run SLEPc's Krylov–Schur with shift-invert at σ = 0 (MUMPS LU); (EPS, its KSP)."""
+def _shift_invert_solve(
+    stiffness,
+    mass,
+    nev: int,
+    ncv: int,
+    tolerance,
+    max_iterations,
+    *,
+    progress: Callable[[int, int], None] | None = None,
+    note: Callable[[str], None] | None = None,
+    timings: dict | None = None,
+):
+    """Run SLEPc's Krylov–Schur with shift-invert at σ = 0 (MUMPS LU); (EPS, its KSP).
+
+    The memory of the factorization is checked first; ``progress(converged, nev)``
+    follows the iterations; ``timings`` receives the set-up (factorization) and
+    iteration times [s].
+    """
+    ncv = max(2 * nev + 1, ncv)
+    start = time.perf_counter()
+    memory.check_factorization_memory(stiffness, ncv, note=note)
+    if timings is not None:
+        timings["memory estimate (MUMPS analysis)"] = time.perf_counter() - start
     eps = SLEPc.EPS().create(stiffness.getComm())
     eps.setOperators(stiffness, mass)
     eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
-    eps.setDimensions(nev=nev, ncv=max(2 * nev + 1, ncv))
+    eps.setDimensions(nev=nev, ncv=ncv)
     eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
     eps.setTarget(0.0)
     eps.setTolerances(tolerance, max_iterations)
@@ -148,8 +179,16 @@ def _shift_invert_solve(stiffness, mass, nev: int, ncv: int, tolerance, max_iter
     opts = PETSc.Options()
     opts["mat_mumps_icntl_24"] = 0
     eps.setFromOptions()
+    if progress:
+        eps.setMonitor(lambda _eps, _its, nconv, *_: progress(min(int(nconv), nev), nev))
     try:
+        start = time.perf_counter()
+        eps.setUp()  # ST set-up: the MUMPS factorization of K
+        factorized = time.perf_counter()
         eps.solve()
+        if timings is not None:
+            timings["factorize K"] = factorized - start
+            timings["Krylov-Schur iterations"] = time.perf_counter() - factorized
     except PETSc.Error as exc:
         raise InputError(
             "the eigen-solve failed while factorizing the stiffness matrix: K is singular. "
@@ -193,6 +232,8 @@ def solve_generalized_eigenproblem(
     tolerance: float = 1e-10,
     max_iterations: int = 500,
     require_all: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> EigenSolution:
     """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS LU).
 
@@ -206,6 +247,10 @@ def solve_generalized_eigenproblem(
     require_all : bool
         Refuse when SLEPc converges fewer pairs than wanted (False: return those it
         converged, at least one; the caller words the refusal).
+    progress : callable, optional
+        ``progress(converged, wanted)`` after each Krylov–Schur restart.
+    note : callable, optional
+        Receives the memory estimate as a line of text.
 
     Raises
     ------
@@ -213,8 +258,17 @@ def solve_generalized_eigenproblem(
         If K is singular (no or insufficient clamp) or SLEPc converges fewer
         pairs than asked.
     """
+    timings: dict[str, float] = {}
     eps, ksp = _shift_invert_solve(
-        stiffness, mass, n_eigenpairs, n_eigenpairs + 20, tolerance, max_iterations
+        stiffness,
+        mass,
+        n_eigenpairs,
+        n_eigenpairs + 20,
+        tolerance,
+        max_iterations,
+        progress=progress,
+        note=note,
+        timings=timings,
     )
     nconv = eps.getConverged()
     if nconv < n_eigenpairs and (require_all or nconv == 0):
@@ -236,4 +290,4 @@ def solve_generalized_eigenproblem(
             "freedom; check the clamp group"
         )
     vecs = np.column_stack([vectors[i] for i in order])
-    return EigenSolution(values, vecs, StaticSolver(ksp, stiffness))
+    return EigenSolution(values, vecs, StaticSolver(ksp, stiffness), timings)

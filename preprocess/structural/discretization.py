@@ -262,12 +262,18 @@ class StructuralFamily:
         return -loads.unit_load_vectors(self.system)[self.system.free_dofs, :3].T
 
     # ------------------------------------------------------------ eigenpairs
-    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+    def eigenpairs(
+        self, count: int, progress: Callable | None = None, note: Callable | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The lowest (λ, M-orthonormal vectors): a dense solve of ``M φ = μ K φ`` for
         small systems (their M may be singular), else ARPACK shift-invert on the one
         factorization, Rayleigh–Ritz refined.  Directions without mass are no modes,
-        so fewer than ``count`` pairs may come back."""
-        return modes.sparse_eigenpairs(self._factor, self._m, count)
+        so fewer than ``count`` pairs may come back.  ``progress`` is told when the
+        solve ends (ARPACK reports no intermediate count); ``note`` is unused."""
+        pairs = modes.sparse_eigenpairs(self._factor, self._m, count)
+        if progress:
+            progress(pairs[0].size, count)
+        return pairs
 
     def frequency_probe(self, count: int) -> np.ndarray:
         """The ``count`` lowest ω [rad/time], values only (mesh studies)."""
