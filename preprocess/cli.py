@@ -64,7 +64,7 @@ def build_command(
     _keep_ctrl_c_in_python()
     from dynamics.atomic import check_output_file
 
-    from .family import require_family
+    from .family import mpi_world_rank, require_family
     from .pipeline import build_model
     from .report import summary_table
     from .spec import load_spec
@@ -78,7 +78,9 @@ def build_command(
         what="model file",
         option="-o",
     )
-    print(f"preprocess {spec_path} -> {output}", file=sys.stderr)
+    root = mpi_world_rank() == 0  # under mpirun, rank 0 speaks
+    if root:
+        print(f"preprocess {spec_path} -> {output}", file=sys.stderr)
     load_sets, reason = None, ""
     if scene:
         from dynamics.model import LOAD_SET_NAMES
@@ -108,7 +110,8 @@ def build_command(
         load_set_reason=reason,
         output_points=positions,
     )
-    print(summary_table(report))
+    if root:
+        print(summary_table(report))
     return 0
 
 
@@ -421,4 +424,25 @@ def main(argv: list[str] | None = None) -> int:
         argv.insert(0, "build")
     args = _parser().parse_args(argv)
     warnings.filterwarnings("ignore", message="Module .* was already imported")
-    return run_guarded("flexbody-preprocess", lambda: args.handler(args))
+    try:
+        code = run_guarded("flexbody-preprocess", lambda: args.handler(args))
+    except BaseException:
+        _abort_other_ranks(1, print_traceback=True)
+        raise
+    if code:
+        _abort_other_ranks(code)
+    return code
+
+
+def _abort_other_ranks(code: int, *, print_traceback: bool = False) -> None:
+    """Under ``mpirun`` with several ranks, a failure on one rank (already reported)
+    ends the whole job instead of leaving the others waiting in a collective call."""
+    mpi = sys.modules.get("mpi4py.MPI")
+    if mpi is None or mpi.COMM_WORLD.size == 1:
+        return
+    if print_traceback:
+        import traceback
+
+        traceback.print_exc()
+    sys.stderr.flush()
+    mpi.COMM_WORLD.Abort(code)

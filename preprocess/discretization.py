@@ -31,6 +31,9 @@ __all__ = [
     "INVARIANT_FIELDS",
     "SOLID_INSTALL_HINT",
     "family_traits",
+    "gather_rows",
+    "rank_count",
+    "reduce_over_ranks",
     "uses_structural_families",
 ]
 
@@ -238,3 +241,24 @@ def family_traits(spec: PreprocessSpec) -> FamilyTraits:
     if families & {"shell", "membrane"}:
         return FamilyTraits("structural", 2.0, 2.0, "DKT/CST shells", True, False, False)
     return FamilyTraits("structural", 4.0, 1.0, "Hermite beams", True, False, False)
+
+
+def rank_count(disc) -> int:
+    """MPI ranks a discretization is distributed over (1 for the serial families)."""
+    return int(getattr(disc, "n_ranks", 1))
+
+
+def reduce_over_ranks(disc, array: np.ndarray, op: str = "sum") -> np.ndarray:
+    """Sum (``op="max"``: maximum) over ranks of each rank's share of ``array`` — a
+    product over DOFs of a distributed discretization; the array itself when serial."""
+    if rank_count(disc) == 1:
+        return np.asarray(array)
+    return disc.allreduce(array, op)
+
+
+def gather_rows(disc, array: np.ndarray) -> np.ndarray:
+    """The rows (nodes or DOFs) of every rank, stacked in rank order; the array itself
+    when serial."""
+    if rank_count(disc) == 1:
+        return np.asarray(array)
+    return disc.gather_rows(array)

@@ -6,12 +6,25 @@ on a machine without DOLFINx).
 
 from __future__ import annotations
 
+import os
+
 from dynamics.errors import InputError
 
 from .discretization import SOLID_INSTALL_HINT, Discretization, uses_structural_families
 from .spec import PreprocessSpec
 
-__all__ = ["discretize", "mesh_of", "mesh_size", "require_family"]
+__all__ = [
+    "discretize",
+    "mesh_of",
+    "mesh_size",
+    "mpi_world_rank",
+    "mpi_world_size",
+    "require_family",
+]
+
+#: Environment variables in which MPI launchers (Open MPI, MPICH/Hydra, Slurm) pass the
+#: rank count: read without importing mpi4py, which structural machines may lack.
+_WORLD_SIZE_VARIABLES = ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "SLURM_NTASKS")
 
 _SOLID_MODULES = ("dolfinx", "petsc4py", "slepc4py", "ufl", "basix", "ffcx", "mpi4py")
 
@@ -27,15 +40,41 @@ def _refuse_solid(spec: PreprocessSpec, exc: ImportError) -> InputError:
     )
 
 
+def mpi_world_size() -> int:
+    """Ranks of the MPI job this process belongs to (1 outside ``mpirun``)."""
+    for name in _WORLD_SIZE_VARIABLES:
+        value = os.environ.get(name, "")
+        if value.isdigit() and int(value) > 0:
+            return int(value)
+    return 1
+
+
+def mpi_world_rank() -> int:
+    """This process's rank in its MPI job (0 outside ``mpirun``)."""
+    for name in ("OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK", "SLURM_PROCID"):
+        value = os.environ.get(name, "")
+        if value.isdigit():
+            return int(value)
+    return 0
+
+
 def require_family(spec: PreprocessSpec) -> None:
     """Refuse, before any work, a spec whose family cannot be imported on this machine.
 
     Raises
     ------
     InputError
-        One line saying what to install (a solid spec without DOLFINx/PETSc/SLEPc).
+        One line saying what to install (a solid spec without DOLFINx/PETSc/SLEPc);
+        a structural spec under ``mpirun`` with more than one rank (they are serial).
     """
     if uses_structural_families(spec):
+        ranks = mpi_world_size()
+        if ranks > 1:
+            raise InputError(
+                f"{spec.spec_path or 'this spec'} uses beams, shells, membranes or lumped "
+                f"masses, which build on one rank only (this run has {ranks}): run it "
+                "without mpirun (these models are small; solid specs run on several ranks)"
+            )
         return
     try:
         from . import mesh  # noqa: F401  (gmsh)

@@ -20,7 +20,7 @@ import numpy as np
 
 from dynamics.errors import InputError
 
-from .discretization import Discretization
+from .discretization import Discretization, rank_count, reduce_over_ranks
 from .spec import ModesSpec
 
 __all__ = [
@@ -65,17 +65,21 @@ def cluster_slices(omega: np.ndarray, tol: float = CLUSTER_TOLERANCE) -> list[sl
     return groups
 
 
-def _align_cluster(vectors: np.ndarray, component_sums: np.ndarray) -> np.ndarray:
+def _align_cluster(
+    vectors: np.ndarray, component_sums: np.ndarray, scale: float | None = None
+) -> np.ndarray:
     """Rotate a cluster's modes so their momenta align with body axes.
 
     ``component_sums`` is the (p, 3) matrix of ∫ φ_j dm; the orthogonal polar
-    factor of its restriction to the p dominant axes is the rotation.
+    factor of its restriction to the p dominant axes is the rotation.  ``scale`` is
+    the largest |entry| of ``vectors`` (over all ranks where distributed).
     """
     p = vectors.shape[1]
     if p == 1 or p > 3:
         return vectors
     strength = np.linalg.norm(component_sums, axis=0)
-    if strength.max() <= 1e-8 * max(np.abs(vectors).max(), 1e-300):
+    scale = np.abs(vectors).max() if scale is None else scale
+    if strength.max() <= 1e-8 * max(scale, 1e-300):
         return vectors
     axes = np.argsort(strength)[::-1][:p]
     b = component_sums[:, axes]  # (p, p): mode j, axis i
@@ -84,7 +88,29 @@ def _align_cluster(vectors: np.ndarray, component_sums: np.ndarray) -> np.ndarra
     return vectors @ rotation
 
 
-def orient_modes(omega: np.ndarray, vectors: np.ndarray, momentum_rows: np.ndarray) -> np.ndarray:
+def _largest_entry_signs(vectors: np.ndarray, disc=None) -> np.ndarray:
+    """(ν,) sign of each column's largest-magnitude entry; over all ranks for a
+    distributed ``disc`` (the lowest rank holding the maximum decides a tie)."""
+    local = np.abs(vectors).max(axis=0) if vectors.shape[0] else np.zeros(vectors.shape[1])
+    index = np.argmax(np.abs(vectors), axis=0) if vectors.shape[0] else None
+    signs = (
+        np.sign(vectors[index, np.arange(vectors.shape[1])])
+        if index is not None
+        else np.zeros(vectors.shape[1])
+    )
+    if disc is None or rank_count(disc) == 1:
+        return np.where(signs < 0, -1.0, 1.0)
+    largest = reduce_over_ranks(disc, local, "max")
+    holds = local >= largest
+    rank = disc.comm.rank
+    winner = -reduce_over_ranks(disc, np.where(holds, -float(rank), -np.inf), "max")
+    chosen = reduce_over_ranks(disc, np.where(holds & (winner == rank), signs, 0.0))
+    return np.where(chosen < 0, -1.0, 1.0)
+
+
+def orient_modes(
+    omega: np.ndarray, vectors: np.ndarray, momentum_rows: np.ndarray, disc=None
+) -> np.ndarray:
     """Align modes inside repeated-frequency clusters with body axes, then fix signs.
 
     Parameters
@@ -94,6 +120,8 @@ def orient_modes(omega: np.ndarray, vectors: np.ndarray, momentum_rows: np.ndarr
         Mass-normalized modes (modified in place and returned).
     momentum_rows : (3, N)
         ``momentum_rows @ φ = ∫ φ dm``.
+    disc : Discretization, optional
+        Where rows are distributed over MPI ranks: sums and the sign rule over all.
 
     Returns
     -------
@@ -103,11 +131,13 @@ def orient_modes(omega: np.ndarray, vectors: np.ndarray, momentum_rows: np.ndarr
     """
     for g in cluster_slices(omega):
         if g.stop - g.start > 1:
-            vectors[:, g] = _align_cluster(vectors[:, g], (momentum_rows @ vectors[:, g]).T)
-    for j in range(vectors.shape[1]):
-        i = int(np.argmax(np.abs(vectors[:, j])))
-        if vectors[i, j] < 0:
-            vectors[:, j] *= -1.0
+            sums = momentum_rows @ vectors[:, g]
+            scale = np.abs(vectors[:, g]).max(initial=0.0)
+            if disc is not None:
+                sums = reduce_over_ranks(disc, sums)
+                scale = float(reduce_over_ranks(disc, np.array([scale]), "max")[0])
+            vectors[:, g] = _align_cluster(vectors[:, g], sums.T, scale)
+    vectors *= _largest_entry_signs(vectors, disc)[None, :]
     return vectors
 
 
@@ -200,5 +230,5 @@ def compute_modes(disc: Discretization, spec: ModesSpec, timer=None) -> ModalBas
         )
     vecs = np.array(vecs[:, :n_keep])
     omega = omega_all[:n_keep]
-    vecs = orient_modes(omega, vecs, disc.momentum_rows())
+    vecs = orient_modes(omega, vecs, disc.momentum_rows(), disc)
     return ModalBasis(omega, vecs, int(omega_all.size))

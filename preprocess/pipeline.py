@@ -16,10 +16,17 @@ from pathlib import Path
 
 import numpy as np
 
+from dynamics.errors import InputError
 from dynamics.model import LOAD_SET_NAMES, N_LOAD_SETS, STATUS_COMPUTED, FlexibleBodyModel
 
 from . import family, modal, second_order, static_correction, truncation
-from .discretization import Discretization, uses_structural_families
+from .discretization import (
+    Discretization,
+    gather_rows,
+    rank_count,
+    reduce_over_ranks,
+    uses_structural_families,
+)
 from .export import assemble_model, export_model
 from .progress import StageTimer
 from .spec import ModesSpec, PreprocessSpec
@@ -172,6 +179,7 @@ def build_discretization(
     """
     timer = timer or StageTimer(quiet=True)
     t0 = time.perf_counter() if started is None else started
+    _refuse_serial_only_options(disc, modes_spec, static_correction_tolerance, output_points)
     timer.note(f"{disc.n_cells} elements, {disc.n_free} free DOFs: {disc.clamp_summary}")
     unit_loads = disc.unit_loads()  # (N, 21)
     with timer.stage("modes"):
@@ -225,15 +233,17 @@ def build_discretization(
             project=lambda d: disc.motion_stiffness(disc.from_node_space(d), vectors),
             constrained_dofs=disc.constrained_node_dofs,
         )
-    errors = truncation.static_truncation_errors(disc, vectors, static[:, solve_sets])
+    errors = truncation.static_truncation_errors(
+        disc, vectors, static[:, solve_sets], reduce=lambda a: reduce_over_ranks(disc, a)
+    )
     truncation_errors = {
         LOAD_SET_NAMES[k]: float(e) for k, e in zip(solve_sets, errors, strict=True)
     }
     with timer.stage("invariants"):
         inv = disc.invariants(vectors)
-        phi, psi = disc.mode_shapes(vectors)
-        modal_forcing = vectors.T @ unit_loads  # Φᵀ f⁽ᵏ⁾, (ν, 21)
-        gram = vectors.T @ disc.mass_times(vectors)
+        phi, psi = (gather_rows(disc, shapes) for shapes in disc.mode_shapes(vectors))
+        modal_forcing = reduce_over_ranks(disc, vectors.T @ unit_loads)  # Φᵀ f⁽ᵏ⁾, (ν, 21)
+        gram = reduce_over_ranks(disc, vectors.T @ disc.mass_times(vectors))
     checks = {
         "orthonormality_error": float(np.abs(gram - np.eye(nu)).max()),
         "rotary_modal_mass_max": float(disc.rotary_inertia_share(basis.vectors)),
@@ -260,7 +270,7 @@ def build_discretization(
     for name, seconds in modes_details.items():
         meta[f"time_modes_{name.split(' ')[0].lower()}_s"] = round(seconds, 4)
     model = assemble_model(
-        node_coordinates=disc.node_coordinates,
+        node_coordinates=gather_rows(disc, disc.node_coordinates),
         omega=omega,
         mode_shapes=phi,
         rotation_shapes=psi,
@@ -278,7 +288,8 @@ def build_discretization(
     if output is not None:
         with timer.stage("write model"):
             model.metadata["preprocess_wall_time_s"] = round(time.perf_counter() - t0, 3)
-            out_path = export_model(output, model)
+            model.metadata["mpi_ranks"] = rank_count(disc)
+            out_path = _write_on_rank_zero(disc, output, model)
     return PipelineReport(
         model,
         out_path,
@@ -289,6 +300,44 @@ def build_discretization(
         truncation_errors,
         modes_details,
     )
+
+
+def _refuse_serial_only_options(
+    disc: Discretization, modes_spec: ModesSpec, tolerance, output_points
+) -> None:
+    """Stages that gather dense fields run on one rank only: refuse them on several."""
+    ranks = rank_count(disc)
+    if ranks == 1:
+        return
+    wanted = []
+    if modes_spec.static_correction or tolerance is not None:
+        wanted.append("static correction ([modes] static_correction, auto's tolerance)")
+    if any(p is not None and np.size(p) for p in output_points):
+        wanted.append("second-order output points ([output] points, a scene's points)")
+    if wanted:
+        raise InputError(
+            f"this build runs on {ranks} MPI ranks, and {' and '.join(wanted)} run on one "
+            "rank only for now; build without mpirun, or drop them from the spec/scene"
+        )
+
+
+def _write_on_rank_zero(disc: Discretization, output, model: FlexibleBodyModel) -> Path:
+    """Rank 0 writes the model file (atomically); the others wait for it."""
+    if rank_count(disc) == 1:
+        return export_model(output, model)
+    path = None
+    error = None
+    if disc.comm.rank == 0:
+        try:
+            path = export_model(output, model)
+        except Exception as exc:  # reported on every rank, raised on rank 0
+            error = exc
+    failed = disc.comm.bcast(error is not None, root=0)
+    if error is not None:
+        raise error
+    if failed:
+        raise InputError(f"rank 0 could not write the model file {output}")
+    return disc.comm.bcast(path, root=0)
 
 
 def build_from_mesh(

@@ -20,7 +20,7 @@ __all__ = ["static_truncation_errors"]
 
 
 def static_truncation_errors(
-    disc: Discretization, modes: np.ndarray, static_responses: np.ndarray
+    disc: Discretization, modes: np.ndarray, static_responses: np.ndarray, reduce=None
 ) -> np.ndarray:
     """``e_k`` for every column of ``static_responses``.
 
@@ -31,17 +31,20 @@ def static_truncation_errors(
     modes : (N, ν)
         Mass-normalized basis.
     static_responses : (N, m)
+    reduce : callable, optional
+        Sum over MPI ranks of a product over distributed DOFs (identity by default).
 
     Returns
     -------
     (m,) array
         In [0, 1]; NaN for a zero response (set with no load on this body).
     """
-    projected = modes @ (disc.mass_times(modes).T @ static_responses)
+    reduce = reduce or (lambda a: a)
+    projected = modes @ reduce(disc.mass_times(modes).T @ static_responses)
     residual = static_responses - projected
     k_res = disc.stiffness_times(residual)
     k_full = disc.stiffness_times(static_responses)
-    num = np.einsum("ij,ij->j", residual, k_res)
-    den = np.einsum("ij,ij->j", static_responses, k_full)
+    num = reduce(np.einsum("ij,ij->j", residual, k_res))
+    den = reduce(np.einsum("ij,ij->j", static_responses, k_full))
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(den > 0, np.sqrt(np.clip(num, 0, None) / den), np.nan)

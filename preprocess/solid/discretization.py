@@ -24,10 +24,11 @@ from . import fem, forms, geometric_stiffness, invariants, loads, solver
 __all__ = ["SolidFamily"]
 
 
-def _rayleigh_ritz(k_times, m_times, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Ritz values and M-orthonormal Ritz vectors of K, M on span(vectors)."""
-    k_small = vectors.T @ k_times(vectors)
-    m_small = vectors.T @ m_times(vectors)
+def _rayleigh_ritz(k_times, m_times, vectors: np.ndarray, reduce) -> tuple[np.ndarray, np.ndarray]:
+    """Ritz values and M-orthonormal Ritz vectors of K, M on span(vectors) (rows of
+    ``vectors`` distributed over ranks; ``reduce`` sums the small matrices)."""
+    k_small = reduce(vectors.T @ k_times(vectors))
+    m_small = reduce(vectors.T @ m_times(vectors))
     lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
     return lam, vectors @ z
 
@@ -49,14 +50,8 @@ class SolidFamily:
     def __init__(
         self, spec: PreprocessSpec, body, *, geometric_stiffness_method: str = "quadrature"
     ):
-        from mpi4py import MPI
-
-        if MPI.COMM_WORLD.size > 1:
-            raise InputError(
-                f"preprocess runs on one MPI rank for now (this run has {MPI.COMM_WORLD.size}); "
-                "the invariants and static-correction stages gather dense arrays serially. "
-                "Run it without mpirun"
-            )
+        self.comm = body.mesh.comm
+        self.n_ranks = int(self.comm.size)
         self.spec = spec
         self.body = body
         self.fe = fem.discretize_solid(body, spec.materials, spec.clamp.group, spec.mesh.order)
@@ -76,12 +71,12 @@ class SolidFamily:
         #: Wall times of the last eigen-solve's sub-stages [s] (factorization, iterations).
         self.solver_timings: dict[str, float] = {}
         self._unit_loads: np.ndarray | None = None
-        n_nodes = self.fe.n_nodes
+        n_nodes = self.fe.n_nodes  # owned by this rank
         self.node_coordinates = self.fe.node_coordinates
-        self.n_dofs = 3 * n_nodes
-        self.n_clamped = 3 * int(np.unique(self.fe.clamped_nodes).size)
+        self.n_dofs = 3 * self._sum_int(n_nodes)  # over all ranks
+        self.n_clamped = 3 * self._sum_int(np.unique(self.fe.clamped_nodes).size)
         self.n_free = self.n_dofs - self.n_clamped
-        self.n_cells = int(body.mesh.topology.index_map(3).size_local)
+        self.n_cells = self._sum_int(body.mesh.topology.index_map(3).size_local)
         self.clamp_summary = (
             f"[clamp] {spec.clamp.describe()} takes {self.n_clamped} of the {self.n_dofs} DOFs"
         )
@@ -96,6 +91,31 @@ class SolidFamily:
             "n_cells": self.n_cells,
             "n_dofs": int(self.n_dofs),
         }
+
+    # ------------------------------------------------------------------ MPI
+    def _sum_int(self, value: int) -> int:
+        from mpi4py import MPI
+
+        return int(self.comm.allreduce(int(value), op=MPI.SUM))
+
+    def allreduce(self, array: np.ndarray, op: str = "sum") -> np.ndarray:
+        """Sum (or max) of an array over the ranks (each holds its owned DOFs' share);
+        the array itself on one rank."""
+        if self.n_ranks == 1:
+            return np.asarray(array)
+        from mpi4py import MPI
+
+        local = np.ascontiguousarray(array, dtype=float)
+        out = np.empty_like(local)
+        self.comm.Allreduce(local, out, op={"sum": MPI.SUM, "max": MPI.MAX}[op])
+        return out
+
+    def gather_rows(self, array: np.ndarray) -> np.ndarray:
+        """Rows of every rank stacked in rank order (the global node order of the model
+        file), on every rank; the array itself on one rank."""
+        if self.n_ranks == 1:
+            return np.asarray(array)
+        return np.concatenate(self.comm.allgather(np.asarray(array)), axis=0)
 
     # -------------------------------------------------------------- operators
     def to_node_space(self, columns: np.ndarray) -> np.ndarray:
@@ -117,7 +137,7 @@ class SolidFamily:
     def unit_loads(self) -> np.ndarray:
         """(n_dofs, 21): the 12 force sets ``−M X⁽ᵏ⁾`` (clamp rows zero), couple sets zero."""
         if self._unit_loads is None:
-            out = np.zeros((self.n_dofs, N_LOAD_SETS))
+            out = np.zeros((3 * self.fe.n_nodes, N_LOAD_SETS))  # owned rows
             fields = loads.unit_kinematic_fields(self.fe.node_coordinates)
             out[:, : loads.N_FORCE_SETS] = loads.unit_load_vectors(
                 fem.assemble(self._m_form), fields, self.fe.clamped_nodes
@@ -145,7 +165,7 @@ class SolidFamily:
         )
         self._static_solver = sol.static_solver
         self.solver_timings = dict(sol.timings)
-        return _rayleigh_ritz(self.stiffness_times, self.mass_times, sol.vectors)
+        return _rayleigh_ritz(self.stiffness_times, self.mass_times, sol.vectors, self.allreduce)
 
     def frequency_probe(self, count: int) -> np.ndarray:
         """The ``count`` lowest ω [rad/time], values only (relative tolerance 1e-8)."""
@@ -164,17 +184,22 @@ class SolidFamily:
         """(m, ν, ν): ``Φᵀ K_G(σ(d)) Φ`` (Eq. 22, 38) for each static response column."""
         if static.shape[1] == 0:
             return np.zeros((0, modes.shape[1], modes.shape[1]))
-        return self._project(self.fe, static, modes, progress)
+        return self.allreduce(self._project(self.fe, static, modes, progress))
 
     def invariants(self, modes: np.ndarray):
         """m, c, J, C, Γ, D, E, g from the scalar consistent mass (exact quadratic forms)."""
         us = ufl.TrialFunction(self.fe.scalar_space)
         vs = ufl.TestFunction(self.fe.scalar_space)
-        scalar_mass = invariants.petsc_to_scipy(
-            fem.assemble(fem.compile_form(forms.mass_form(us, vs, self.fe.density, self.fe.dx)))
+        scalar_mass = fem.assemble(
+            fem.compile_form(forms.mass_form(us, vs, self.fe.density, self.fe.dx))
         )
         shapes, _ = self.mode_shapes(modes)
-        return invariants.body_invariants(scalar_mass, self.fe.node_coordinates, shapes)
+        return invariants.body_invariants(
+            lambda columns: solver.matrix_times_columns(scalar_mass, columns),
+            self.fe.node_coordinates,
+            shapes,
+            reduce=self.allreduce,
+        )
 
     def mode_shapes(self, modes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(φ, ψ) at the nodes; ψ is zero (no rotation DOFs)."""

@@ -108,6 +108,11 @@ class SolidDiscretization:
         return int(self.node_coordinates.shape[0])
 
 
+def _sum_over_ranks(comm, value: int) -> int:
+    """A count summed over the mesh's ranks (so every rank takes the same branch)."""
+    return int(comm.allreduce(int(value))) if comm.size > 1 else int(value)
+
+
 def connected_cell_components(mesh) -> np.ndarray:
     """Label of the connected component (via shared vertices) of every local cell."""
     import scipy.sparse as sp
@@ -182,9 +187,10 @@ def discretize_solid(body, materials: dict, clamp_group: str, order: int) -> Sol
         mu.x.array[cells] = m
         density.x.array[cells] = mat.density
         assigned[cells] = True
-    if not assigned.all():
+    unassigned = _sum_over_ranks(mesh.comm, int((~assigned).sum()))
+    if unassigned:
         raise InputError(
-            f"{int((~assigned).sum())} cells belong to no volume group with a material; "
+            f"{unassigned} cells belong to no volume group with a material; "
             "give every physical volume group a [materials.<group>] table"
         )
     for f in (lmbda, mu, density):
@@ -205,7 +211,7 @@ def discretize_solid(body, materials: dict, clamp_group: str, order: int) -> Sol
     facets = body.facet_tags.find(body.surface_groups[clamp_group])
     mesh.topology.create_connectivity(tdim - 1, tdim)
     clamped_nodes = dolfinx.fem.locate_dofs_topological(scalar_space, tdim - 1, facets)
-    if clamped_nodes.size == 0:
+    if _sum_over_ranks(mesh.comm, clamped_nodes.size) == 0:
         raise InputError(
             f"the clamp group {clamp_group!r} contains no mesh facets; it must name boundary "
             "faces of the solid"
@@ -214,9 +220,11 @@ def discretize_solid(body, materials: dict, clamp_group: str, order: int) -> Sol
     blocked = dolfinx.fem.locate_dofs_topological(space, tdim - 1, facets)
     clamp_bc = dolfinx.fem.dirichletbc(zero, blocked, space)
 
-    # Every connected part of the mesh must touch the clamp, else K is singular.
+    # Every connected part of the mesh must touch the clamp, else K is singular.  On
+    # several ranks a rank's cells need not be connected, so this check is serial; there
+    # a free part is caught by the static solves' backward-error check (a singular K).
     labels = connected_cell_components(mesh)
-    if labels.max() > 0:
+    if mesh.comm.size == 1 and labels.max() > 0:
         mesh.topology.create_connectivity(tdim - 1, tdim)
         f2c = mesh.topology.connectivity(tdim - 1, tdim)
         clamped_parts = {int(labels[c]) for f in facets for c in f2c.links(f)}
@@ -230,6 +238,7 @@ def discretize_solid(body, materials: dict, clamp_group: str, order: int) -> Sol
 
     coords = space.tabulate_dof_coordinates()
     n_owned = space.dofmap.index_map.size_local
+    clamped_nodes = clamped_nodes[clamped_nodes < n_owned]  # owned only (no MPI ghosts)
     return SolidDiscretization(
         space=space,
         scalar_space=scalar_space,

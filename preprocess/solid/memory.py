@@ -93,14 +93,13 @@ def mumps_analysis_estimate(stiffness) -> tuple[int, int] | None:
         pc.setFactorSolverType("mumps")
         pc.setFactorSetUpSolverType()
         factor = pc.getFactorMatrix()
-        rows, cols = stiffness.getOrdering("natural")
         info = (ctypes.c_double * 64)()  # MatFactorInfo: a few PetscReal fields
         lib.MatFactorInfoInitialize(info)
         err = lib.MatLUFactorSymbolic(
             ctypes.c_void_p(factor.handle),
             ctypes.c_void_p(stiffness.handle),
-            ctypes.c_void_p(rows.handle),
-            ctypes.c_void_p(cols.handle),
+            ctypes.c_void_p(None),  # MUMPS orders itself: no row/column permutation
+            ctypes.c_void_p(None),
             info,
         )
         if err:

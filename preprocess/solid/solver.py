@@ -159,7 +159,7 @@ def _shift_invert_solve(
     start = time.perf_counter()
     memory.check_factorization_memory(stiffness, ncv, note=note)
     if timings is not None:
-        timings["memory estimate (MUMPS analysis)"] = time.perf_counter() - start
+        timings["memory estimate"] = time.perf_counter() - start
     eps = SLEPc.EPS().create(stiffness.getComm())
     eps.setOperators(stiffness, mass)
     eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
