@@ -15,7 +15,6 @@ import numpy as np
 import scipy.linalg
 import ufl
 
-from dynamics.errors import InputError
 from dynamics.model import N_LOAD_SETS, STATUS_NO_ROTARY
 
 from ..spec import PreprocessSpec

@@ -30,7 +30,15 @@ BOX = """
 name = "box"
 [geometry]
 source = "{source}"
-parameters = {{ length = 0.3, width = 0.05, height = 0.1, n_length = 12, n_width = 2, n_height = 3, hex = true }}
+
+[geometry.parameters]
+length = 0.3
+width = 0.05
+height = 0.1
+n_length = 12
+n_width = 2
+n_height = 3
+hex = true
 [mesh]
 order = 2
 element = "hex"
