@@ -4,7 +4,7 @@ MUMPS's analysis phase (ordering and symbolic factorization, seconds even at 10�
 DOFs) predicts the memory of the numerical factorization exactly enough to decide:
 ``INFOG(16)`` is the estimated in-core working space of the factorization in MB on the
 busiest rank, ``INFOG(17)`` the sum over ranks (MUMPS users' guide, §"INFOG").  The
-analysis runs on its own factor matrix (PETSc's ``MatLUFactorSymbolic``, which
+analysis runs on its own factor matrix (PETSc's ``MatCholeskyFactorSymbolic``, which
 petsc4py 3.18 does not wrap, is called through ctypes on the same libpetsc); the need
 on this node is ``INFOG(16)`` × the ranks sharing the node plus the eigen-solver's
 Krylov basis (``ncv`` vectors of 8-byte reals per DOF), compared with the kernel's
@@ -76,30 +76,31 @@ def _petsc_library():
     return None
 
 
-def mumps_analysis_estimate(stiffness) -> tuple[int, int] | None:
-    """MUMPS's analysis of K: (busiest rank, total) estimated factorization memory [bytes].
+def mumps_analysis_estimate(stiffness, configure) -> tuple[int, int] | None:
+    """MUMPS's analysis of K (Cholesky, as :mod:`.solver` factorizes): (busiest rank,
+    total) estimated factorization memory [bytes].  ``configure(pc, stiffness)`` sets
+    the factorization up exactly as the solver will
+    (:func:`preprocess.solid.solver.use_mumps_cholesky`).
 
     None where the PETSc library cannot be reached through ctypes (then no estimate).
     """
     from petsc4py import PETSc
 
     lib = _petsc_library()
-    if lib is None or not hasattr(lib, "MatLUFactorSymbolic"):
+    if lib is None or not hasattr(lib, "MatCholeskyFactorSymbolic"):
         return None
     pc = PETSc.PC().create(stiffness.getComm())
     try:
         pc.setOperators(stiffness)
-        pc.setType(PETSc.PC.Type.LU)
-        pc.setFactorSolverType("mumps")
+        configure(pc, stiffness)
         pc.setFactorSetUpSolverType()
         factor = pc.getFactorMatrix()
         info = (ctypes.c_double * 64)()  # MatFactorInfo: a few PetscReal fields
         lib.MatFactorInfoInitialize(info)
-        err = lib.MatLUFactorSymbolic(
+        err = lib.MatCholeskyFactorSymbolic(
             ctypes.c_void_p(factor.handle),
             ctypes.c_void_p(stiffness.handle),
-            ctypes.c_void_p(None),  # MUMPS orders itself: no row/column permutation
-            ctypes.c_void_p(None),
+            ctypes.c_void_p(None),  # MUMPS orders itself: no permutation given
             info,
         )
         if err:
@@ -123,7 +124,7 @@ def _gb(n: float) -> str:
 
 
 def check_factorization_memory(
-    stiffness, basis_vectors: int, *, available: int | None = None, note=None
+    stiffness, basis_vectors: int, configure, *, available: int | None = None, note=None
 ) -> FactorizationMemory | None:
     """Estimate the factorization's memory and refuse when it exceeds what is available.
 
@@ -133,6 +134,8 @@ def check_factorization_memory(
         Assembled, constrained K.
     basis_vectors : int
         Vectors of the eigen-solver's subspace (``ncv``; 0 for static solves alone).
+    configure : callable
+        ``configure(pc, stiffness)``: the solver's factorization set-up.
     available : int, optional
         Bytes available on this node (default: ``MemAvailable`` of /proc/meminfo).
     note : callable, optional
@@ -143,7 +146,7 @@ def check_factorization_memory(
     InputError
         The estimate exceeds the available memory: the numbers and the ways out.
     """
-    estimate = mumps_analysis_estimate(stiffness)
+    estimate = mumps_analysis_estimate(stiffness, configure)
     n_dofs = stiffness.getSize()[0]
     if estimate is None:
         if note:

@@ -1,8 +1,12 @@
 """All PETSc/SLEPc calls of the pipeline, behind a few small functions.
 
-One LU factorization (MUMPS) of the stiffness K serves the shift-invert
-eigen-solve (shift σ = 0, so the factored operator *is* K) and every static
-solve of the unit load sets.
+One Cholesky factorization (MUMPS, K = L D Lᵀ) of the stiffness K serves the
+shift-invert eigen-solve (shift σ = 0, so the factored operator *is* K) and every
+static solve of the unit load sets.  K is symmetric positive definite once clamped
+(DOLFINx zeroes the clamped rows *and* columns and puts 1 on the diagonal), so
+Cholesky is exact here and takes half the memory and about half the time of LU
+(docs/performance.md); a K that is not positive definite (a free part) stops the
+factorization with a zero pivot, reported as a singular K.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from . import memory
 
 __all__ = [
     "EigenSolution",
+    "use_mumps_cholesky",
     "solve_generalized_eigenproblem",
     "lowest_eigenvalues",
     "StaticSolver",
@@ -54,6 +59,13 @@ def matrix_times_columns(matrix: PETSc.Mat, columns: np.ndarray) -> np.ndarray:
     return out
 
 
+def use_mumps_cholesky(pc: PETSc.PC, stiffness: PETSc.Mat) -> None:
+    """Make ``pc`` a MUMPS Cholesky factorization of the SPD ``stiffness``."""
+    stiffness.setOption(PETSc.Mat.Option.SPD, True)
+    pc.setType(PETSc.PC.Type.CHOLESKY)
+    pc.setFactorSolverType("mumps")
+
+
 @dataclass
 class StaticSolver:
     """Solves ``K x = b`` with an existing factorization of K.
@@ -61,7 +73,7 @@ class StaticSolver:
     Attributes
     ----------
     ksp : PETSc.KSP
-        A KSP of type ``preonly`` with an LU preconditioner already set up on K.
+        A KSP of type ``preonly`` with a Cholesky preconditioner already set up on K.
     stiffness : PETSc.Mat
         K itself, used for the residual check.
     """
@@ -73,7 +85,7 @@ class StaticSolver:
         """Solve for one right-hand side (N_local,), refine once and check the error.
 
         The check is on the normwise backward error ``‖r‖ / (‖K‖ ‖x‖ + ‖b‖)``,
-        which is ~1e-16 for a backward-stable LU whatever the conditioning
+        which is ~1e-16 for a backward-stable factorization whatever the conditioning
         (slender bodies have cond(K) ~ 1e10); a singular K gives O(1) or NaN.
         """
         b = vector_from_array(self.stiffness, rhs)
@@ -124,15 +136,13 @@ class EigenSolution:
 
 
 def factorize(stiffness: PETSc.Mat, *, note: Callable[[str], None] | None = None) -> StaticSolver:
-    """A :class:`StaticSolver` on a fresh MUMPS LU factorization of K (memory checked
+    """A :class:`StaticSolver` on a fresh MUMPS Cholesky factorization of K (memory checked
     first, :func:`preprocess.solid.memory.check_factorization_memory`)."""
-    memory.check_factorization_memory(stiffness, 0, note=note)
+    memory.check_factorization_memory(stiffness, 0, use_mumps_cholesky, note=note)
     ksp = PETSc.KSP().create(stiffness.getComm())
     ksp.setOperators(stiffness)
     ksp.setType(PETSc.KSP.Type.PREONLY)
-    pc = ksp.getPC()
-    pc.setType(PETSc.PC.Type.LU)
-    pc.setFactorSolverType("mumps")
+    use_mumps_cholesky(ksp.getPC(), stiffness)
     ksp.setUp()
     return StaticSolver(ksp, stiffness)
 
@@ -157,7 +167,7 @@ def _shift_invert_solve(
     """
     ncv = max(2 * nev + 1, ncv)
     start = time.perf_counter()
-    memory.check_factorization_memory(stiffness, ncv, note=note)
+    memory.check_factorization_memory(stiffness, ncv, use_mumps_cholesky, note=note)
     if timings is not None:
         timings["memory estimate"] = time.perf_counter() - start
     eps = SLEPc.EPS().create(stiffness.getComm())
@@ -172,9 +182,7 @@ def _shift_invert_solve(
     st.setShift(0.0)
     ksp = st.getKSP()
     ksp.setType(PETSc.KSP.Type.PREONLY)
-    pc = ksp.getPC()
-    pc.setType(PETSc.PC.Type.LU)
-    pc.setFactorSolverType("mumps")
+    use_mumps_cholesky(ksp.getPC(), stiffness)
     # Report a zero pivot as an error instead of silently continuing.
     opts = PETSc.Options()
     opts["mat_mumps_icntl_24"] = 0
@@ -235,7 +243,7 @@ def solve_generalized_eigenproblem(
     progress: Callable[[int, int], None] | None = None,
     note: Callable[[str], None] | None = None,
 ) -> EigenSolution:
-    """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS LU).
+    """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS Cholesky).
 
     Parameters
     ----------

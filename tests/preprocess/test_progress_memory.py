@@ -126,7 +126,7 @@ def test_mumps_estimate_bounds_what_the_factorization_then_uses(box_spec_dict):
     }
     spec["mesh"] = {"order": 2, "element": "hex"}
     disc = family.discretize(spec_from_dict(spec, REPO))
-    per_rank, total = memory.mumps_analysis_estimate(disc.stiffness)
+    per_rank, total = memory.mumps_analysis_estimate(disc.stiffness, solver.use_mumps_cholesky)
     static = solver.factorize(disc.stiffness)
     used = static.ksp.getPC().getFactorMatrix().getMumpsInfog(22) * 1_000_000
     assert per_rank == total  # one rank
