@@ -215,7 +215,7 @@ def main(argv=None) -> int:
     if any(r > 1 for r in args.ranks) and shutil.which("mpirun") is None:
         parser.error("mpirun is not installed: give --ranks 1")
 
-    _measure("whole", min(args.sizes), 1)  # warm the form JIT cache: compile time not measured
+    _measure("whole", 2000, 1)  # warm the form JIT cache: compile time is not measured
     results = []
     for dofs in args.sizes:
         for ranks in args.ranks:

@@ -222,6 +222,11 @@ class FlexibleBodyModel:
     units : Units
     metadata : mapping of str to str, int or float
         Provenance (source mesh, material, timings, ...).
+    mesh_attributes : mapping of str to str, float or array
+        Attributes of ``/mesh`` (docs/model-format.md): where the nodes came from —
+        the CAD unit, bounding box, the placement of B in the CAD frame
+        (``placement_origin`` (3,), ``placement_axes`` (3, 3), rows b1..b3), the
+        clamped area and the CAD's mass and centre of mass.  Optional.
     static_correction_modes : (r,) int
         0-based indices of the basis vectors that are static-correction vectors (static
         responses to unit load sets, not vibration modes); empty when none.
@@ -250,6 +255,7 @@ class FlexibleBodyModel:
     modal_forcing: np.ndarray
     units: Units = field(default_factory=Units)
     metadata: Mapping[str, str | int | float] = field(default_factory=dict)
+    mesh_attributes: Mapping[str, str | float | np.ndarray] = field(default_factory=dict)
     static_correction_modes: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     second_order_nodes: np.ndarray | None = None
     second_order_matrices: np.ndarray | None = None
@@ -285,6 +291,7 @@ class FlexibleBodyModel:
         if np.any(self.omega < 0) or np.any(np.diff(self.omega) < 0):
             raise ModelFileError("model frequencies 'omega' must be non-negative and ascending")
         object.__setattr__(self, "metadata", dict(self.metadata))
+        object.__setattr__(self, "mesh_attributes", dict(self.mesh_attributes))
         object.__setattr__(
             self, "static_correction_modes", _as_mode_indices(self.static_correction_modes, nu)
         )
@@ -673,6 +680,8 @@ def write_model(path: str | os.PathLike, model: FlexibleBodyModel) -> Path:
             f["/motion_stiffness"].attrs["load_set_names"] = np.array(
                 LOAD_SET_NAMES, dtype=h5py.string_dtype()
             )
+            for key, value in model.mesh_attributes.items():
+                f["/mesh"].attrs[key] = value
             if model.second_order_nodes.size:
                 f.create_dataset(_SECOND_ORDER_NODES, data=model.second_order_nodes)
                 f.create_dataset(_SECOND_ORDER_MATRICES, data=model.second_order_matrices)
@@ -720,6 +729,18 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
         ) from exc
 
 
+def _plain_attributes(node) -> dict:
+    """An HDF5 object's attributes as Python values (str for bytes, scalars unwrapped)."""
+    out = {}
+    for key, value in node.attrs.items():
+        if isinstance(value, bytes):
+            value = value.decode()
+        elif isinstance(value, np.generic):
+            value = value.item()
+        out[key] = value
+    return out
+
+
 def _read_open(path: Path, f) -> FlexibleBodyModel:
     """The model in the open HDF5 file ``f`` (see :func:`read_model`)."""
     fmt = f.attrs.get("format")
@@ -745,14 +766,8 @@ def _read_open(path: Path, f) -> FlexibleBodyModel:
             raise ModelFileError(f"{path}: required dataset {name!r} is missing")
     values = _checked_datasets(path, f)
     status = _checked_status(path, f["/motion_stiffness/status"])
-    metadata = {}
-    if "/metadata" in f:
-        for key, value in f["/metadata"].attrs.items():
-            if isinstance(value, bytes):
-                value = value.decode()
-            elif isinstance(value, np.generic):
-                value = value.item()
-            metadata[key] = value
+    metadata = _plain_attributes(f["/metadata"]) if "/metadata" in f else {}
+    mesh_attributes = _plain_attributes(f["/mesh"])
     system = f.attrs.get("unit_system", "SI")
     if isinstance(system, bytes):
         system = system.decode()
@@ -799,6 +814,7 @@ def _read_open(path: Path, f) -> FlexibleBodyModel:
             load_set_status=status,
             units=Units(str(system)),
             metadata=metadata,
+            mesh_attributes=mesh_attributes,
             static_correction_modes=static_correction,
             **second_order,
         )

@@ -120,7 +120,7 @@ def build_model(
     t0 = time.perf_counter()
     with timer.stage("mesh"):
         if body is None:
-            body = family.mesh_of(spec)
+            body = family.mesh_of(spec, progress=not quiet)
     size = family.mesh_size(spec, body)
     if size is not None:
         timer.note(f"mesh: {size[1]} elements, {size[0]} DOFs ({size[2]} nodes × 3)")
@@ -154,7 +154,18 @@ def build_model(
         static_correction_tolerance=static_correction_tolerance,
         started=t0,
         output_points=(spec.output_points, output_points),
+        mesh_attributes=_mesh_attributes(spec, body),
     )
+
+
+def _mesh_attributes(spec: PreprocessSpec, body) -> dict:
+    """A solid's ``/mesh`` attributes (CAD unit, bounding box, placement, clamped area,
+    CAD mass; :func:`preprocess.mesh.mesh_attributes`); none for structures."""
+    if uses_structural_families(spec):
+        return {}
+    from . import mesh
+
+    return mesh.mesh_attributes(body, spec.materials)
 
 
 def build_discretization(
@@ -170,10 +181,13 @@ def build_discretization(
     static_correction_tolerance: float | None = None,
     started: float | None = None,
     output_points=(),
+    mesh_attributes: dict | None = None,
 ) -> PipelineReport:
     """The stages after the mesh, over the discretization interface only.
 
-    Parameters as :func:`build_model`; ``metadata`` is provenance merged into the
+    Parameters as :func:`build_model`; ``mesh_attributes`` become the model's
+    ``/mesh`` attributes (:func:`preprocess.mesh.mesh_attributes`); ``metadata`` is
+    provenance merged into the
     model's (name, source, materials); ``output_points`` is a sequence of (p_i, 3)
     position sets (or None) whose nearest nodes get second-order matrices.
     """
@@ -284,6 +298,8 @@ def build_discretization(
         second_order_nodes=point_nodes,
         second_order_matrices=point_matrices,
     )
+    if mesh_attributes:
+        model = dataclasses.replace(model, mesh_attributes=mesh_attributes)
     out_path = None
     if output is not None:
         with timer.stage("write model"):
