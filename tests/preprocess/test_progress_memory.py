@@ -88,7 +88,9 @@ def test_quiet_build_prints_nothing(box_spec_dict, capsys):
     from preprocess.spec import spec_from_dict
 
     build_model(spec_from_dict(box_spec_dict, REPO), quiet=True)
-    assert capsys.readouterr().err == ""
+    lines = capsys.readouterr().err.splitlines()
+    # warnings about the input still come (this coarse box gets one); progress does not
+    assert [line for line in lines if not line.startswith("warning:")] == []
 
 
 def test_refuses_a_factorization_larger_than_the_available_memory(
