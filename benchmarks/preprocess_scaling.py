@@ -14,6 +14,7 @@ each stage; ``--plot`` draws the curve.
 
     nice .venv/bin/python benchmarks/preprocess_scaling.py [--sizes 10000 20000 40000]
         [--ranks 1 2] [--json out.json] [--plot docs/preprocess_scaling.png]
+    .venv/bin/python benchmarks/preprocess_scaling.py --replot a.json b.json --plot P.png
 """
 
 from __future__ import annotations
@@ -206,12 +207,23 @@ def main(argv=None) -> int:
     parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     parser.add_argument("--plot", type=Path, help="draw the cost curve into this PNG")
+    parser.add_argument(
+        "--replot",
+        type=Path,
+        nargs="+",
+        help="no measurement: draw --plot from the --json files of earlier runs",
+    )
     parser.add_argument("--worker", choices=("whole", "modal"), help=argparse.SUPPRESS)
     parser.add_argument("--dofs", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.worker:
         return _worker(args.worker, args.dofs, args.out)
+    if args.replot:
+        results = [r for path in args.replot for r in json.loads(path.read_text())]
+        results.sort(key=lambda r: (r["ranks"], r["whole"]["dofs"]))
+        _plot(results, args.plot or Path("preprocess_scaling.png"))
+        return 0
     if any(r > 1 for r in args.ranks) and shutil.which("mpirun") is None:
         parser.error("mpirun is not installed: give --ranks 1")
 

@@ -84,13 +84,17 @@ def modal_geometric_stiffness(
     modes: np.ndarray,
     progress: Callable[[int, int], None] | None = None,
     *,
-    max_chunk_bytes: int = 256 * 2**20,
+    max_chunk_bytes: int = 32 * 2**20,
 ) -> np.ndarray:
     """``S⁽ᵏ⁾ = Φᵀ K_G(σ(d⁽ᵏ⁾)) Φ`` by quadrature, without assembling K_G.
 
     Parameters and result as :func:`modal_geometric_stiffness_by_assembly`.
     Memory is bounded by processing cells in chunks of at most
-    ``max_chunk_bytes`` of mode gradients.
+    ``max_chunk_bytes`` of mode gradients (three arrays of that size live at once:
+    the gradients, their weighted copy and the contraction with σ).  32 MB keeps the
+    stage's peak well under the factorization's at 10⁵ DOFs (256 MB made the whole
+    build's peak 1.38× the modal analysis's at 41k DOFs, docs/performance.md) and the
+    products still large enough for BLAS.
     """
     order = disc.space.ufl_element().degree()
     simplex = disc.space.mesh.topology.cell_type.name in ("tetrahedron", "triangle")
