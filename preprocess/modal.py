@@ -88,24 +88,30 @@ def _align_cluster(
     return vectors @ rotation
 
 
+#: Entries within this relative distance of a column's largest magnitude count as tied
+#: for the sign rule (a symmetric body has equal entries that round-off would reorder).
+SIGN_TIE_TOLERANCE = 1e-6
+
+
 def _largest_entry_signs(vectors: np.ndarray, disc=None) -> np.ndarray:
-    """(ν,) sign of each column's largest-magnitude entry; over all ranks for a
-    distributed ``disc`` (the lowest rank holding the maximum decides a tie)."""
-    local = np.abs(vectors).max(axis=0) if vectors.shape[0] else np.zeros(vectors.shape[1])
-    index = np.argmax(np.abs(vectors), axis=0) if vectors.shape[0] else None
-    signs = (
-        np.sign(vectors[index, np.arange(vectors.shape[1])])
-        if index is not None
-        else np.zeros(vectors.shape[1])
-    )
-    if disc is None or rank_count(disc) == 1:
-        return np.where(signs < 0, -1.0, 1.0)
-    largest = reduce_over_ranks(disc, local, "max")
-    holds = local >= largest
-    rank = disc.comm.rank
-    winner = -reduce_over_ranks(disc, np.where(holds, -float(rank), -np.inf), "max")
-    chosen = reduce_over_ranks(disc, np.where(holds & (winner == rank), signs, 0.0))
-    return np.where(chosen < 0, -1.0, 1.0)
+    """(ν,) sign of each column's largest-magnitude entry: the first entry (lowest rank,
+    then lowest index) within :data:`SIGN_TIE_TOLERANCE` of the largest magnitude, so
+    that round-off cannot swap which of several equal entries decides."""
+    n_cols = vectors.shape[1]
+    magnitude = np.abs(vectors)
+    local = magnitude.max(axis=0) if vectors.shape[0] else np.zeros(n_cols)
+    largest = local if disc is None else reduce_over_ranks(disc, local, "max")
+    near = magnitude >= (1.0 - SIGN_TIE_TOLERANCE) * largest[None, :]
+    holds = near.any(axis=0) & (largest > 0)
+    signs = np.zeros(n_cols)
+    if vectors.shape[0]:  # a rank may own no DOFs
+        first = np.argmax(near, axis=0)
+        signs = np.where(holds, np.sign(vectors[first, np.arange(n_cols)]), 0.0)
+    if disc is not None and rank_count(disc) > 1:
+        rank = disc.comm.rank
+        winner = -reduce_over_ranks(disc, np.where(holds, -float(rank), -np.inf), "max")
+        signs = reduce_over_ranks(disc, np.where(holds & (winner == rank), signs, 0.0))
+    return np.where(signs < 0, -1.0, 1.0)
 
 
 def orient_modes(
