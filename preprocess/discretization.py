@@ -31,6 +31,9 @@ __all__ = [
     "INVARIANT_FIELDS",
     "SOLID_INSTALL_HINT",
     "family_traits",
+    "gather_rows",
+    "rank_count",
+    "reduce_over_ranks",
     "uses_structural_families",
 ]
 
@@ -190,9 +193,12 @@ class Discretization(Protocol):
     def momentum_rows(self) -> np.ndarray:
         """(3, n_dofs): ``rows @ φ = ∫ φ dm``."""
 
-    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+    def eigenpairs(
+        self, count: int, progress: Callable | None = None, note: Callable | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The ``count`` lowest (λ, vectors), λ ascending, vectors (n_dofs, count)
-        M-orthonormal (Rayleigh–Ritz refined)."""
+        M-orthonormal (Rayleigh–Ritz refined); ``progress(converged, count)`` as pairs
+        converge, ``note(text)`` for facts worth printing (the memory estimate)."""
 
     def frequency_probe(self, count: int) -> np.ndarray:
         """The ``count`` lowest ω [rad/time], values only (mesh studies)."""
@@ -235,3 +241,24 @@ def family_traits(spec: PreprocessSpec) -> FamilyTraits:
     if families & {"shell", "membrane"}:
         return FamilyTraits("structural", 2.0, 2.0, "DKT/CST shells", True, False, False)
     return FamilyTraits("structural", 4.0, 1.0, "Hermite beams", True, False, False)
+
+
+def rank_count(disc) -> int:
+    """MPI ranks a discretization is distributed over (1 for the serial families)."""
+    return int(getattr(disc, "n_ranks", 1))
+
+
+def reduce_over_ranks(disc, array: np.ndarray, op: str = "sum") -> np.ndarray:
+    """Sum (``op="max"``: maximum) over ranks of each rank's share of ``array`` — a
+    product over DOFs of a distributed discretization; the array itself when serial."""
+    if rank_count(disc) == 1:
+        return np.asarray(array)
+    return disc.allreduce(array, op)
+
+
+def gather_rows(disc, array: np.ndarray) -> np.ndarray:
+    """The rows (nodes or DOFs) of every rank, stacked in rank order; the array itself
+    when serial."""
+    if rank_count(disc) == 1:
+        return np.asarray(array)
+    return disc.gather_rows(array)

@@ -1,13 +1,19 @@
 """All PETSc/SLEPc calls of the pipeline, behind a few small functions.
 
-One LU factorization (MUMPS) of the stiffness K serves the shift-invert
-eigen-solve (shift σ = 0, so the factored operator *is* K) and every static
-solve of the unit load sets.
+One Cholesky factorization (MUMPS, K = L D Lᵀ) of the stiffness K serves the
+shift-invert eigen-solve (shift σ = 0, so the factored operator *is* K) and every
+static solve of the unit load sets.  K is symmetric positive definite once clamped
+(DOLFINx zeroes the clamped rows *and* columns and puts 1 on the diagonal), so
+Cholesky is exact here and takes half the memory and about half the time of LU
+(docs/performance.md); a K that is not positive definite (a free part) stops the
+factorization with a zero pivot, reported as a singular K.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 from petsc4py import PETSc
@@ -15,8 +21,11 @@ from slepc4py import SLEPc
 
 from dynamics.errors import InputError
 
+from . import memory
+
 __all__ = [
     "EigenSolution",
+    "use_mumps_cholesky",
     "solve_generalized_eigenproblem",
     "lowest_eigenvalues",
     "StaticSolver",
@@ -50,6 +59,13 @@ def matrix_times_columns(matrix: PETSc.Mat, columns: np.ndarray) -> np.ndarray:
     return out
 
 
+def use_mumps_cholesky(pc: PETSc.PC, stiffness: PETSc.Mat) -> None:
+    """Make ``pc`` a MUMPS Cholesky factorization of the SPD ``stiffness``."""
+    stiffness.setOption(PETSc.Mat.Option.SPD, True)
+    pc.setType(PETSc.PC.Type.CHOLESKY)
+    pc.setFactorSolverType("mumps")
+
+
 @dataclass
 class StaticSolver:
     """Solves ``K x = b`` with an existing factorization of K.
@@ -57,7 +73,7 @@ class StaticSolver:
     Attributes
     ----------
     ksp : PETSc.KSP
-        A KSP of type ``preonly`` with an LU preconditioner already set up on K.
+        A KSP of type ``preonly`` with a Cholesky preconditioner already set up on K.
     stiffness : PETSc.Mat
         K itself, used for the residual check.
     """
@@ -69,7 +85,7 @@ class StaticSolver:
         """Solve for one right-hand side (N_local,), refine once and check the error.
 
         The check is on the normwise backward error ``‖r‖ / (‖K‖ ‖x‖ + ‖b‖)``,
-        which is ~1e-16 for a backward-stable LU whatever the conditioning
+        which is ~1e-16 for a backward-stable factorization whatever the conditioning
         (slender bodies have cond(K) ~ 1e10); a singular K gives O(1) or NaN.
         """
         b = vector_from_array(self.stiffness, rhs)
@@ -108,57 +124,88 @@ class EigenSolution:
         Eigenvectors (not yet normalized).
     static_solver : StaticSolver
         The shift-invert factorization of K, for reuse.
+    timings : dict of str to float
+        ``"factorize K"`` (SLEPc's set-up: MUMPS analysis and LU) and
+        ``"Krylov-Schur iterations"`` [s].
     """
 
     eigenvalues: np.ndarray
     vectors: np.ndarray
     static_solver: StaticSolver
+    timings: dict[str, float] = field(default_factory=dict)
 
 
-def factorize(stiffness: PETSc.Mat) -> StaticSolver:
-    """A :class:`StaticSolver` on a fresh MUMPS LU factorization of K."""
+def factorize(stiffness: PETSc.Mat, *, note: Callable[[str], None] | None = None) -> StaticSolver:
+    """A :class:`StaticSolver` on a fresh MUMPS Cholesky factorization of K (memory checked
+    first, :func:`preprocess.solid.memory.check_factorization_memory`)."""
+    memory.check_factorization_memory(stiffness, 0, use_mumps_cholesky, note=note)
     ksp = PETSc.KSP().create(stiffness.getComm())
     ksp.setOperators(stiffness)
     ksp.setType(PETSc.KSP.Type.PREONLY)
-    pc = ksp.getPC()
-    pc.setType(PETSc.PC.Type.LU)
-    pc.setFactorSolverType("mumps")
+    use_mumps_cholesky(ksp.getPC(), stiffness)
     ksp.setUp()
     return StaticSolver(ksp, stiffness)
 
 
 def _shift_invert_solve(
-    stiffness, mass, nev: int, ncv: int, tolerance, max_iterations, factorization=None
+    stiffness,
+    mass,
+    nev: int,
+    ncv: int,
+    tolerance,
+    max_iterations,
+    *,
+    progress: Callable[[int, int], None] | None = None,
+    note: Callable[[str], None] | None = None,
+    timings: dict | None = None,
+    factorization: StaticSolver | None = None,
 ):
     """Run SLEPc's Krylov–Schur with shift-invert at σ = 0 (MUMPS LU); (EPS, its KSP).
 
-    ``factorization`` (a :class:`StaticSolver` on this very K, e.g. an earlier solve's):
-    its KSP becomes the spectral transformation's, so K is not factorized again (σ = 0:
-    the operator is K itself, unchanged, and PETSc keeps a set-up LU of an unchanged
-    matrix)."""
+    The memory of the factorization is checked first; ``progress(converged, nev)``
+    follows the iterations; ``timings`` receives the set-up (factorization) and
+    iteration times [s].  ``factorization`` (a :class:`StaticSolver` on this very K, an
+    earlier solve's): its KSP becomes the spectral transformation's, so K is not
+    factorized again (σ = 0: the operator is K itself, unchanged, and PETSc keeps a
+    set-up factorization of an unchanged matrix).
+    """
+    reuse = factorization is not None and factorization.stiffness is stiffness
+    ncv = max(2 * nev + 1, ncv)
+    start = time.perf_counter()
+    if not reuse:
+        memory.check_factorization_memory(stiffness, ncv, use_mumps_cholesky, note=note)
+    if timings is not None:
+        timings["memory estimate"] = time.perf_counter() - start
     eps = SLEPc.EPS().create(stiffness.getComm())
     eps.setOperators(stiffness, mass)
     eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
-    eps.setDimensions(nev=nev, ncv=max(2 * nev + 1, ncv))
+    eps.setDimensions(nev=nev, ncv=ncv)
     eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
     eps.setTarget(0.0)
     eps.setTolerances(tolerance, max_iterations)
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
     st.setShift(0.0)
-    if factorization is not None and factorization.stiffness is stiffness:
+    if reuse:
         st.setKSP(factorization.ksp)
     ksp = st.getKSP()
-    ksp.setType(PETSc.KSP.Type.PREONLY)
-    pc = ksp.getPC()
-    pc.setType(PETSc.PC.Type.LU)
-    pc.setFactorSolverType("mumps")
+    if not reuse:
+        ksp.setType(PETSc.KSP.Type.PREONLY)
+        use_mumps_cholesky(ksp.getPC(), stiffness)
     # Report a zero pivot as an error instead of silently continuing.
     opts = PETSc.Options()
     opts["mat_mumps_icntl_24"] = 0
     eps.setFromOptions()
+    if progress:
+        eps.setMonitor(lambda _eps, _its, nconv, *_: progress(min(int(nconv), nev), nev))
     try:
+        start = time.perf_counter()
+        eps.setUp()  # ST set-up: the MUMPS factorization of K
+        factorized = time.perf_counter()
         eps.solve()
+        if timings is not None:
+            timings["factorize K"] = factorized - start
+            timings["Krylov-Schur iterations"] = time.perf_counter() - factorized
     except PETSc.Error as exc:
         raise InputError(
             "the eigen-solve failed while factorizing the stiffness matrix: K is singular. "
@@ -184,7 +231,13 @@ def lowest_eigenvalues(
     ``factorization``: reuse an earlier one of this K.
     """
     eps, ksp = _shift_invert_solve(
-        stiffness, mass, n_eigenvalues, 2 * n_eigenvalues + 4, tolerance, 500, factorization
+        stiffness,
+        mass,
+        n_eigenvalues,
+        2 * n_eigenvalues + 4,
+        tolerance,
+        500,
+        factorization=factorization,
     )
     nconv = eps.getConverged()
     if nconv < n_eigenvalues:
@@ -209,9 +262,11 @@ def solve_generalized_eigenproblem(
     tolerance: float = 1e-10,
     max_iterations: int = 500,
     require_all: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+    note: Callable[[str], None] | None = None,
     factorization: StaticSolver | None = None,
 ) -> EigenSolution:
-    """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS LU).
+    """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS Cholesky).
 
     Parameters
     ----------
@@ -223,6 +278,10 @@ def solve_generalized_eigenproblem(
     require_all : bool
         Refuse when SLEPc converges fewer pairs than wanted (False: return those it
         converged, at least one; the caller words the refusal).
+    progress : callable, optional
+        ``progress(converged, wanted)`` after each Krylov–Schur restart.
+    note : callable, optional
+        Receives the memory estimate as a line of text.
     factorization : StaticSolver, optional
         An earlier factorization of this K (a mesh-study probe's): not factorized again.
 
@@ -232,8 +291,18 @@ def solve_generalized_eigenproblem(
         If K is singular (no or insufficient clamp) or SLEPc converges fewer
         pairs than asked.
     """
+    timings: dict[str, float] = {}
     eps, ksp = _shift_invert_solve(
-        stiffness, mass, n_eigenpairs, n_eigenpairs + 20, tolerance, max_iterations, factorization
+        stiffness,
+        mass,
+        n_eigenpairs,
+        n_eigenpairs + 20,
+        tolerance,
+        max_iterations,
+        progress=progress,
+        note=note,
+        timings=timings,
+        factorization=factorization,
     )
     nconv = eps.getConverged()
     if nconv < n_eigenpairs and (require_all or nconv == 0):
@@ -255,4 +324,4 @@ def solve_generalized_eigenproblem(
             "freedom; check the clamp group"
         )
     vecs = np.column_stack([vectors[i] for i in order])
-    return EigenSolution(values, vecs, StaticSolver(ksp, stiffness))
+    return EigenSolution(values, vecs, StaticSolver(ksp, stiffness), timings)
