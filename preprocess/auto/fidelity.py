@@ -257,10 +257,11 @@ class SharedEigenSolve:
     def __getattr__(self, name):
         return getattr(self._inner, name)
 
-    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
-        """(λ (m,), vectors (N, m)) of the largest solve so far if it asked for ≥ ``count``."""
+    def eigenpairs(self, count: int, **options) -> tuple[np.ndarray, np.ndarray]:
+        """(λ (m,), vectors (N, m)) of the largest solve so far if it asked for ≥ ``count``
+        (``options``, e.g. ``progress``/``note``, go to the family's solve)."""
         if self._pairs is None or count > self._requested:
-            self._pairs = self._inner.eigenpairs(count)
+            self._pairs = self._inner.eigenpairs(count, **options)
             self._requested = count
         return self._pairs
 

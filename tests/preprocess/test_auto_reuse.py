@@ -70,7 +70,7 @@ def test_builds_sharing_one_eigen_solve_equal_fresh_builds():
     shared = SharedEigenSolve(discretize(_beam_spec(6)))
     calls = []
     solve = shared._inner.eigenpairs
-    shared._inner.eigenpairs = lambda n: calls.append(n) or solve(n)
+    shared._inner.eigenpairs = lambda n, **options: calls.append(n) or solve(n, **options)
     for count in (6, 2):
         spec = _beam_spec(count)
         built = build_model(spec, quiet=True, discretization=shared).model
