@@ -31,6 +31,7 @@ __all__ = [
     "INVARIANT_FIELDS",
     "SOLID_INSTALL_HINT",
     "family_traits",
+    "uses_mixed_body",
     "uses_structural_families",
 ]
 
@@ -222,12 +223,28 @@ class Discretization(Protocol):
 
 
 def uses_structural_families(spec: PreprocessSpec) -> bool:
-    """True when the spec has ``[groups]`` tables (beams, shells, membranes, masses)."""
-    return bool(getattr(spec, "groups", None))
+    """True when the spec has ``[groups]`` tables (beams, shells, membranes, masses)
+    and no ``[couplings]`` (a structure alone)."""
+    return bool(getattr(spec, "groups", None)) and not uses_mixed_body(spec)
+
+
+def uses_mixed_body(spec: PreprocessSpec) -> bool:
+    """True when the spec couples ``[groups]`` (beams, shells, masses) to a solid through
+    ``[couplings]`` tables (:mod:`preprocess.mixed`)."""
+    return bool(getattr(spec, "groups", None)) and bool(getattr(spec, "couplings", None))
 
 
 def family_traits(spec: PreprocessSpec) -> FamilyTraits:
-    """The :class:`FamilyTraits` of the family that builds ``spec`` (nothing imported)."""
+    """The :class:`FamilyTraits` of the family that builds ``spec`` (nothing imported).
+
+    A mixed body's mesh error is governed by its solid part (P1/P2 tetrahedra; the Hermite
+    beams converge faster); it is remeshed per level like a structure.
+    """
+    if uses_mixed_body(spec):
+        p = spec.mesh.order
+        return FamilyTraits(
+            "mixed", 2.0 * p, 3.0, f"P{p} solids + beams/shells", True, False, False
+        )
     if not uses_structural_families(spec):
         p = spec.mesh.order
         return FamilyTraits("solid", 2.0 * p, 3.0, f"P{p} solids", False, True, True)

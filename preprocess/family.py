@@ -1,14 +1,20 @@
 """The family of a spec: mesh it and discretize it with the solid or structural family.
 
-The only module that imports both families (each lazily, so that structural specs build
-on a machine without DOLFINx).
+The only module that imports the families (each lazily, so that structural specs build
+on a machine without DOLFINx): solid, structural, and the mixed family above both
+(:mod:`preprocess.mixed`, a solid coupled to beams/shells/masses).
 """
 
 from __future__ import annotations
 
 from dynamics.errors import InputError
 
-from .discretization import SOLID_INSTALL_HINT, Discretization, uses_structural_families
+from .discretization import (
+    SOLID_INSTALL_HINT,
+    Discretization,
+    uses_mixed_body,
+    uses_structural_families,
+)
 from .spec import PreprocessSpec
 
 __all__ = ["discretize", "mesh_of", "require_family"]
@@ -40,6 +46,9 @@ def require_family(spec: PreprocessSpec) -> None:
     try:
         from . import mesh  # noqa: F401  (gmsh)
         from .solid import discretization  # noqa: F401
+
+        if uses_mixed_body(spec):
+            from .mixed import discretization as _mixed  # noqa: F401
     except ImportError as exc:
         if _missing_solid_stack(exc):
             raise _refuse_solid(spec, exc) from None
@@ -47,7 +56,16 @@ def require_family(spec: PreprocessSpec) -> None:
 
 
 def mesh_of(spec: PreprocessSpec):
-    """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody`` or a ``StructuralMesh``)."""
+    """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody``, a ``StructuralMesh``,
+    or for a mixed body a :class:`preprocess.mixed.mesh.MixedMesh`)."""
+    if uses_mixed_body(spec):
+        try:
+            from .mixed.mesh import mesh_mixed
+        except ImportError as exc:
+            if _missing_solid_stack(exc):
+                raise _refuse_solid(spec, exc) from None
+            raise
+        return mesh_mixed(spec)
     if uses_structural_families(spec):
         from .structural.mesh import read_structural_mesh
 
@@ -86,6 +104,14 @@ def discretize(spec: PreprocessSpec, body=None, **solid_options) -> Discretizati
         from .structural.discretization import StructuralFamily
 
         return StructuralFamily.from_spec(spec, mesh_of(spec) if body is None else body)
+    if uses_mixed_body(spec):
+        try:
+            from .mixed.discretization import MixedFamily
+        except ImportError as exc:
+            if _missing_solid_stack(exc):
+                raise _refuse_solid(spec, exc) from None
+            raise
+        return MixedFamily(spec, mesh_of(spec) if body is None else body)
     try:
         from .solid.discretization import SolidFamily
     except ImportError as exc:

@@ -214,10 +214,14 @@ class MeshGenerationError(InputError):
         )
 
 
-def _keep_only_clamp_surface_group(clamp_group: str) -> None:
-    """Drop surface groups other than the clamp: DOLFINx 0.5 facet tags cannot hold
-    overlapping groups, and the solid pipeline needs only the clamp."""
-    others = [(2, tag) for name, tag in _physical_names(2).items() if name != clamp_group]
+def _keep_only_clamp_surface_group(clamp_group: str, keep: tuple[str, ...] = ()) -> None:
+    """Drop surface groups other than the clamp (and ``keep``), and every point and
+    curve group: DOLFINx 0.5 facet tags cannot hold overlapping groups, its gmsh import
+    fails on 0-D/1-D groups beside the volume (a mixed body's beams and masses), and the
+    solid pipeline needs only the clamp (a mixed body also its coupling faces)."""
+    wanted = {clamp_group, *keep}
+    others = [(2, tag) for name, tag in _physical_names(2).items() if name not in wanted]
+    others += [(d, t) for d, t in gmsh.model.getPhysicalGroups() if d in (0, 1)]
     if others:
         gmsh.model.removePhysicalGroups(others)
 
@@ -275,8 +279,13 @@ def _generate(spec: MeshSpec) -> None:
         gmsh.option.setNumber("Mesh.Algorithm", algorithm)
 
 
-def mesh_body(spec: MeshSpec, clamp: ClampSelector, *, comm=None) -> MeshedBody:
+def mesh_body(
+    spec: MeshSpec, clamp: ClampSelector, *, comm=None, keep_surface_groups: tuple[str, ...] = ()
+) -> MeshedBody:
     """Run the mesh stage and return the DOLFINx mesh with its tags.
+
+    ``keep_surface_groups``: physical surface groups kept besides the clamp (the
+    coupling faces of a mixed body, :mod:`preprocess.mixed`); they must not overlap.
 
     Raises
     ------
@@ -295,7 +304,7 @@ def mesh_body(spec: MeshSpec, clamp: ClampSelector, *, comm=None) -> MeshedBody:
         gmsh.clear()
         if comm.rank == 0:
             build_gmsh_model(spec, clamp)
-            _keep_only_clamp_surface_group(clamp.group)
+            _keep_only_clamp_surface_group(clamp.group, tuple(keep_surface_groups))
             _generate(spec)
             etypes, etags, _ = gmsh.model.mesh.getElements(3)
             n_cells = sum(len(t) for t in etags)

@@ -189,6 +189,9 @@ class PreprocessSpec:
     #: Raw ``[load_sets]`` table (``count = 12 | 21``), validated by
     #: ``preprocess.structural.spec``; solids always compute the 12 force sets.
     load_sets: dict = field(default_factory=dict)
+    #: Raw ``[couplings.<name>]`` tables (a mixed body: how the beams/shells of
+    #: ``[groups]`` attach to the solid), validated by ``preprocess.mixed.spec``.
+    couplings: dict = field(default_factory=dict)
     #: ``[output] points``: (p, 3) positions whose nearest nodes get second-order
     #: (foreshortening) matrices (``preprocess.second_order``), besides a scene's points.
     output_points: tuple[tuple[float, float, float], ...] = ()
@@ -213,6 +216,7 @@ _ALLOWED = {
     "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance"},
     "modes": {"count", "max_frequency_hz", "static_correction"},
     "groups": None,
+    "couplings": None,
     "load_sets": {"count"},
     "output": {"points"},
 }
@@ -506,6 +510,7 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         modes=modes,
         spec_path=spec_path,
         groups=dict(data.get("groups", {})),
+        couplings=dict(data.get("couplings", {})),
         load_sets=dict(data.get("load_sets", {})),
         output_points=output_points,
     )

@@ -94,8 +94,10 @@ def check_groups(mesh: StructuralMesh, groups: dict[str, StructuralGroup], clamp
     if solids:
         raise InputError(
             f"{mesh.source}: solid (3-D) groups {solids} are mixed with the structural groups "
-            f"{sorted(groups)}; coupling solid translations to beam/shell rotations is not "
-            "supported: model the body with one kind (solids through [materials] only, or "
+            f"{sorted(groups)} but the spec has no [couplings]: say how the structure attaches "
+            'to the solid ([couplings.<name>] kind = "rbe2" | "rbe3" with node and face, or '
+            'kind = "shared" with group, for conformal meshes; see docs/structural.md), or '
+            "model the body with one kind (solids through [materials] only, or "
             "beams/shells/masses through [groups])"
         )
     for name, group in groups.items():

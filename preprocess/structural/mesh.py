@@ -21,7 +21,13 @@ from dynamics.errors import InputError
 from ..mesh import load_geometry_source
 from ..spec import MeshSpec
 
-__all__ = ["GroupCells", "StructuralMesh", "read_structural_mesh", "structural_mesh_from_arrays"]
+__all__ = [
+    "GroupCells",
+    "StructuralMesh",
+    "read_structural_mesh",
+    "restrict_groups",
+    "structural_mesh_from_arrays",
+]
 
 #: gmsh element type → (cell kind, nodes per cell) for the first-order cells accepted.
 _CELL_TYPES = {15: ("point", 1), 1: ("line", 2), 2: ("triangle", 3), 3: ("quad", 4)}
@@ -155,6 +161,31 @@ def read_structural_mesh(spec: MeshSpec) -> StructuralMesh:
         gmsh.finalize()
     nodes = _renumber(coords, groups)
     return StructuralMesh(nodes, groups, str(spec.source))
+
+
+def restrict_groups(mesh: StructuralMesh, names) -> StructuralMesh:
+    """The mesh of the named physical groups only, nodes renumbered over their cells.
+
+    A mixed body reads its beams, shells, masses and coupling points from the gmsh model
+    that also holds the solid; the solid's faces and volumes are left out here.
+
+    Raises
+    ------
+    InputError
+        A name that is no physical group of the mesh.
+    """
+    missing = sorted(set(names) - set(mesh.groups))
+    if missing:
+        have = sorted(n for n, g in mesh.groups.items() if g.dim < 3)
+        raise InputError(
+            f"{mesh.source}: no physical group(s) {missing}; point, curve and surface groups: {have}"
+        )
+    groups = {
+        n: GroupCells(n, mesh.groups[n].dim, {k: c.copy() for k, c in mesh.groups[n].cells.items()})
+        for n in names
+    }
+    nodes = _renumber(mesh.nodes, groups)
+    return StructuralMesh(nodes, groups, mesh.source)
 
 
 def structural_mesh_from_arrays(nodes, groups: dict[str, tuple[int, dict]]) -> StructuralMesh:

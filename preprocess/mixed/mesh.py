@@ -1,0 +1,107 @@
+"""Mesh stage of a mixed body: the solid for DOLFINx and the structure, from one geometry.
+
+DOLFINx 0.5's gmsh import fails on a model that holds 0-D/1-D physical groups beside
+the volume, so the geometry source is loaded twice, in two gmsh sessions:
+
+1. the solid: :func:`preprocess.mesh.mesh_body` keeps the volume groups, the clamp
+   (when it is a solid face) and the coupling faces only;
+2. the structure: :func:`preprocess.structural.mesh.read_structural_mesh` meshes the
+   points, curves and surfaces and keeps the ``[groups]``, the coupling nodes and the
+   clamp (when it is a structural group).
+
+gmsh meshes curves and surfaces the same way in both sessions, so a surface or curve
+shared by both parts has the same nodes in both meshes ("shared" couplings match them
+by position).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from dynamics.errors import InputError
+
+from ..mesh import MeshedBody, mesh_body
+from ..spec import ClampSelector, PreprocessSpec
+from ..structural.mesh import StructuralMesh, read_structural_mesh, restrict_groups
+from .spec import Coupling, parse_couplings
+
+__all__ = ["MixedMesh", "mesh_mixed"]
+
+
+@dataclass
+class MixedMesh:
+    """The two meshes of one mixed body.
+
+    Attributes
+    ----------
+    solid : MeshedBody
+        DOLFINx mesh of the volumes, with the coupling faces (and the clamp if solid).
+    structure : StructuralMesh
+        The ``[groups]``, coupling nodes and (if structural) clamp group.
+    couplings : list of Coupling
+    clamp_on_solid : bool
+        Whether ``[clamp] group`` is a face of the solid (else a structural group).
+    """
+
+    solid: MeshedBody
+    structure: StructuralMesh
+    couplings: list[Coupling]
+    clamp_on_solid: bool
+
+
+def mesh_mixed(spec: PreprocessSpec) -> MixedMesh:
+    """Mesh the solid and the structural part of ``spec`` from its one geometry source.
+
+    Raises
+    ------
+    InputError
+        A geometric clamp selector (a mixed body names its clamp group), a clamp or a
+        coupling group the geometry lacks, the families' own refusals.
+    """
+    couplings = parse_couplings(spec.couplings, spec.spec_path)
+    if spec.clamp.has_geometric_selector():
+        raise InputError(
+            f"{spec.spec_path or 'spec'} [clamp]: a mixed body names its clamp as a physical "
+            "group (a face of the solid, or points/curves of the structure); plane, box, "
+            "nearest and surfaces selectors are for single-family bodies"
+        )
+    full = read_structural_mesh(spec.mesh)
+    clamp = spec.clamp.group
+    if clamp not in full.groups:
+        have = sorted(full.groups)
+        raise InputError(f"{full.source}: no physical group {clamp!r} (the clamp); groups: {have}")
+    clamp_on_solid = full.groups[clamp].dim == 2 and clamp not in spec.groups
+    faces = tuple(dict.fromkeys(c.face for c in couplings if c.face is not None))
+    for c in couplings:
+        for key, dim in (("node", 0), ("face", 2), ("group", None)):
+            name = getattr(c, key)
+            if name is None:
+                continue
+            if name not in full.groups:
+                raise InputError(
+                    f"[couplings.{c.name}] {key} = {name!r}: no such physical group; groups: "
+                    f"{sorted(full.groups)}"
+                )
+            if dim is not None and full.groups[name].dim != dim:
+                raise InputError(
+                    f"[couplings.{c.name}] {key} = {name!r} must be a {dim}-D physical group "
+                    f"({'one point' if dim == 0 else 'faces of the solid'}); it is "
+                    f"{full.groups[name].dim}-D"
+                )
+            if key == "group" and name not in spec.groups:
+                raise InputError(
+                    f"[couplings.{c.name}] group = {name!r} has no [groups.{name}] table"
+                )
+    keep = list(spec.groups) + [c.node for c in couplings if c.node is not None]
+    if not clamp_on_solid:
+        keep.append(clamp)
+    structure = restrict_groups(full, list(dict.fromkeys(keep)))
+    solid_clamp = clamp if clamp_on_solid else (faces[0] if faces else None)
+    if solid_clamp is None:
+        raise InputError(
+            f"{spec.spec_path or 'spec'}: a mixed body clamped on its structure needs at "
+            "least one rbe2/rbe3 coupling face on the solid"
+        )
+    kept = tuple(f for f in faces if f != solid_clamp)
+    solid = mesh_body(spec.mesh, ClampSelector(group=solid_clamp), keep_surface_groups=kept)
+    return MixedMesh(solid, structure, couplings, clamp_on_solid)
