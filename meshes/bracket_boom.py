@@ -8,12 +8,23 @@ height (b3).  The front face is split so that the boom's footprint
 
 - ``boom = "beam"``: the boom is the curve (0,0,0)–(length,0,0) (group "boom",
   ``n_boom`` elements), its root point "boom_root"; volume group "bracket".
+  Element sizes: ``boom_size`` at the boom and its footprint, ``block_size`` elsewhere.
 - ``boom = "solid"``: the boom is a box fragmented with the block (shared footprint),
   volume groups "bracket" and "boom".
 """
 
 
-def build(model, boom="beam", length=0.6, width=0.02, height=0.03, block=0.1, n_boom=30):
+def build(
+    model,
+    boom="beam",
+    length=0.6,
+    width=0.02,
+    height=0.03,
+    block=0.1,
+    n_boom=30,
+    boom_size=0.01,
+    block_size=0.03,
+):
     occ = model.occ
     b = block
     bracket = occ.addBox(-b, -b / 2, -b / 2, b, b, b)
@@ -41,6 +52,9 @@ def build(model, boom="beam", length=0.6, width=0.02, height=0.03, block=0.1, n_
             clamp.append(tag)
         elif abs(x0) < tol and abs(x1) < tol and y1 - y0 < width * 1.001:
             root_face.append(tag)
+    for _, tag in model.getEntities(0):
+        x = model.getBoundingBox(0, tag)[0]
+        model.mesh.setSize([(0, tag)], boom_size if x > -tol else block_size)
     for name, tags in volumes.items():
         if tags:
             model.setPhysicalName(3, model.addPhysicalGroup(3, tags), name)
