@@ -1,8 +1,9 @@
 """The layering as import contracts (import-linter, ``[tool.importlinter]`` in pyproject.toml).
 
 dynamics never imports preprocess; the solid and structural families never import each
-other nor the build, auto fidelity, the reference or the CLI; no package has an import
-cycle among its modules.  The check is import-linter's own static import graph (grimp),
+other nor the mixed family (preprocess.mixed, which imports both); no family imports
+the build, auto fidelity, the reference or the CLI; no package has an import cycle
+among its modules.  The check is import-linter's own static import graph (grimp),
 not a re-implementation; a second case proves the contracts do catch a violation.
 """
 
@@ -36,7 +37,7 @@ def _lint(root: Path) -> subprocess.CompletedProcess:
 def test_layering_contracts_hold():
     run = _lint(REPO)
     assert run.returncode == 0, run.stdout + run.stderr
-    assert "4 kept, 0 broken" in run.stdout
+    assert "5 kept, 0 broken" in run.stdout
 
 
 def test_contracts_catch_a_family_importing_the_other_and_a_cycle(tmp_path):
@@ -46,9 +47,12 @@ def test_contracts_catch_a_family_importing_the_other_and_a_cycle(tmp_path):
     shutil.copy(REPO / "pyproject.toml", copy / "pyproject.toml")
     with open(copy / "preprocess" / "solid" / "loads.py", "a") as f:
         f.write("\nfrom ..structural import spec as _structural_spec  # noqa\n")
+    with open(copy / "preprocess" / "structural" / "mass.py", "a") as f:
+        f.write("\nfrom ..mixed import spec as _mixed_spec  # noqa\n")
     with open(copy / "preprocess" / "export.py", "a") as f:
         f.write("\nfrom . import pipeline as _pipeline  # noqa\n")
     run = _lint(copy)
     assert run.returncode != 0
     assert "the element families never import each other BROKEN" in run.stdout
     assert "no import cycles between the modules of a package BROKEN" in run.stdout
+    assert "never import the mixed family above them BROKEN" in run.stdout
