@@ -1,0 +1,62 @@
+"""Shared (conformal) nodes: a shell strip hinged between two clamped solid blocks.
+
+The strip (meshes/plate_between_blocks.py: 0.4 × 0.1 × 0.002 m, ν = 0) shares only the
+nodes of its two end edges with the blocks' faces; tying translations there and leaving
+the shell's rotations free makes both ends hinges.  Closed form: a plate simply
+supported on two opposite edges and free on the others has, for ν = 0, the cylindrical
+modes of the Euler–Bernoulli strip exactly (the free edges carry no moment when
+κ_y = 0 and ν = 0): ``ω_n = (nπ/L)² √(E t² / (12 ρ))``.  The blocks are 1000× stiffer
+than the strip (their compliance is O(10⁻⁴)); the DKT shells of 10 mm (40 along the
+strip) are within 0.3 % for n ≤ 3 (O(h²)), so the tolerance is 0.5 %.  A clamped end
+would raise ω₁ by 2.27×; a free one would leave a mechanism.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from preprocess.spec import spec_from_dict
+
+REPO = Path(__file__).resolve().parents[3]
+E, RHO, T, L = 7.0e10, 2700.0, 0.002, 0.4
+
+
+def _spec():
+    return spec_from_dict(
+        {
+            "model": {"name": "plate_between_blocks"},
+            "geometry": {"source": "plate_between_blocks.py"},
+            "mesh": {"order": 2, "size": 0.01},
+            "materials": {
+                "blocks": {"E": 1e3 * E, "nu": 0.3, "rho": 7800.0},
+                "aluminium": {"E": E, "nu": 0.0, "rho": RHO},
+            },
+            "groups": {"plate": {"family": "shell", "material": "aluminium", "thickness": T}},
+            "couplings": {"ends": {"kind": "shared", "group": "plate"}},
+            "clamp": {"group": "clamp"},
+            "modes": {"count": 6},
+        },
+        REPO / "meshes",
+    )
+
+
+@pytest.fixture(scope="module")
+def omega():
+    from preprocess.pipeline import build_model
+
+    return build_model(_spec(), quiet=True).model.omega
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_cylindrical_modes_of_the_hinged_strip(omega, n):
+    reference = (n * np.pi / L) ** 2 * np.sqrt(E * T**2 / (12 * RHO))
+    closest = omega[np.argmin(np.abs(omega - reference))]
+    assert abs(closest / reference - 1) < 5e-3, (n, closest, reference)
+
+
+def test_first_mode_is_the_hinged_one(omega):
+    reference = (np.pi / L) ** 2 * np.sqrt(E * T**2 / (12 * RHO))
+    assert abs(omega[0] / reference - 1) < 5e-3
