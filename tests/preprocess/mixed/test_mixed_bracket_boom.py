@@ -59,6 +59,8 @@ def models():
 
 
 def test_frequencies_match_the_all_solid_model(models):
+    print(f"\nbeam boom ω = {np.round(models['beam'].omega, 3)}")
+    print(f"solid boom ω = {np.round(models['solid'].omega, 3)}")
     np.testing.assert_allclose(models["beam"].omega, models["solid"].omega, rtol=0.01)
 
 
@@ -71,6 +73,8 @@ def test_motion_stiffness_matches_the_all_solid_model(models):
         if scale < 0.01 * largest:
             continue
         compared += 1
+        print(f"\nset {k + 1}: diag S beam {np.round(np.diag(mixed[k]), 4)}")
+        print(f"set {k + 1}: diag S solid {np.round(np.diag(solid[k]), 4)}")
         np.testing.assert_allclose(
             np.abs(mixed[k]), np.abs(solid[k]), rtol=0, atol=0.01 * scale, err_msg=f"set {k + 1}"
         )

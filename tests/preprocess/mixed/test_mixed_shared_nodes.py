@@ -54,6 +54,7 @@ def omega():
 def test_cylindrical_modes_of_the_hinged_strip(omega, n):
     reference = (n * np.pi / L) ** 2 * np.sqrt(E * T**2 / (12 * RHO))
     closest = omega[np.argmin(np.abs(omega - reference))]
+    print(f"\nn = {n}: ω = {closest:.4f}, closed form {reference:.4f}")
     assert abs(closest / reference - 1) < 5e-3, (n, closest, reference)
 
 

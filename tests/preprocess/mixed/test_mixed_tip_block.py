@@ -116,6 +116,9 @@ def frequencies():
 @pytest.mark.parametrize("kind", ["rbe2", "rbe3"])
 def test_tip_block_matches_the_tip_body_closed_form(frequencies, kind):
     reference = closed_form_frequencies()
+    print(
+        f"\n{kind}: ω = {np.round(frequencies[kind][:6], 4)} closed form {np.round(reference, 4)}"
+    )
     np.testing.assert_allclose(frequencies[kind][:6], reference, rtol=1e-4)
 
 
