@@ -256,8 +256,24 @@ class MixedFamily:
         return out
 
     def from_node_space(self, columns: np.ndarray) -> np.ndarray:
-        """The independent DOFs' rows of (6 n, m) node-major columns."""
-        return np.asarray(columns)[self._node_slots[self.retained]]
+        """(n_dofs, m) from (6 n, m) node-major columns.
+
+        A column that satisfies the constraints (a displacement field ``T u_r``) gives
+        its independent DOFs ``u_r``; any other column is a load and gives its virtual
+        work on the constrained motions, ``Tᵀ f`` (so a point load on a dependent DOF,
+        e.g. a node tied to the solid, is carried to its masters, not dropped).  Both
+        agree for a load that is zero on the dependent DOFs.
+        """
+        node = np.asarray(columns, dtype=float)
+        full = node[self._node_slots]
+        picked = full[self.retained]
+        out = np.array(picked)
+        rebuilt = self._full(picked)
+        scale = np.abs(full).max(axis=0) + 1e-300
+        load = np.abs(rebuilt - full).max(axis=0) > 1e-9 * scale
+        if load.any():
+            out[:, load] = np.asarray(self.transform.T @ full[:, load])
+        return out
 
     def stiffness_times(self, columns: np.ndarray) -> np.ndarray:
         """``K_r @ columns``."""

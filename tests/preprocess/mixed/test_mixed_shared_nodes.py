@@ -44,10 +44,42 @@ def _spec():
 
 
 @pytest.fixture(scope="module")
-def omega():
-    from preprocess.pipeline import build_model
+def discretization():
+    from preprocess.family import discretize
 
-    return build_model(_spec(), quiet=True).model.omega
+    return discretize(_spec())
+
+
+@pytest.fixture(scope="module")
+def omega(discretization):
+    from preprocess.pipeline import build_discretization
+
+    return build_discretization(discretization, _spec().modes).model.omega
+
+
+def test_mixed_family_is_a_discretization(discretization):
+    from preprocess.discretization import Discretization
+
+    assert isinstance(discretization, Discretization)
+    assert discretization.family == "mixed"
+
+
+def test_node_space_round_trip_and_loads_on_tied_nodes(discretization):
+    # a displacement field comes back as its independent DOFs; a unit load on a tied
+    # structural node (a dependent DOF) is carried to its solid master, not dropped
+    disc = discretization
+    rng = np.random.default_rng(1)
+    u = rng.normal(size=(disc.n_dofs, 2))
+    np.testing.assert_allclose(disc.from_node_space(disc.to_node_space(u)), u, atol=1e-12)
+    dependent = np.setdiff1d(
+        np.flatnonzero(np.abs(disc.transform).sum(axis=1).A1 > 0), disc.retained
+    )
+    load = np.zeros((disc.to_node_space(u).shape[0], 1))
+    slot = disc._node_slots[dependent[0]]
+    load[slot] = 1.0
+    reduced = disc.from_node_space(load)
+    # virtual work: f_r · u_r = f · (T u_r) for any u_r
+    np.testing.assert_allclose(reduced[:, 0] @ u[:, 0], disc.to_node_space(u)[slot, 0], rtol=1e-12)
 
 
 @pytest.mark.parametrize("n", [1, 2, 3])
