@@ -7,6 +7,9 @@ on a machine without DOLFINx): solid, structural, and the mixed family above bot
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+
 from dynamics.errors import InputError
 
 from .discretization import (
@@ -31,6 +34,17 @@ def _refuse_solid(spec: PreprocessSpec, exc: ImportError) -> InputError:
         f"{spec.spec_path or 'this spec'} is a solid spec and no module {exc.name!r} is "
         f"installed: {SOLID_INSTALL_HINT}"
     )
+
+
+@contextmanager
+def _solid_stack(spec: PreprocessSpec) -> Iterator[None]:
+    """Turn a missing DOLFINx/PETSc/SLEPc import inside the block into the one-line refusal."""
+    try:
+        yield
+    except ImportError as exc:
+        if _missing_solid_stack(exc):
+            raise _refuse_solid(spec, exc) from None
+        raise
 
 
 def require_family(spec: PreprocessSpec) -> None:
@@ -59,12 +73,8 @@ def mesh_of(spec: PreprocessSpec):
     """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody``, a ``StructuralMesh``,
     or for a mixed body a :class:`preprocess.mixed.mesh.MixedMesh`)."""
     if uses_mixed_body(spec):
-        try:
+        with _solid_stack(spec):
             from .mixed.mesh import mesh_mixed
-        except ImportError as exc:
-            if _missing_solid_stack(exc):
-                raise _refuse_solid(spec, exc) from None
-            raise
         return mesh_mixed(spec)
     if uses_structural_families(spec):
         from .structural.mesh import read_structural_mesh
@@ -105,12 +115,8 @@ def discretize(spec: PreprocessSpec, body=None, **solid_options) -> Discretizati
 
         return StructuralFamily.from_spec(spec, mesh_of(spec) if body is None else body)
     if uses_mixed_body(spec):
-        try:
+        with _solid_stack(spec):
             from .mixed.discretization import MixedFamily
-        except ImportError as exc:
-            if _missing_solid_stack(exc):
-                raise _refuse_solid(spec, exc) from None
-            raise
         return MixedFamily(spec, mesh_of(spec) if body is None else body)
     try:
         from .solid.discretization import SolidFamily

@@ -69,7 +69,7 @@ def _face_nodes(fe, body, face: str) -> np.ndarray:
     return np.asarray(nodes, dtype=int)
 
 
-class MixedFamily:
+class MixedFamily(modes.FactorizedOperators):
     """Solids, beams, shells and lumped masses in one body.
 
     Parameters
@@ -86,11 +86,24 @@ class MixedFamily:
     InputError
         Bad couplings (missing groups, nodes not found, conflicting constraints), the
         families' own refusals, a singular stiffness.
+
+    Notes
+    -----
+    ``eigenpairs``, ``frequency_probe`` and ``static_solve`` are the structural
+    back-end's (:class:`preprocess.structural.modes.FactorizedOperators`) on ``K_r``, ``M_r``.
     """
 
     family = "mixed"
 
     def __init__(self, spec: PreprocessSpec, body: MixedMesh | None = None):
+        from mpi4py import MPI
+
+        if MPI.COMM_WORLD.size > 1:
+            raise InputError(
+                f"a mixed body is assembled on one MPI rank (this run has "
+                f"{MPI.COMM_WORLD.size}): its coupled matrices are serial SciPy matrices. "
+                "Run it without mpirun"
+            )
         body = mesh_mixed(spec) if body is None else body
         self.body = body
         # ---- solid part (unconstrained; the clamp and couplings are in T)
@@ -290,22 +303,6 @@ class MixedFamily:
     def momentum_rows(self) -> np.ndarray:
         """(3, n_dofs): ``rows @ φ = ∫ φ dm``."""
         return -self._unit_loads[:, :3].T
-
-    # ------------------------------------------------------------ eigenpairs
-    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
-        """The lowest (λ, M-orthonormal vectors) by ARPACK on the one factorization."""
-        return modes.sparse_eigenpairs(self._factor, self._m, count)
-
-    def frequency_probe(self, count: int) -> np.ndarray:
-        """The ``count`` lowest ω [rad/time], values only."""
-        return modes.lowest_frequencies(self._factor, self._m, count)
-
-    def static_solve(self, rhs: np.ndarray, progress: Callable | None = None) -> np.ndarray:
-        """``K_r⁻¹ rhs`` on the one factorization (residual-checked)."""
-        out = self._factor.solve(rhs, what="unit load sets")
-        if progress:
-            progress(rhs.shape[1], rhs.shape[1])
-        return out
 
     # --------------------------------------------------------- per-basis terms
     def motion_stiffness(

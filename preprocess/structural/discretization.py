@@ -160,7 +160,7 @@ def count_cells(mesh: StructuralMesh, groups: dict[str, StructuralGroup], clamp:
     return n
 
 
-class StructuralFamily:
+class StructuralFamily(modes.FactorizedOperators):
     """A meshed structure of beams, shells, membranes and masses.
 
     Parameters
@@ -262,25 +262,6 @@ class StructuralFamily:
     def momentum_rows(self) -> np.ndarray:
         """(3, n_free): ``Σ dm N`` so that ``rows @ φ = ∫ φ dm``."""
         return -loads.unit_load_vectors(self.system)[self.system.free_dofs, :3].T
-
-    # ------------------------------------------------------------ eigenpairs
-    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
-        """The lowest (λ, M-orthonormal vectors): a dense solve of ``M φ = μ K φ`` for
-        small systems (their M may be singular), else ARPACK shift-invert on the one
-        factorization, Rayleigh–Ritz refined.  Directions without mass are no modes,
-        so fewer than ``count`` pairs may come back."""
-        return modes.sparse_eigenpairs(self._factor, self._m, count)
-
-    def frequency_probe(self, count: int) -> np.ndarray:
-        """The ``count`` lowest ω [rad/time], values only (mesh studies)."""
-        return modes.lowest_frequencies(self._factor, self._m, count)
-
-    def static_solve(self, rhs: np.ndarray, progress: Callable | None = None) -> np.ndarray:
-        """``K⁻¹ rhs`` on the one factorization (residual-checked)."""
-        out = self._factor.solve(rhs, what="unit load sets")
-        if progress:
-            progress(rhs.shape[1], rhs.shape[1])
-        return out
 
     # --------------------------------------------------------- per-basis terms
     def motion_stiffness(

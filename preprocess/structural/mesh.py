@@ -178,7 +178,8 @@ def restrict_groups(mesh: StructuralMesh, names) -> StructuralMesh:
     if missing:
         have = sorted(n for n, g in mesh.groups.items() if g.dim < 3)
         raise InputError(
-            f"{mesh.source}: no physical group(s) {missing}; point, curve and surface groups: {have}"
+            f"{mesh.source}: no physical group(s) {missing}; point, curve and surface "
+            f"groups: {have}"
         )
     groups = {
         n: GroupCells(n, mesh.groups[n].dim, {k: c.copy() for k, c in mesh.groups[n].cells.items()})

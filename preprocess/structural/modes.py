@@ -8,6 +8,7 @@ static solve.  The modal loop (counts, clusters, doubling) is
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +20,7 @@ from dynamics.errors import InputError
 
 __all__ = [
     "DENSE_LIMIT",
+    "FactorizedOperators",
     "StiffnessFactorization",
     "factorize",
     "shift_invert",
@@ -156,3 +158,32 @@ def sparse_eigenpairs(
     m_small = vecs.T @ (mass @ vecs)
     lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
     return lam, vecs @ z
+
+
+class FactorizedOperators:
+    """The eigen- and static-solve members of a discretization on ONE SuperLU factorization.
+
+    Shared by the structural and the mixed families; the class using it sets
+    ``_factor`` (a :class:`StiffnessFactorization` of its K) and ``_m`` (its sparse M).
+    """
+
+    _factor: StiffnessFactorization
+    _m: sp.csc_matrix
+
+    def eigenpairs(self, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """The lowest (λ, M-orthonormal vectors): a dense solve of ``M φ = μ K φ`` for
+        small systems (their M may be singular), else ARPACK shift-invert on the one
+        factorization, Rayleigh–Ritz refined.  Directions without mass are no modes,
+        so fewer than ``count`` pairs may come back."""
+        return sparse_eigenpairs(self._factor, self._m, count)
+
+    def frequency_probe(self, count: int) -> np.ndarray:
+        """The ``count`` lowest ω [rad/time], values only (mesh studies)."""
+        return lowest_frequencies(self._factor, self._m, count)
+
+    def static_solve(self, rhs: np.ndarray, progress: Callable | None = None) -> np.ndarray:
+        """``K⁻¹ rhs`` on the one factorization (residual-checked)."""
+        out = self._factor.solve(rhs, what="unit load sets")
+        if progress:
+            progress(rhs.shape[1], rhs.shape[1])
+        return out

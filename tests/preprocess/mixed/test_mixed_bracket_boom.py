@@ -1,6 +1,7 @@
 """A solid bracket with a beam boom against the same structure modelled all-solid.
 
-The independent reference is the all-solid model of the same geometry
+The mixed model is meshes/bracket_boom.toml.  The independent reference is the all-solid
+model of the same geometry
 (meshes/bracket_boom.py ``boom = "solid"``: the boom a 0.6 × 0.02 × 0.03 m steel box
 fragmented with the 0.1 m block, P2 tetrahedra of 10 mm on the boom, so the boom has
 L/h = 20–30 and is well resolved).  The mixed model replaces the solid boom by 30
@@ -22,32 +23,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from preprocess.spec import spec_from_dict
+from preprocess.spec import load_spec, spec_from_dict
 
 REPO = Path(__file__).resolve().parents[3]
 STEEL = {"E": 2.1e11, "nu": 0.3, "rho": 7850.0}
 
 
 def _spec(boom: str):
+    if boom == "beam":
+        return load_spec(REPO / "meshes" / "bracket_boom.toml")
     data = {
         "model": {"name": f"bracket_boom_{boom}"},
         "geometry": {"source": "bracket_boom.py", "parameters": {"boom": boom}},
         "mesh": {"order": 2},
-        "materials": {"bracket": STEEL, ("boom" if boom == "solid" else "steel"): STEEL},
+        "materials": {"bracket": STEEL, "boom": STEEL},
         "clamp": {"group": "clamp"},
         "modes": {"count": 4},
     }
-    if boom == "beam":
-        data["groups"] = {
-            "boom": {
-                "family": "beam",
-                "material": "steel",
-                "theory": "timoshenko",
-                "section": {"type": "rectangle", "width": 0.02, "height": 0.03},
-                "orientation": [0, 1, 0],
-            }
-        }
-        data["couplings"] = {"root": {"kind": "rbe2", "node": "boom_root", "face": "root_face"}}
     return spec_from_dict(data, REPO / "meshes")
 
 
