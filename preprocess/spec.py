@@ -47,6 +47,11 @@ Example (``meshes/cantilever.toml``)::
     points = [[1.0, 0.0, 0.0]]    # optional: these points' nearest nodes get second-order
                                   # (foreshortening) matrices (as a scene's points do)
 
+Beams, shells, membranes and masses are ``[groups.<name>]`` tables
+(``preprocess/structural/spec.py``); with ``[couplings.<name>]`` tables as well the body
+is a mixed one, solids coupled to them (``preprocess/mixed/spec.py``,
+``meshes/bracket_boom.toml``).
+
 Every number is checked (finite, in range); unknown keys are refused with the
 list of allowed ones.
 """
