@@ -5,7 +5,8 @@ One build (:func:`preprocess.pipeline.build_model`) runs the stages — mesh →
 → S⁽ᵏ⁾ → invariants → :mod:`~preprocess.export` — over the
 :class:`~preprocess.discretization.Discretization` interface, implemented by the solid
 family (:mod:`preprocess.solid`: gmsh + DOLFINx + SLEPc) and the structural family
-(:mod:`preprocess.structural`: beams, shells, membranes, masses).
+(:mod:`preprocess.structural`: beams, shells, membranes, masses), and the mixed family
+above both (:mod:`preprocess.mixed`: a solid coupled to beams/shells/masses).
 :mod:`preprocess.auto` chooses the fidelity, :mod:`preprocess.reference` is the
 full-order truth.  The model file is written through ``dynamics.model`` (the one schema
 module).  The layering is written down in ``docs/architecture.md`` and checked by
