@@ -140,8 +140,11 @@ def generalized_alpha_linear(
 #: Up to this many modes :func:`generalized_alpha_affine` forms each step's
 #: (3ν × 3ν) affine map; above it the loop solves each step's ν × ν system
 #: with the batch-built matrices (measured crossover: benchmarks/dynamics_speed.py).
-AFFINE_MAX_MODES = 12
+AFFINE_MAX_MODES = 16
+#: Memory per chunk of batch-built step matrices: larger chunks amortize the stacked
+#: inverse of the affine loop; the per-step loop keeps its matrices nearer the cache.
 _CHUNK_BYTES = 4 * 2**20
+_AFFINE_CHUNK_BYTES = 16 * 2**20
 
 
 def generalized_alpha_affine(
@@ -202,7 +205,7 @@ def generalized_alpha_affine(
     t_f = times[1:] - par.alpha_f * steps
     affine = nu <= AFFINE_MAX_MODES
     per_step = 8 * (nu * nu * (13 if affine else 5) + 4 * nu)
-    chunk = max(16, _CHUNK_BYTES // per_step)
+    chunk = max(16, (_AFFINE_CHUNK_BYTES if affine else _CHUNK_BYTES) // per_step)
     beta_h2 = par.beta * steps * steps
     gamma_h = par.gamma * steps
     # predictor parts of the map: q + h v + h²(½−β) a ; v + h(1−γ) a
@@ -230,7 +233,10 @@ def generalized_alpha_affine(
             blk -= (1.0 - af) * (1.0 - par.gamma) * hh * g
             blk[:, range(nu), range(nu)] -= am
             rhs[:, :, d] = r
-            sol = np.linalg.solve(lhs, rhs)  # (m, ν, 3ν+1): a_{n+1} = X x_n + y
+            # (m, ν, 3ν+1): a_{n+1} = X x_n + y.  L⁻¹ once per step, then one product:
+            # half the time of a stacked solve with 3ν + 1 right-hand sides, and L is
+            # well conditioned ((1−α_m) U plus O(h) and O(h² ω²) terms)
+            sol = np.matmul(np.linalg.inv(lhs), rhs)
             # augmented maps [[Φ, c], [0, 1]] acting on (x, 1): Φ = P + e ⊗ X with the
             # predictor P = [[U, hU, h²(½−β)U], [0, U, h(1−γ)U], [0, 0, 0]], e = (βh², γh, 1)
             phi = np.empty((m, d + 1, d + 1))
@@ -391,14 +397,16 @@ def implicit_midpoint_newton(
     *,
     tol: float = 1e-12,
     max_iter: int = 12,
+    reuse_iterations: int = 3,
 ) -> tuple[np.ndarray, int, int]:
     """Implicit midpoint rule with a supplied Jacobian and a reused LU factorization.
 
     The same scheme and convergence test as :func:`implicit_midpoint`; the
     work per step is cut by (i) the Jacobian ``∂f/∂y`` from ``jacobian``
-    (the caller evaluates it in one vectorized call) at the midpoint of the
-    predicted step, (ii) one LU factorization of ``U − (h/2) J`` kept across
-    iterations and steps while Newton converges in at most 4 iterations
+    (analytic, or one vectorized evaluation of finite differences) at the
+    midpoint of the predicted step, (ii) one LU factorization (LAPACK
+    ``dgetrf``/``dgetrs``) of ``U − (h/2) J`` kept across iterations and steps
+    while Newton converges in at most ``reuse_iterations`` iterations
     (refreshed when it needs more; a step where the kept factorization fails
     is redone by full Newton from the predictor, the Jacobian at each
     iterate), and (iii) the start of each step's iteration extrapolated
@@ -415,6 +423,9 @@ def implicit_midpoint_newton(
     tol : float
         Convergence when ``max|Δy| ≤ tol · max(1, |y|)``.
     max_iter : int
+    reuse_iterations : int
+        The factorization is kept for the next step while a step converges
+        in at most this many iterations.
 
     Returns
     -------
@@ -429,7 +440,13 @@ def implicit_midpoint_newton(
     RuntimeError
         If Newton's method does not converge (reduce the step).
     """
-    from scipy.linalg import lu_factor, lu_solve
+    from scipy.linalg.lapack import dgetrf, dgetrs
+
+    def factor(t: float, y_mid: np.ndarray, h: float):
+        lu, piv, info = dgetrf(eye - 0.5 * h * jacobian(t, y_mid))
+        if info != 0:
+            raise _not_converged(t, h)
+        return lu, piv
 
     nt = times.shape[0]
     n = y0.shape[0]
@@ -444,21 +461,21 @@ def implicit_midpoint_newton(
         h = float(times[step + 1] - times[step])
         tm = float(times[step]) + 0.5 * h
         y_old = y[step]
-        scale = max(1.0, float(np.max(np.abs(y_old))))
+        scale = max(1.0, float(np.abs(y_old).max()))
+        limit = tol * scale
         if step == 0:
-            start = y_old + h * fun(tm, y_old)
+            start = h * fun(tm, y_old)
             nfev += 1
         elif step == 1:
-            start = 2.0 * y_old - y[step - 1]
+            start = y_old - y[step - 1]
         else:  # quadratic extrapolation through the last three (uniform) steps
-            start = 3.0 * (y_old - y[step - 1]) + y[step - 2]
-        y_new = start.copy()
+            start = 2.0 * y_old - 3.0 * y[step - 1] + y[step - 2]
+        # Newton on the increment d = y_{n+1} − y_n:  d − h f(t_m, y_n + d/2) = 0
         for attempt in range(2):
-            if attempt == 1:
-                y_new = start.copy()
+            d = start.copy()
             if lu is None or attempt == 1 or abs(h - lu_h) > 1e-9 * h:
                 # the residual's Jacobian is U − (h/2) ∂f/∂y at the midpoint
-                lu = lu_factor(eye - 0.5 * h * jacobian(tm, 0.5 * (y_old + y_new)))
+                lu = factor(tm, y_old + 0.5 * d, h)
                 lu_h = h
                 njev += 1
             converged = False
@@ -466,22 +483,21 @@ def implicit_midpoint_newton(
             for _ in range(max_iter):
                 n_iter += 1
                 if attempt == 1 and n_iter > 1:  # full Newton: Jacobian at each iterate
-                    lu = lu_factor(eye - 0.5 * h * jacobian(tm, 0.5 * (y_old + y_new)))
+                    lu = factor(tm, y_old + 0.5 * d, h)
                     njev += 1
-                res = y_new - y_old - h * fun(tm, 0.5 * (y_old + y_new))
+                delta = dgetrs(lu[0], lu[1], h * fun(tm, y_old + 0.5 * d) - d)[0]
                 nfev += 1
-                delta = lu_solve(lu, -res, check_finite=False)
-                y_new += delta
-                if np.max(np.abs(delta)) <= tol * scale:
+                d += delta
+                if np.abs(delta).max() <= limit:
                     converged = True
                     break
             if converged:
-                if n_iter > 4:
+                if n_iter > reuse_iterations:
                     lu = None
                 break
         else:
             raise _not_converged(float(times[step]), h)
-        y[step + 1] = y_new
+        y[step + 1] = y_old + d
     return y, nfev, njev
 
 
@@ -511,14 +527,23 @@ def cayley_attitude(
     nt = times.shape[0]
     out = np.empty((nt, 4))
     out[0] = quaternion0
-    for n in range(nt - 1):
-        h = float(times[n + 1] - times[n])
-        wbar = 0.5 * (angular_velocity[n] + angular_velocity[n + 1])
-        half = 0.5 * h * wbar
-        d0, d = 1.0, half
-        e0, e = out[n, 0], out[n, 1:]
-        prod = np.concatenate([[e0 * d0 - e @ d], e0 * d + d0 * e + np.cross(e, d)])
-        out[n + 1] = prod / np.sqrt(1.0 + half @ half)
+    # the step rotations d_n = (1, h ω̄/2)/√(1 + h²|ω̄|²/4) for all steps at once,
+    # then the product chain p_{n+1} = p_n ⊗ d_n in scalar arithmetic
+    h = np.diff(np.asarray(times, dtype=float))
+    half = 0.5 * h[:, None] * 0.5 * (angular_velocity[1:] + angular_velocity[:-1])
+    inv = 1.0 / np.sqrt(1.0 + np.einsum("ni,ni->n", half, half))
+    rot = np.column_stack([inv, half * inv[:, None]]).tolist()
+    e0, e1, e2, e3 = (float(x) for x in quaternion0)
+    rows = [(e0, e1, e2, e3)]
+    for d0, d1, d2, d3 in rot:
+        e0, e1, e2, e3 = (
+            e0 * d0 - e1 * d1 - e2 * d2 - e3 * d3,
+            e0 * d1 + d0 * e1 + e2 * d3 - e3 * d2,
+            e0 * d2 + d0 * e2 + e3 * d1 - e1 * d3,
+            e0 * d3 + d0 * e3 + e1 * d2 - e2 * d1,
+        )
+        rows.append((e0, e1, e2, e3))
+    out[:] = rows
     return out
 
 
@@ -554,14 +579,15 @@ def cayley_position(
     from .kinematics import quaternion_to_matrix
 
     rot = quaternion_to_matrix(quaternions)
+    h = np.diff(np.asarray(times, dtype=float))[:, None]
+    vbar = 0.5 * (velocity[1:] + velocity[:-1])
+    wbar = 0.5 * (angular_velocity[1:] + angular_velocity[:-1])
+    step = (vbar + 0.5 * h * np.cross(wbar, vbar)) / (
+        1.0 + 0.25 * h * h * np.einsum("ni,ni->n", wbar, wbar)[:, None]
+    )
     out = np.empty((times.shape[0], 3))
     out[0] = position0
-    for n in range(times.shape[0] - 1):
-        h = float(times[n + 1] - times[n])
-        vbar = 0.5 * (velocity[n] + velocity[n + 1])
-        wbar = 0.5 * (angular_velocity[n] + angular_velocity[n + 1])
-        step = (vbar + 0.5 * h * np.cross(wbar, vbar)) / (1.0 + 0.25 * h * h * (wbar @ wbar))
-        out[n + 1] = out[n] + h * rot[n] @ step
+    out[1:] = position0 + np.cumsum(h * np.einsum("nab,nb->na", rot[:-1], step), axis=0)
     return out
 
 

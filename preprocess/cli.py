@@ -181,11 +181,12 @@ def _build(args: argparse.Namespace) -> int:
 
 
 def inspect_command(file: str | Path) -> int:
-    """Print the volumes and faces of a CAD file (for clamp selectors); exit code."""
+    """Print the unit, bounding box, volumes and faces of a geometry (CAD, script, .geo,
+    .msh or a spec's; for clamp selectors); exit code."""
     _keep_ctrl_c_in_python()
-    from .inspect_geometry import format_entities, list_entities
+    from .inspect_geometry import format_entities, inspect_geometry
 
-    print(format_entities(list_entities(file)))
+    print(format_entities(inspect_geometry(file)))
     return 0
 
 
@@ -367,8 +368,10 @@ def _parser() -> argparse.ArgumentParser:
         "(all load sets are kept); without it or --scene the model has none",
     )
     b.set_defaults(handler=_build)
-    i = sub.add_parser("inspect", help="list a CAD file's volumes and faces")
-    i.add_argument("file", help="STEP/IGES/BREP (or .geo/.msh) file")
+    i = sub.add_parser(
+        "inspect", help="list a geometry's volumes and faces (CAD, .py, .geo, .msh or a spec)"
+    )
+    i.add_argument("file", help="STEP/IGES/BREP, .py/.geo script, .msh, or a spec .toml")
     i.set_defaults(handler=_inspect)
     m = sub.add_parser(
         "mesh-check",

@@ -69,9 +69,10 @@ def require_family(spec: PreprocessSpec) -> None:
         raise
 
 
-def mesh_of(spec: PreprocessSpec):
+def mesh_of(spec: PreprocessSpec, *, progress: bool = False):
     """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody``, a ``StructuralMesh``,
-    or for a mixed body a :class:`preprocess.mixed.mesh.MixedMesh`)."""
+    or for a mixed body a :class:`preprocess.mixed.mesh.MixedMesh`); ``progress``: a
+    solid's unit, bounding box and meshing progress on stderr."""
     if uses_mixed_body(spec):
         with _solid_stack(spec):
             from .mixed.mesh import mesh_mixed
@@ -83,7 +84,7 @@ def mesh_of(spec: PreprocessSpec):
     try:
         from . import mesh
 
-        return mesh.mesh_body(spec.mesh, spec.clamp)
+        return mesh.mesh_body(spec.mesh, spec.clamp, progress=progress)
     except ImportError as exc:
         if _missing_solid_stack(exc):
             raise _refuse_solid(spec, exc) from None
