@@ -28,13 +28,13 @@ def build(
     occ = model.occ
     b = block
     bracket = occ.addBox(-b, -b / 2, -b / 2, b, b, b)
-    corners = [(0.0, y, z) for y, z in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-    pts = [occ.addPoint(x, y * width / 2, z * height / 2) for x, y, z in corners]
-    loop = occ.addCurveLoop([occ.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)])
-    footprint = occ.addPlaneSurface([loop])
-    tools = [(2, footprint)]
     if boom == "solid":
         tools = [(3, occ.addBox(0.0, -width / 2, -height / 2, length, width, height))]
+    else:
+        corners = [(0.0, y, z) for y, z in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+        pts = [occ.addPoint(x, y * width / 2, z * height / 2) for x, y, z in corners]
+        loop = occ.addCurveLoop([occ.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)])
+        tools = [(2, occ.addPlaneSurface([loop]))]
     occ.fragment([(3, bracket)], tools)
     if boom == "beam":
         root, tip = occ.addPoint(0.0, 0.0, 0.0), occ.addPoint(length, 0.0, 0.0)

@@ -50,6 +50,7 @@ __all__ = [
     "build_gmsh_model",
     "estimate_cells",
     "generate_mesh",
+    "drop_free_entities",
     "keep_only_clamp_surface_group",
     "load_geometry_source",
     "mesh_attributes",
@@ -300,6 +301,28 @@ def keep_only_clamp_surface_group(clamp_group: str, keep: tuple[str, ...] = ()) 
         gmsh.model.removePhysicalGroups(others)
 
 
+def drop_free_entities() -> None:
+    """Remove the surfaces, curves and points that bound no volume (a mixed body's
+    shells, beams and mass points: :mod:`preprocess.mixed` meshes them with the
+    structural reader), so that the solid mesh holds only the volumes and their
+    boundaries (imprinted interface curves stay: they are on the volumes' faces)."""
+    volumes = gmsh.model.getEntities(3)
+    bounded = set(volumes)
+    layer = volumes
+    for _ in range(3):
+        layer = gmsh.model.getBoundary(layer, combined=False, oriented=False)
+        layer = [(d, abs(t)) for d, t in layer]
+        bounded.update(layer)
+    free = [e for dim in (2, 1, 0) for e in gmsh.model.getEntities(dim) if e not in bounded]
+    if not free:
+        return
+    if gmsh.model.occ.getEntities(3):  # OpenCASCADE geometry: remove it there, resync
+        gmsh.model.occ.remove(free)
+        gmsh.model.occ.synchronize()
+    else:
+        gmsh.model.removeEntities(free)
+
+
 def smallest_feature(tolerance: float = 0.0) -> float:
     """Length of the shortest curve of the current gmsh geometry [length], ignoring
     slivers shorter than ``tolerance`` × the bounding-box diagonal."""
@@ -498,6 +521,7 @@ def mesh_body(
     order: int | None = None,
     progress=False,
     keep_surface_groups: tuple[str, ...] = (),
+    volumes_only: bool = False,
 ) -> MeshedBody:
     """Run the mesh stage and return the DOLFINx mesh (in B) with its tags.
 
@@ -506,6 +530,9 @@ def mesh_body(
     keep_surface_groups : tuple of str
         Physical surface groups kept besides the clamp (the coupling faces of a mixed
         body, :mod:`preprocess.mixed`); they must not overlap it.
+    volumes_only : bool
+        Drop the entities that bound no volume before meshing (a mixed body's beams,
+        shells and points, :func:`drop_free_entities`).
     order : int, optional
         Element degree the mesh is for (default ``spec.order``): the resolution check.
     progress : bool
@@ -534,6 +561,8 @@ def mesh_body(
             for note in geometry.notes:
                 _say(f"  {note}")
             keep_only_clamp_surface_group(clamp.group, tuple(keep_surface_groups))
+            if volumes_only:
+                drop_free_entities()
             generate_mesh(spec, progress=progress, report_size=True)
             etypes, etags, _ = gmsh.model.mesh.getElements(3)
             n_cells = sum(len(t) for t in etags)

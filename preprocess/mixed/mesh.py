@@ -4,7 +4,8 @@ DOLFINx 0.5's gmsh import fails on a model that holds 0-D/1-D physical groups be
 the volume, so the geometry source is loaded twice, in two gmsh sessions:
 
 1. the solid: :func:`preprocess.mesh.mesh_body` keeps the volume groups, the clamp
-   (when it is a solid face) and the coupling faces only;
+   (when it is a solid face) and the coupling faces only, and drops the entities that
+   bound no volume (``volumes_only``);
 2. the structure: :func:`preprocess.structural.mesh.read_structural_mesh` meshes the
    points, curves and surfaces and keeps the ``[groups]``, the coupling nodes and the
    clamp (when it is a structural group).
@@ -48,6 +49,14 @@ class MixedMesh:
     couplings: list[Coupling]
     clamp_on_solid: bool
 
+    @property
+    def stats(self) -> dict:
+        """The solid mesh's provenance (CAD unit, bounding box, clamped area) for the
+        model's ``/mesh`` attributes, without its CAD volumes: the CAD mass check is for
+        all-solid bodies (a mixed body's mass includes its beams, shells and masses)."""
+        drop = {"cad_volume", "cad_centroid", "mesh_volume", "mesh_centroid"}
+        return {k: v for k, v in self.solid.stats.items() if k not in drop}
+
 
 def mesh_mixed(spec: PreprocessSpec) -> MixedMesh:
     """Mesh the solid and the structural part of ``spec`` from its one geometry source.
@@ -55,15 +64,21 @@ def mesh_mixed(spec: PreprocessSpec) -> MixedMesh:
     Raises
     ------
     InputError
-        A geometric clamp selector (a mixed body names its clamp group), a clamp or a
-        coupling group the geometry lacks, the families' own refusals.
+        A geometric clamp selector or a placement (not supported for mixed bodies), a
+        clamp or a coupling group the geometry lacks, the families' own refusals.
     """
     couplings = parse_couplings(spec.couplings, spec.spec_path)
-    if spec.clamp.has_geometric_selector():
+    if spec.clamp.has_geometric_selector() or spec.clamp.region is not None:
         raise InputError(
             f"{spec.spec_path or 'spec'} [clamp]: a mixed body names its clamp as a physical "
             "group (a face of the solid, or points/curves of the structure); plane, box, "
             "nearest and surfaces selectors are for single-family bodies"
+        )
+    if getattr(spec.mesh, "placement", None) is not None:
+        raise InputError(
+            f"{spec.spec_path or 'spec'} [geometry] placement: not supported for a mixed body "
+            "(the structural part's nodes would stay in the CAD frame); place the geometry "
+            "in B in the script or CAD instead"
         )
     full = read_structural_mesh(spec.mesh)
     clamp = spec.clamp.group
@@ -103,5 +118,7 @@ def mesh_mixed(spec: PreprocessSpec) -> MixedMesh:
             "least one rbe2/rbe3 coupling face on the solid"
         )
     kept = tuple(f for f in faces if f != solid_clamp)
-    solid = mesh_body(spec.mesh, ClampSelector(group=solid_clamp), keep_surface_groups=kept)
+    solid = mesh_body(
+        spec.mesh, ClampSelector(group=solid_clamp), keep_surface_groups=kept, volumes_only=True
+    )
     return MixedMesh(solid, structure, couplings, clamp_on_solid)
