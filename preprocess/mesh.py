@@ -290,22 +290,24 @@ class MeshGenerationError(InputError):
 
 
 def keep_only_clamp_surface_group(clamp_group: str, keep: tuple[str, ...] = ()) -> None:
-    """Drop surface groups other than the clamp (and ``keep``), and every point and
-    curve group: DOLFINx 0.5 facet tags cannot hold overlapping groups, its gmsh import
-    fails on 0-D/1-D groups beside the volume (a mixed body's beams and masses), and the
-    solid pipeline needs only the clamp (a mixed body also its coupling faces)."""
+    """Drop surface groups other than the clamp (and ``keep``): DOLFINx 0.5 facet tags
+    cannot hold overlapping groups, and the solid pipeline needs only the clamp (a mixed
+    body also its coupling faces)."""
     wanted = {clamp_group, *keep}
     others = [(2, tag) for name, tag in physical_names(2).items() if name not in wanted]
-    others += [(d, t) for d, t in gmsh.model.getPhysicalGroups() if d in (0, 1)]
     if others:
         gmsh.model.removePhysicalGroups(others)
 
 
 def drop_free_entities() -> None:
-    """Remove the surfaces, curves and points that bound no volume (a mixed body's
-    shells, beams and mass points: :mod:`preprocess.mixed` meshes them with the
-    structural reader), so that the solid mesh holds only the volumes and their
-    boundaries (imprinted interface curves stay: they are on the volumes' faces)."""
+    """Remove the point and curve groups and the surfaces, curves and points that bound
+    no volume (a mixed body's shells, beams and mass points: :mod:`preprocess.mixed`
+    meshes them with the structural reader), so that the solid mesh holds only the
+    volumes and their boundaries (imprinted interface curves stay: they are on the
+    volumes' faces); DOLFINx 0.5's gmsh import fails on 0-D/1-D groups beside a volume."""
+    groups = [(d, t) for d, t in gmsh.model.getPhysicalGroups() if d in (0, 1)]
+    if groups:
+        gmsh.model.removePhysicalGroups(groups)
     volumes = gmsh.model.getEntities(3)
     bounded = set(volumes)
     layer = volumes
