@@ -50,6 +50,7 @@ __all__ = [
     "build_gmsh_model",
     "estimate_cells",
     "generate_mesh",
+    "drop_free_entities",
     "keep_only_clamp_surface_group",
     "load_geometry_source",
     "mesh_attributes",
@@ -288,12 +289,40 @@ class MeshGenerationError(InputError):
         )
 
 
-def keep_only_clamp_surface_group(clamp_group: str) -> None:
-    """Drop surface groups other than the clamp: DOLFINx 0.5 facet tags cannot hold
-    overlapping groups, and the solid pipeline needs only the clamp."""
-    others = [(2, tag) for name, tag in physical_names(2).items() if name != clamp_group]
+def keep_only_clamp_surface_group(clamp_group: str, keep: tuple[str, ...] = ()) -> None:
+    """Drop surface groups other than the clamp (and ``keep``): DOLFINx 0.5 facet tags
+    cannot hold overlapping groups, and the solid pipeline needs only the clamp (a mixed
+    body also its coupling faces)."""
+    wanted = {clamp_group, *keep}
+    others = [(2, tag) for name, tag in physical_names(2).items() if name not in wanted]
     if others:
         gmsh.model.removePhysicalGroups(others)
+
+
+def drop_free_entities() -> None:
+    """Remove the point and curve groups and the surfaces, curves and points that bound
+    no volume (a mixed body's shells, beams and mass points: :mod:`preprocess.mixed`
+    meshes them with the structural reader), so that the solid mesh holds only the
+    volumes and their boundaries (imprinted interface curves stay: they are on the
+    volumes' faces); DOLFINx 0.5's gmsh import fails on 0-D/1-D groups beside a volume."""
+    groups = [(d, t) for d, t in gmsh.model.getPhysicalGroups() if d in (0, 1)]
+    if groups:
+        gmsh.model.removePhysicalGroups(groups)
+    volumes = gmsh.model.getEntities(3)
+    bounded = set(volumes)
+    layer = volumes
+    for _ in range(3):
+        layer = gmsh.model.getBoundary(layer, combined=False, oriented=False)
+        layer = [(d, abs(t)) for d, t in layer]
+        bounded.update(layer)
+    free = [e for dim in (2, 1, 0) for e in gmsh.model.getEntities(dim) if e not in bounded]
+    if not free:
+        return
+    if gmsh.model.occ.getEntities(3):  # OpenCASCADE geometry: remove it there, resync
+        gmsh.model.occ.remove(free)
+        gmsh.model.occ.synchronize()
+    else:
+        gmsh.model.removeEntities(free)
 
 
 def smallest_feature(tolerance: float = 0.0) -> float:
@@ -487,12 +516,25 @@ def to_dolfinx(
 
 
 def mesh_body(
-    spec: MeshSpec, clamp: ClampSelector, *, comm=None, order: int | None = None, progress=False
+    spec: MeshSpec,
+    clamp: ClampSelector,
+    *,
+    comm=None,
+    order: int | None = None,
+    progress=False,
+    keep_surface_groups: tuple[str, ...] = (),
+    volumes_only: bool = False,
 ) -> MeshedBody:
     """Run the mesh stage and return the DOLFINx mesh (in B) with its tags.
 
     Parameters
     ----------
+    keep_surface_groups : tuple of str
+        Physical surface groups kept besides the clamp (the coupling faces of a mixed
+        body, :mod:`preprocess.mixed`); they must not overlap it.
+    volumes_only : bool
+        Drop the entities that bound no volume before meshing (a mixed body's beams,
+        shells and points, :func:`drop_free_entities`).
     order : int, optional
         Element degree the mesh is for (default ``spec.order``): the resolution check.
     progress : bool
@@ -520,7 +562,9 @@ def mesh_body(
                 )
             for note in geometry.notes:
                 _say(f"  {note}")
-            keep_only_clamp_surface_group(clamp.group)
+            keep_only_clamp_surface_group(clamp.group, tuple(keep_surface_groups))
+            if volumes_only:
+                drop_free_entities()
             generate_mesh(spec, progress=progress, report_size=True)
             etypes, etags, _ = gmsh.model.mesh.getElements(3)
             n_cells = sum(len(t) for t in etags)

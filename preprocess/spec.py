@@ -63,6 +63,11 @@ Example (``meshes/cantilever.toml``)::
     points = [[1.0, 0.0, 0.0]]    # optional: these points' nearest nodes get second-order
                                   # (foreshortening) matrices (as a scene's points do)
 
+Beams, shells, membranes and masses are ``[groups.<name>]`` tables
+(``preprocess/structural/spec.py``); with ``[couplings.<name>]`` tables as well the body
+is a mixed one, solids coupled to them (``preprocess/mixed/spec.py``,
+``meshes/bracket_boom.toml``).
+
 Every number is checked (finite, in range); unknown keys are refused with the
 list of allowed ones.
 """
@@ -250,6 +255,9 @@ class PreprocessSpec:
     #: Raw ``[load_sets]`` table (``count = 12 | 21``), validated by
     #: ``preprocess.structural.spec``; solids always compute the 12 force sets.
     load_sets: dict = field(default_factory=dict)
+    #: Raw ``[couplings.<name>]`` tables (a mixed body: how the beams/shells of
+    #: ``[groups]`` attach to the solid), validated by ``preprocess.mixed.spec``.
+    couplings: dict = field(default_factory=dict)
     #: ``[output] points``: (p, 3) positions whose nearest nodes get second-order
     #: (foreshortening) matrices (``preprocess.second_order``), besides a scene's points.
     output_points: tuple[tuple[float, float, float], ...] = ()
@@ -277,6 +285,7 @@ _ALLOWED = {
     "clamp": {"group", "plane", "box", "nearest", "surfaces", "tolerance", "region"},
     "modes": {"count", "max_frequency_hz", "static_correction"},
     "groups": None,
+    "couplings": None,
     "load_sets": {"count"},
     "output": {"points"},
 }
@@ -700,6 +709,7 @@ def spec_from_dict(data: dict, base_dir: Path, spec_path: Path | None = None) ->
         modes=modes,
         spec_path=spec_path,
         groups=dict(data.get("groups", {})),
+        couplings=dict(data.get("couplings", {})),
         load_sets=dict(data.get("load_sets", {})),
         output_points=output_points,
     )
