@@ -218,7 +218,75 @@ def main() -> int:
         (root / "nu.toml").write_text(spec)
         c.show("a spec with ν = 0.5", *c.call("flexbody", "build", "nu.toml", "-o", "m.h5"))
         c.show("no such scene", *c.call("flexbody", "run", "no_such_scene"))
+        geometry_and_solver_sections(c)
     return 0
+
+
+#: Runs ``preprocess`` with the FEniCSx modules made unimportable (a machine without them).
+WITHOUT_FENICSX = """
+import sys
+BLOCKED = ("dolfinx", "petsc4py", "slepc4py", "ufl", "basix", "ffcx", "mpi4py")
+class Blocker:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in BLOCKED:
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+sys.meta_path.insert(0, Blocker())
+from preprocess.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def geometry_and_solver_sections(c: Cases) -> None:
+    """Issue 18 and issue 19 items 1, 5, 7, 8: selectors, CAD, solver limits, scripts."""
+    root = c.root
+    spec = (root / "cantilever.toml").read_text()
+
+    def variant(name: str, old: str, new: str) -> str:
+        assert old in spec, old
+        (root / name).write_text(spec.replace(old, new))
+        return name
+
+    print("## Geometry, selectors and solver limits (issue 18; issue 19 items 1, 5, 7, 8)\n")
+    shutil.copy(REPO / "meshes" / "plate_with_hole.step", root / "plate.step")
+    plate = (REPO / "meshes" / "plate_with_hole.toml").read_text()
+    plate = plate.replace('"plate_with_hole.step"', '"plate.step"')
+    selector = "plane = { normal = [1.0, 0.0, 0.0], point = [0.0, 0.0, 0.0] }"
+    (root / "near.toml").write_text(plate.replace(selector, "nearest = [-0.03, 0.0, 0.0]"))
+    c.show(
+        "[clamp] nearest a few cm off every face (measured to the bounded faces)",
+        *c.call("flexbody", "build", "near.toml", "-o", "near.h5"),
+    )
+    (root / "far.toml").write_text(
+        plate.replace(selector, "plane = { normal = [1.0, 0.0, 0.0], point = [5.0, 0.0, 0.0] }")
+    )
+    c.show(
+        "a selector outside the part's bounding box",
+        *c.call("flexbody", "build", "far.toml", "-o", "far.h5"),
+    )
+    c.show(
+        "a geometry-script count of 0",
+        *c.call("flexbody", "build", variant("zero.toml", "n_length = 80", "n_length = 0")),
+    )
+    (root / "small.toml").write_text(
+        spec.replace("n_length = 80, n_width = 4, n_height = 4", "n_length = 2, n_width = 1, "
+                     "n_height = 1").replace("count = 6", "count = 500")
+    )  # fmt: skip
+    c.show(
+        "[modes] count above the free DOFs",
+        *c.call("flexbody", "build", "small.toml", "-o", "small.h5"),
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", WITHOUT_FENICSX, "cantilever.toml", "-o", "m.h5"],
+        cwd=root,
+        capture_output=True,
+        text=True,
+    )
+    c.show(
+        "a solid spec on a machine without FEniCSx (beam/shell/mass specs build there)",
+        "python -m preprocess cantilever.toml -o m.h5   # dolfinx, petsc4py, ... not installed",
+        proc.stderr,
+        proc.returncode,
+    )
 
 
 if __name__ == "__main__":
