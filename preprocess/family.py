@@ -1,16 +1,24 @@
 """The family of a spec: mesh it and discretize it with the solid or structural family.
 
-The only module that imports both families (each lazily, so that structural specs build
-on a machine without DOLFINx).
+The only module that imports the families (each lazily, so that structural specs build
+on a machine without DOLFINx): solid, structural, and the mixed family above both
+(:mod:`preprocess.mixed`, a solid coupled to beams/shells/masses).
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 from dynamics.errors import InputError
 
-from .discretization import SOLID_INSTALL_HINT, Discretization, uses_structural_families
+from .discretization import (
+    SOLID_INSTALL_HINT,
+    Discretization,
+    uses_mixed_body,
+    uses_structural_families,
+)
 from .spec import PreprocessSpec
 
 __all__ = [
@@ -58,6 +66,17 @@ def mpi_world_rank() -> int:
     return 0
 
 
+@contextmanager
+def _solid_stack(spec: PreprocessSpec) -> Iterator[None]:
+    """Turn a missing DOLFINx/PETSc/SLEPc import inside the block into the one-line refusal."""
+    try:
+        yield
+    except ImportError as exc:
+        if _missing_solid_stack(exc):
+            raise _refuse_solid(spec, exc) from None
+        raise
+
+
 def require_family(spec: PreprocessSpec) -> None:
     """Refuse, before any work, a spec whose family cannot be imported on this machine.
 
@@ -79,6 +98,9 @@ def require_family(spec: PreprocessSpec) -> None:
     try:
         from . import mesh  # noqa: F401  (gmsh)
         from .solid import discretization  # noqa: F401
+
+        if uses_mixed_body(spec):
+            from .mixed import discretization as _mixed  # noqa: F401
     except ImportError as exc:
         if _missing_solid_stack(exc):
             raise _refuse_solid(spec, exc) from None
@@ -86,8 +108,13 @@ def require_family(spec: PreprocessSpec) -> None:
 
 
 def mesh_of(spec: PreprocessSpec, *, progress: bool = False):
-    """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody`` or a ``StructuralMesh``);
-    ``progress``: a solid's unit, bounding box and meshing progress on stderr."""
+    """Mesh ``spec.mesh`` for its family (a DOLFINx ``MeshedBody``, a ``StructuralMesh``,
+    or for a mixed body a :class:`preprocess.mixed.mesh.MixedMesh`); ``progress``: a
+    solid's unit, bounding box and meshing progress on stderr."""
+    if uses_mixed_body(spec):
+        with _solid_stack(spec):
+            from .mixed.mesh import mesh_mixed
+        return mesh_mixed(spec)
     if uses_structural_families(spec):
         from .structural.mesh import read_structural_mesh
 
@@ -104,8 +131,9 @@ def mesh_of(spec: PreprocessSpec, *, progress: bool = False):
 
 def mesh_size(spec: PreprocessSpec, body) -> tuple[int, int, int] | None:
     """(DOFs, elements, nodes) of a solid body's mesh, known right after meshing (before
-    assembly); None for structures (their DOFs are counted when they are discretized)."""
-    if uses_structural_families(spec):
+    assembly); None for structures and mixed bodies (their DOFs are counted when they are
+    discretized)."""
+    if uses_structural_families(spec) or uses_mixed_body(spec):
         return None
     from .solid import fem
 
@@ -136,6 +164,10 @@ def discretize(spec: PreprocessSpec, body=None, **solid_options) -> Discretizati
         from .structural.discretization import StructuralFamily
 
         return StructuralFamily.from_spec(spec, mesh_of(spec) if body is None else body)
+    if uses_mixed_body(spec):
+        with _solid_stack(spec):
+            from .mixed.discretization import MixedFamily
+        return MixedFamily(spec, mesh_of(spec) if body is None else body)
     try:
         from .solid.discretization import SolidFamily
     except ImportError as exc:
