@@ -32,7 +32,14 @@ The choices and the reasoning behind them:
    not-much-finer reference would pass.  A mesh the spec cannot resize is kept and
    P1 and P2 on it are compared and reported (their difference bounds the P1 error
    only); a beam/shell model that cannot be resized is not estimated.
-5. **Time step** — N = max(20, 2π/√(12 tol)) steps per period of the fastest kept
+5. **What it costs** — the builds share one discretization per mesh
+   (:class:`SharedEigenSolve`): where the mesh study solved modes on the mesh it
+   chooses, the build takes that probe's discretization (K, M, and the factorization of
+   K its values-only eigen-solve made); every later build on the mesh (the 12-set
+   rebuild of structures, the stiffened-truncation check's larger basis) takes its modes
+   from the first eigen-solve and its static responses from the first static solves, so
+   it pays only the per-basis stages (static correction, S⁽ᵏ⁾, invariants).
+6. **Time step** — N = max(20, 2π/√(12 tol)) steps per period of the fastest kept
    vibration mode (generalized-α's period error is ≈ (ω dt)²/12) for the implicit
    integrator (the static-correction vectors are stiff but respond
    quasi-statically, and generalized-α is unconditionally stable for them).
@@ -63,6 +70,7 @@ __all__ = [
     "sample_motion",
     "steps_per_period",
     "excited_modes",
+    "SharedEigenSolve",
 ]
 
 #: ω_c = CUTOFF_FACTOR · max(ω_exc, Ω_max)
@@ -212,6 +220,52 @@ def excited_modes(
     return np.nonzero(excited)[0]
 
 
+def _table_key(table: dict) -> tuple:
+    return tuple(sorted((str(k), repr(v)) for k, v in dict(table).items()))
+
+
+class SharedEigenSolve:
+    """A discretization whose eigen-solve serves every later build on it.
+
+    Delegates everything to the wrapped :class:`~preprocess.discretization.Discretization`
+    except :meth:`eigenpairs`: a request for no more pairs than an earlier one returns
+    that solve's pairs (the modal loop keeps what it needs of them), so auto's later
+    builds on the same mesh — the 12-set rebuild, the stiffened-truncation check's
+    larger basis — take their modes from the first eigen-solve; a larger request solves
+    again on the same factorization of K (the families keep it).  :meth:`static_solve`
+    of the same right-hand sides as before (the unit loads, in every build) returns the
+    earlier solution.
+    """
+
+    def __init__(self, inner):
+        self._inner = inner
+        self._requested = 0
+        self._pairs = None
+        self._static: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def static_solve(self, rhs: np.ndarray, progress=None) -> np.ndarray:
+        """``K⁻¹ rhs`` (N, m): an earlier solve of the same ``rhs``, else the family's."""
+        for known, solution in self._static:
+            if known.shape == rhs.shape and np.array_equal(known, rhs):
+                if progress:
+                    progress(rhs.shape[1], rhs.shape[1])
+                return solution.copy()
+        solution = self._inner.static_solve(rhs, progress)
+        self._static.append((np.array(rhs), np.array(solution)))
+        return solution
+
+    def __getattr__(self, name):
+        return getattr(self._inner, name)
+
+    def eigenpairs(self, count: int, **options) -> tuple[np.ndarray, np.ndarray]:
+        """(λ (m,), vectors (N, m)) of the largest solve so far if it asked for ≥ ``count``
+        (``options``, e.g. ``progress``/``note``, go to the family's solve)."""
+        if self._pairs is None or count > self._requested:
+            self._pairs = self._inner.eigenpairs(count, **options)
+            self._requested = count
+        return self._pairs
+
+
 #: Largest number of basis doublings of the stiffened-truncation check.
 _MAX_BASIS_DOUBLINGS = 3
 
@@ -222,7 +276,10 @@ def _check_stiffened_truncation(
     """Grow the basis (doubling the vibration modes) until the stiffened quasi-static
     response agrees with that of a basis twice as large within half the tolerance
     (:mod:`.stiffened_truncation`); skipped where stiffening moves no kept ω² by more
-    than the tolerance."""
+    than the tolerance.  ``build`` works on the shared discretization of the mesh, so the
+    larger basis comes from the same eigen-solve (the first asks for 12 pairs, or
+    ν + 4 for a count) and the same factorization and static solves — no second mesh,
+    assembly or factorization."""
     from dynamics.errors import InputError
 
     share = stiffening_share(report.model, coefficients)
@@ -307,6 +364,7 @@ def choose_fidelity(
     """
     from dynamics.errors import InputError
 
+    from ..family import discretize
     from ..pipeline import build_model
 
     reasons: list[str] = []
@@ -329,17 +387,27 @@ def choose_fidelity(
                 f"above), so the {tolerance:.1%} tolerance is not guaranteed"
             )
     base = spec if mesh_choice is None else dataclasses.replace(spec, mesh=mesh_choice.mesh)
+    # one discretization per load-set table (structures take the set count at assembly):
+    # the mesh study's of the chosen mesh where it solved modes there, else made once here;
+    # each keeps its factorization of K and its largest eigen-solve for later builds
+    discretizations = {}
+    if mesh_choice is not None and mesh_choice.discretization is not None:
+        discretizations[_table_key(load_sets_table)] = SharedEigenSolve(mesh_choice.discretization)
 
     def build(modes_spec, table):
         trial_spec = dataclasses.replace(base, modes=modes_spec, load_sets=table)
+        key = _table_key(table)
+        if key not in discretizations:
+            body = None if mesh_choice is None else mesh_choice.body
+            discretizations[key] = SharedEigenSolve(discretize(trial_spec, body))
         return trial_spec, build_model(
             trial_spec,
             quiet=True,
             load_sets=load_sets,
             load_set_reason="A_k = 0 throughout the scene",
             static_correction_tolerance=tolerance,
-            body=None if mesh_choice is None else mesh_choice.body,
             output_points=output_points,
+            discretization=discretizations[key],
         )
 
     try:

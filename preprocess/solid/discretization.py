@@ -67,6 +67,7 @@ class SolidFamily:
         self.stiffness = fem.assemble(k_form, [self.fe.clamp_bc], diagonal=1.0)
         self.mass = fem.assemble(self._m_form, [self.fe.clamp_bc], diagonal=0.0)
         self._static_solver: solver.StaticSolver | None = None
+        self._evaluator = None  # geometric_stiffness.quadrature_evaluator, made on first use
         #: Wall times of the last eigen-solve's sub-stages [s] (factorization, iterations).
         self.solver_timings: dict[str, float] = {}
         self._unit_loads: np.ndarray | None = None
@@ -153,22 +154,30 @@ class SolidFamily:
         self, count: int, progress: Callable | None = None, note: Callable | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
         """The lowest (λ, M-orthonormal vectors) SLEPc converged for ``count`` wanted
-        (possibly fewer); keeps the shift-invert factorization for the static solves.
-        ``progress(converged, wanted)`` follows the iterations, ``note`` gets the memory
-        estimate made before factorizing."""
-        if self._static_solver is not None:  # a larger request: free the old factors first
-            self._static_solver.ksp.destroy()
-            self._static_solver = None
+        (possibly fewer); keeps the shift-invert factorization for the static solves and
+        reuses one made before (a frequency probe's, an earlier request's) instead of
+        factorizing K again.  ``progress(converged, wanted)`` follows the iterations,
+        ``note`` gets the memory estimate made before factorizing."""
         sol = solver.solve_generalized_eigenproblem(
-            self.stiffness, self.mass, count, require_all=False, progress=progress, note=note
+            self.stiffness,
+            self.mass,
+            count,
+            require_all=False,
+            progress=progress,
+            note=note,
+            factorization=self._static_solver,
         )
         self._static_solver = sol.static_solver
         self.solver_timings = dict(sol.timings)
         return _rayleigh_ritz(self.stiffness_times, self.mass_times, sol.vectors, self.allreduce)
 
     def frequency_probe(self, count: int) -> np.ndarray:
-        """The ``count`` lowest ω [rad/time], values only (relative tolerance 1e-8)."""
-        return np.sqrt(solver.lowest_eigenvalues(self.stiffness, self.mass, count))
+        """The ``count`` lowest ω [rad/time], values only (relative tolerance 1e-8); the
+        factorization of K is kept for a later eigen-solve or static solve on this mesh."""
+        values, self._static_solver = solver.lowest_eigenvalues(
+            self.stiffness, self.mass, count, factorization=self._static_solver
+        )
+        return np.sqrt(values)
 
     def static_solve(self, rhs: np.ndarray, progress: Callable | None = None) -> np.ndarray:
         """``K⁻¹ rhs`` column by column on the eigen-solve's factorization of K."""
@@ -183,7 +192,13 @@ class SolidFamily:
         """(m, ν, ν): ``Φᵀ K_G(σ(d)) Φ`` (Eq. 22, 38) for each static response column."""
         if static.shape[1] == 0:
             return np.zeros((0, modes.shape[1], modes.shape[1]))
-        return self.allreduce(self._project(self.fe, static, modes, progress))
+        if self._project is geometric_stiffness.modal_geometric_stiffness:
+            if self._evaluator is None:  # compiled once per discretization
+                self._evaluator = geometric_stiffness.quadrature_evaluator(self.fe)
+            projected = self._project(self.fe, static, modes, progress, evaluator=self._evaluator)
+        else:
+            projected = self._project(self.fe, static, modes, progress)
+        return self.allreduce(projected)
 
     def invariants(self, modes: np.ndarray):
         """m, c, J, C, Γ, D, E, g from the scalar consistent mass (exact quadratic forms)."""

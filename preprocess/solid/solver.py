@@ -158,16 +158,22 @@ def _shift_invert_solve(
     progress: Callable[[int, int], None] | None = None,
     note: Callable[[str], None] | None = None,
     timings: dict | None = None,
+    factorization: StaticSolver | None = None,
 ):
     """Run SLEPc's Krylov–Schur with shift-invert at σ = 0 (MUMPS LU); (EPS, its KSP).
 
     The memory of the factorization is checked first; ``progress(converged, nev)``
     follows the iterations; ``timings`` receives the set-up (factorization) and
-    iteration times [s].
+    iteration times [s].  ``factorization`` (a :class:`StaticSolver` on this very K, an
+    earlier solve's): its KSP becomes the spectral transformation's, so K is not
+    factorized again (σ = 0: the operator is K itself, unchanged, and PETSc keeps a
+    set-up factorization of an unchanged matrix).
     """
+    reuse = factorization is not None and factorization.stiffness is stiffness
     ncv = max(2 * nev + 1, ncv)
     start = time.perf_counter()
-    memory.check_factorization_memory(stiffness, ncv, use_mumps_cholesky, note=note)
+    if not reuse:
+        memory.check_factorization_memory(stiffness, ncv, use_mumps_cholesky, note=note)
     if timings is not None:
         timings["memory estimate"] = time.perf_counter() - start
     eps = SLEPc.EPS().create(stiffness.getComm())
@@ -180,9 +186,12 @@ def _shift_invert_solve(
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
     st.setShift(0.0)
+    if reuse:
+        st.setKSP(factorization.ksp)
     ksp = st.getKSP()
-    ksp.setType(PETSc.KSP.Type.PREONLY)
-    use_mumps_cholesky(ksp.getPC(), stiffness)
+    if not reuse:
+        ksp.setType(PETSc.KSP.Type.PREONLY)
+        use_mumps_cholesky(ksp.getPC(), stiffness)
     # Report a zero pivot as an error instead of silently continuing.
     opts = PETSc.Options()
     opts["mat_mumps_icntl_24"] = 0
@@ -206,16 +215,29 @@ def _shift_invert_solve(
 
 
 def lowest_eigenvalues(
-    stiffness: PETSc.Mat, mass: PETSc.Mat, n_eigenvalues: int, *, tolerance: float = 1e-8
-) -> np.ndarray:
-    """The ``n_eigenvalues`` lowest λ = ω² of ``K φ = λ M φ``, ascending — values only.
+    stiffness: PETSc.Mat,
+    mass: PETSc.Mat,
+    n_eigenvalues: int,
+    *,
+    tolerance: float = 1e-8,
+    factorization: StaticSolver | None = None,
+) -> tuple[np.ndarray, StaticSolver]:
+    """The ``n_eigenvalues`` lowest λ = ω² of ``K φ = λ M φ``, ascending — values only —
+    and the factorization of K the solve used (for a later eigen- or static solve).
 
     A lighter solve than :func:`solve_generalized_eigenproblem` for mesh studies: a
     small Krylov subspace (2n + 4), relative tolerance 1e-8 (far below the
     frequency differences a mesh study measures) and no eigenvectors.
+    ``factorization``: reuse an earlier one of this K.
     """
-    eps, _ = _shift_invert_solve(
-        stiffness, mass, n_eigenvalues, 2 * n_eigenvalues + 4, tolerance, 500
+    eps, ksp = _shift_invert_solve(
+        stiffness,
+        mass,
+        n_eigenvalues,
+        2 * n_eigenvalues + 4,
+        tolerance,
+        500,
+        factorization=factorization,
     )
     nconv = eps.getConverged()
     if nconv < n_eigenvalues:
@@ -229,7 +251,7 @@ def lowest_eigenvalues(
             f"the lowest eigenvalue is {values[0]:.3e} (not positive): the body has rigid-body "
             "freedom; check the clamp group"
         )
-    return values
+    return values, StaticSolver(ksp, stiffness)
 
 
 def solve_generalized_eigenproblem(
@@ -242,6 +264,7 @@ def solve_generalized_eigenproblem(
     require_all: bool = True,
     progress: Callable[[int, int], None] | None = None,
     note: Callable[[str], None] | None = None,
+    factorization: StaticSolver | None = None,
 ) -> EigenSolution:
     """Lowest eigenpairs of ``K φ = ω² M φ`` by SLEPc shift-invert (σ = 0, MUMPS Cholesky).
 
@@ -259,6 +282,8 @@ def solve_generalized_eigenproblem(
         ``progress(converged, wanted)`` after each Krylov–Schur restart.
     note : callable, optional
         Receives the memory estimate as a line of text.
+    factorization : StaticSolver, optional
+        An earlier factorization of this K (a mesh-study probe's): not factorized again.
 
     Raises
     ------
@@ -277,6 +302,7 @@ def solve_generalized_eigenproblem(
         progress=progress,
         note=note,
         timings=timings,
+        factorization=factorization,
     )
     nconv = eps.getConverged()
     if nconv < n_eigenpairs and (require_all or nconv == 0):
