@@ -23,7 +23,6 @@ import numpy as np
 
 from .errors import ModelFileError, SceneError
 from .model import FlexibleBodyModel, read_model
-from .motion import ConstantRates, SpinUp, TabulatedMotion
 from .scene_file import (
     INTEGRATOR_METHODS,
     MOTION_TYPES,
@@ -96,47 +95,43 @@ class OutputPoint:
 
 @dataclass(frozen=True, eq=False)
 class Scene:
-    """A validated scene: model, prescribed motion, integrator and outputs.
+    """A validated scene bound to its model: model, prescribed motion, integrator, outputs.
+
+    The scene file's settings (``path``, ``name``, ``model_path``, ``duration``,
+    ``motion_stiffness``, ``compare``, ``damping_ratio``, ``motion_type``, ``motion``,
+    ``motion_file``, ``integrator``, ``source``, ``spec_path``, ``fidelity``,
+    ``tolerance``, ``second_order``) are read through from :attr:`file`; what binding
+    adds is held here.
 
     Attributes
     ----------
-    path, name, model_path, duration, motion_stiffness, compare, damping_ratio,
-    motion_type, motion, motion_file, integrator, source, spec_path, fidelity, tolerance,
-    second_order
-        As in :class:`~dynamics.scene_file.SceneFile`.
+    file : SceneFile
+        The validated scene file this scene was bound from.
     model : FlexibleBodyModel
         The model truncated to :attr:`n_modes` modes.
     n_modes_available : int
         Number of modes in the model file.
     points : tuple of OutputPoint
         The requested points snapped to model nodes.
-    file : SceneFile or None
-        The validated scene file this scene was bound from.
     time_step_note : str
         Why an explicit ``dt`` above the resolution limit was accepted (``--force``).
     """
 
-    path: Path
-    name: str
-    model_path: Path
+    file: SceneFile
     model: FlexibleBodyModel
     n_modes_available: int
-    duration: float
-    motion_stiffness: bool
-    compare: bool
-    damping_ratio: float
-    motion_type: str
-    motion: SpinUp | ConstantRates | TabulatedMotion
-    motion_file: Path | None
-    integrator: IntegratorSettings
     points: tuple[OutputPoint, ...]
-    source: str = ""
-    spec_path: Path | None = None
-    fidelity: str = "manual"
-    tolerance: float = 0.01
-    second_order: bool = True
-    file: SceneFile | None = None
     time_step_note: str = ""
+
+    def __getattr__(self, name: str):
+        """The scene file's settings, read through (only names not held here)."""
+        if name.startswith("__"):
+            raise AttributeError(name)
+        try:
+            file = object.__getattribute__(self, "file")
+        except AttributeError:
+            raise AttributeError(name) from None
+        return getattr(file, name)
 
     @property
     def n_modes(self) -> int:
@@ -318,26 +313,10 @@ def bind_scene(
     points = _snap_points(scene, truncated)
     note = _check_time_step(scene, truncated, force)
     return Scene(
-        path=scene.path,
-        name=scene.name,
-        model_path=scene.model_path,
+        file=scene,
         model=truncated,
         n_modes_available=full_model.n_modes,
-        duration=scene.duration,
-        motion_stiffness=scene.motion_stiffness,
-        compare=scene.compare,
-        damping_ratio=scene.damping_ratio,
-        motion_type=scene.motion_type,
-        motion=scene.motion,
-        motion_file=scene.motion_file,
-        integrator=scene.integrator,
         points=points,
-        source=scene.source,
-        spec_path=scene.spec_path,
-        fidelity=scene.fidelity,
-        tolerance=scene.tolerance,
-        second_order=scene.second_order,
-        file=scene,
         time_step_note=note,
     )
 
