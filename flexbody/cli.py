@@ -36,15 +36,9 @@ _MODEL_SUFFIXES = (".h5", ".hdf5")
 
 # ----------------------------------------------------------------- handlers
 def _cmd_build(args: argparse.Namespace) -> int:
-    from preprocess.cli import build_command
+    from preprocess.cli import build_from_args
 
-    return build_command(
-        args.spec,
-        args.output,
-        scene=args.scene,
-        quiet=args.quiet,
-        output_points=args.output_points,
-    )
+    return build_from_args(args)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:

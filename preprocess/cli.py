@@ -23,6 +23,7 @@ from dynamics.cli_support import run_guarded
 __all__ = [
     "auto_build_command",
     "build_command",
+    "build_from_args",
     "inspect_command",
     "main",
     "reference_command",
@@ -173,7 +174,8 @@ def auto_build_command(scene_path: str | Path, model_path: str | Path | None = N
     return float(choice.time_step)
 
 
-def _build(args: argparse.Namespace) -> int:
+def build_from_args(args: argparse.Namespace) -> int:
+    """The ``build`` subcommand's handler (also ``flexbody build``): parsed args → exit code."""
     return build_command(
         args.spec,
         args.output,
@@ -370,7 +372,7 @@ def _parser() -> argparse.ArgumentParser:
         help="only give this scene's [[output.points]] second-order (foreshortening) matrices "
         "(all load sets are kept); without it or --scene the model has none",
     )
-    b.set_defaults(handler=_build)
+    b.set_defaults(handler=build_from_args)
     i = sub.add_parser(
         "inspect", help="list a geometry's volumes and faces (CAD, .py, .geo, .msh or a spec)"
     )
