@@ -59,6 +59,7 @@ from dynamics.pruning import active_from_coefficients
 from ..discretization import family_traits
 from ..spec import ModesSpec, PreprocessSpec
 from .mesh_study import choose_mesh, mesh_error_estimate, resizable
+from .shared_solve import SharedEigenSolve
 from .stiffened_truncation import quasi_static_difference, stiffening_share
 
 __all__ = [
@@ -224,48 +225,6 @@ def _table_key(table: dict) -> tuple:
     return tuple(sorted((str(k), repr(v)) for k, v in dict(table).items()))
 
 
-class SharedEigenSolve:
-    """A discretization whose eigen-solve serves every later build on it.
-
-    Delegates everything to the wrapped :class:`~preprocess.discretization.Discretization`
-    except :meth:`eigenpairs`: a request for no more pairs than an earlier one returns
-    that solve's pairs (the modal loop keeps what it needs of them), so auto's later
-    builds on the same mesh — the 12-set rebuild, the stiffened-truncation check's
-    larger basis — take their modes from the first eigen-solve; a larger request solves
-    again on the same factorization of K (the families keep it).  :meth:`static_solve`
-    of the same right-hand sides as before (the unit loads, in every build) returns the
-    earlier solution.
-    """
-
-    def __init__(self, inner):
-        self._inner = inner
-        self._requested = 0
-        self._pairs = None
-        self._static: list[tuple[np.ndarray, np.ndarray]] = []
-
-    def static_solve(self, rhs: np.ndarray, progress=None) -> np.ndarray:
-        """``K⁻¹ rhs`` (N, m): an earlier solve of the same ``rhs``, else the family's."""
-        for known, solution in self._static:
-            if known.shape == rhs.shape and np.array_equal(known, rhs):
-                if progress:
-                    progress(rhs.shape[1], rhs.shape[1])
-                return solution.copy()
-        solution = self._inner.static_solve(rhs, progress)
-        self._static.append((np.array(rhs), np.array(solution)))
-        return solution
-
-    def __getattr__(self, name):
-        return getattr(self._inner, name)
-
-    def eigenpairs(self, count: int, **options) -> tuple[np.ndarray, np.ndarray]:
-        """(λ (m,), vectors (N, m)) of the largest solve so far if it asked for ≥ ``count``
-        (``options``, e.g. ``progress``/``note``, go to the family's solve)."""
-        if self._pairs is None or count > self._requested:
-            self._pairs = self._inner.eigenpairs(count, **options)
-            self._requested = count
-        return self._pairs
-
-
 #: Largest number of basis doublings of the stiffened-truncation check.
 _MAX_BASIS_DOUBLINGS = 3
 
@@ -392,7 +351,9 @@ def choose_fidelity(
     # each keeps its factorization of K and its largest eigen-solve for later builds
     discretizations = {}
     if mesh_choice is not None and mesh_choice.discretization is not None:
-        discretizations[_table_key(load_sets_table)] = SharedEigenSolve(mesh_choice.discretization)
+        discretizations[_table_key(load_sets_table)] = SharedEigenSolve.of(
+            mesh_choice.discretization
+        )
 
     def build(modes_spec, table):
         trial_spec = dataclasses.replace(base, modes=modes_spec, load_sets=table)

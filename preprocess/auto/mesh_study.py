@@ -38,6 +38,7 @@ from dynamics.errors import InputError
 
 from ..discretization import family_traits
 from ..spec import MeshSpec, PreprocessSpec, mesh_resolution, parameter_values
+from .shared_solve import SharedEigenSolve
 
 __all__ = [
     "MESH_SAFETY",
@@ -65,6 +66,11 @@ MESH_SAFETY = 2.0
 _MIN_CELL_RATIO = 1.25  # probe meshes must differ this much in cell count (r³)
 _MAX_PROBE_DOUBLINGS = 4  # probes at 2h, 4h, … 16h
 _MAX_REFINE_STEPS = 8
+#: Pairs the build's first eigen-solve asks for when it wants every mode below a
+#: frequency (:func:`preprocess.modal.compute_modes`); the mesh study solves that many, with
+#: vectors, on the mesh it expects to choose, so that the build's request is served by it.
+BUILD_FIRST_PAIRS = 12
+_MAX_SATURATED_STEP = 1.6  # largest refinement step where gmsh saturates (_refinement_step)
 #: The surface algorithm tried where gmsh's default fails on a mesh of the study
 #: (MeshAdapt: slower, but meshes the surfaces on which Frontal-Delaunay leaves
 #: degenerate triangles — the solid antenna at 1.25× finer sizes, docs/mesh-adequacy.md).
@@ -199,6 +205,9 @@ class _MeshFamily:
         self.by_parameters = bool(mesh.density_parameters or mesh.size_parameters)
         traits = family_traits(spec)
         self.structural = not traits.resizable_by_size_alone
+        #: gmsh remeshes a CAD solid at any size: the spec's own mesh is the finer probe
+        #: (:func:`_own_first_pair`)
+        self.own_first = not (self.by_parameters or self.structural)
         self.current: MeshLevel | None = None  # the level whose mesh gmsh holds
         self.base_size = mesh.size
         self.rate, self.dimension, self.elements = _error_law(spec)
@@ -314,14 +323,33 @@ class _MeshFamily:
         self.current = result
         if cutoff is None or (solve is not None and not solve(n_cells)):
             return result
+        result.body = self.current_body()
+        return self.solve(result, cutoff)
+
+    def solve(self, level: MeshLevel, cutoff: float, *, vectors: bool = False) -> MeshLevel:
+        """Discretize ``level`` (its ``body`` made) and solve its modes below ``cutoff``.
+
+        ``vectors``: for the level the build will likely take — the eigenpairs the build's
+        first request asks for (:data:`BUILD_FIRST_PAIRS`, more while all lie below the
+        cutoff) are solved with their vectors and kept (:class:`.SharedEigenSolve`), so the
+        build's eigen-solve is this one; else values only (tolerance 1e-8), which is
+        cheaper where the level is only a probe.
+        """
         from ..family import discretize
 
-        result.body = self.current_body()
-        result.discretization = discretize(
-            dataclasses.replace(self.spec, mesh=mesh_spec), result.body
-        )
-        result.omega = _below_cutoff(result.discretization.frequency_probe, cutoff)
-        return result
+        disc = discretize(dataclasses.replace(self.spec, mesh=level.mesh), level.body)
+        if vectors:
+            disc = SharedEigenSolve(disc)
+
+            def lowest(n, shared=disc):
+                values = shared.eigenpairs(max(n, BUILD_FIRST_PAIRS))[0][:n]
+                return np.sqrt(np.maximum(values, 0.0))
+
+            level.omega = _below_cutoff(lowest, cutoff)
+        else:
+            level.omega = _below_cutoff(disc.frequency_probe, cutoff)
+        level.discretization = disc
+        return level
 
     def _generate(self, mesh_spec: MeshSpec) -> None:
         """Make gmsh hold the mesh of ``mesh_spec`` (raises MeshGenerationError where gmsh
@@ -457,8 +485,78 @@ def choose_mesh(spec: PreprocessSpec, cutoff: float, tolerance: float) -> MeshCh
         return _choose_mesh(family, spec, cutoff, tolerance)
 
 
+def _own_first_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, MeshLevel | None]:
+    """The probe pair (finer, coarser) of a size-controlled CAD solid, built around the
+    spec's own mesh, and every mesh generated.
+
+    The spec's mesh is meshed first, then sizes 2h, 4h, … (cell counts only) until one
+    has ≥ 1.25× fewer cells.  Where 2h already does, the pair is (spec's mesh, 2h): the
+    spec's mesh is the likeliest choice, so it is solved with the vectors the build asks
+    for (:meth:`_MeshFamily.solve`) and the build reuses its discretization, factorization
+    and eigen-solve.  Where gmsh saturates at the spec's size (2h gives nearly the same
+    mesh: the CAD's features, not the size, set it), a coarser partner would lie in
+    another regime and the spec's mesh is likely too coarse: the partner is then a finer
+    mesh (≈ 2× the cells, :func:`_refinement_step`), solved with vectors as the likeliest
+    choice.  (None, None) where neither direction gives a mesh with another cell count.
+    """
+    own = family.level(family.spec.mesh, 1.0)
+    own.body = family.current_body()  # while gmsh holds it: the others are meshed next
+    levels = [own]
+
+    def coarser(scale: float) -> MeshLevel | None:
+        """The mesh at ``scale`` (counted) if it has ≥ 1.25× fewer cells (its body made)."""
+        level = family.level(family.mesh_spec(scale), scale)
+        levels.append(level)
+        if own.n_cells < _MIN_CELL_RATIO * level.n_cells:
+            return None
+        level.body = family.current_body()
+        return level
+
+    try:
+        half = coarser(0.5)
+    except MeshingFailed:
+        half = None
+    if half is not None:
+        family.solve(half, cutoff)
+        family.solve(own, cutoff, vectors=True)
+        return levels, own, half
+    finer = _finer_partner(family, levels, own, cutoff)
+    if finer is not None:
+        family.solve(own, cutoff)
+        return levels, finer, own
+    for j in range(2, _MAX_PROBE_DOUBLINGS + 1):  # no finer mesh either: further coarser
+        try:
+            coarse = coarser(0.5**j)
+        except MeshingFailed:
+            break  # too coarse for the geometry: probe no further
+        if coarse is not None:
+            family.solve(coarse, cutoff)
+            family.solve(own, cutoff, vectors=True)
+            return levels, own, coarse
+    return levels, None, None
+
+
+def _finer_partner(family, levels: list[MeshLevel], own: MeshLevel, cutoff) -> MeshLevel | None:
+    """A mesh with ≥ 1.25× the spec's cells (aiming at 2×), solved with vectors; None
+    where gmsh cannot make one within :data:`_MAX_REFINE_STEPS` steps."""
+    level, scale = own, 1.0
+    for _ in range(_MAX_REFINE_STEPS):
+        scale *= _refinement_step(levels, level, 2.0 * own.n_cells, family.dimension)
+        try:
+            level = family.level(family.mesh_spec(scale), scale)
+        except MeshingFailed:
+            return None
+        levels.append(level)
+        if level.n_cells >= _MIN_CELL_RATIO * own.n_cells:
+            level.body = family.current_body()
+            return family.solve(level, cutoff, vectors=True)
+    return None
+
+
 def _probe_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, MeshLevel | None]:
     """The two solved meshes of the study (finer, coarser) and every mesh generated."""
+    if getattr(family, "own_first", False):
+        return _own_first_pair(family, cutoff)
     levels: list[MeshLevel] = []
     fine = coarse = None
     for j in range(1, _MAX_PROBE_DOUBLINGS + 1):
@@ -571,6 +669,33 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
                 f"{doubt}, but the spec's mesh ({own.n_cells} cells) is no finer: the "
                 "estimate below is unreliable — refine the spec's mesh and check again"
             )
+    elif (
+        getattr(family, "own_first", False)
+        and fine.scale == 1.0
+        and coef * fine.n_cells ** (-q) > tolerance
+    ):
+        # the spec's own mesh is the finer probe (a CAD solid) and its estimated frequency
+        # error exceeds the whole tolerance: the pair may be pre-asymptotic, so check the
+        # estimate's prediction on a finer mesh before relying on it
+        reasons.append(
+            f"mesh: the estimated frequency error on the spec's mesh ({fine.n_cells} cells, "
+            f"{coef * fine.n_cells ** (-q):.2%}) exceeds the {tolerance:.2%} tolerance, so "
+            f"the probes of {fine.n_cells} and {coarse.n_cells} cells may be too coarse to "
+            "trust: checking the estimate on a finer mesh"
+        )
+        coef, status, why, checked = _check_on_finer_mesh(family, fine, coarse, coef, cutoff)
+        reasons.append(why)
+        reliable = status in ("consistent", "re-estimated")
+        refuted = status == "unreliable"
+        if checked is not None:
+            levels.append(checked)
+        if status == "re-estimated":
+            fine, coarse = checked, fine
+        if status == "unchecked":
+            reasons.append(
+                "mesh: the estimate below is unreliable (no finer mesh confirmed it) — "
+                "refine the spec's mesh and check again"
+            )
     needed = (coef / allowed) ** (1.0 / q)
     reasons += [
         f"mesh: modes below ω_c on probe meshes of {fine.n_cells} cells ({fine.describe()}) "
@@ -613,8 +738,16 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
     )
     if refuted:  # no estimate to choose by: the user's mesh, with the warning above
         return chosen(own, "the spec's own mesh is kept, since the estimate is unreliable")
-    coarser = [] if probes_distrusted else [lv for lv in levels if lv.scale < 1.0]
-    for level in sorted(coarser, key=lambda lv: lv.scale):
+    # candidates coarser than the spec's mesh: no coarser than the coarser probe (the
+    # estimate is not extrapolated below it) and with fewer cells than the spec's mesh;
+    # of equal counts the solved one (its discretization serves the build)
+    own_cells = own.n_cells if own is not None else math.inf
+    coarser = (
+        []
+        if probes_distrusted
+        else [lv for lv in levels if lv.scale < 1.0 and coarse.n_cells <= lv.n_cells < own_cells]
+    )
+    for level in sorted(coarser, key=lambda lv: (lv.n_cells, lv.discretization is None)):
         if level.n_cells >= needed:
             return chosen(level, f"coarser than {spec_mesh} and still adequate")
     if own is None:
@@ -628,7 +761,7 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
             return chosen(finer, f"refined from {spec_mesh}, which is too coarse")
         level, scale = finer, finer.scale
     for _ in range(_MAX_REFINE_STEPS):
-        scale *= max(1.25, (needed / level.n_cells) ** (1.0 / d))
+        scale *= _refinement_step(levels, level, needed, d)
         try:
             finer = family.level(family.mesh_spec(scale), scale)
         except MeshingFailed as exc:
@@ -639,6 +772,30 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
         if level.n_cells >= needed:
             return chosen(level, f"refined from {spec_mesh}, which is too coarse")
     return chosen(level, "refined as far as allowed, still short of the criterion")
+
+
+def _refinement_step(levels: list[MeshLevel], level: MeshLevel, needed: float, d: float) -> float:
+    """Scale factor of the next refinement from ``level`` toward ``needed`` cells.
+
+    Asymptotically N ∝ s^d, and the step (N*/N)^(1/d) (at least ×1.25) cannot overshoot.
+    Where gmsh saturates at a CAD's features the cell count grows more slowly — the plate
+    keeps 396 cells from size 0.1 to 0.032 — and those steps crawl, one remesh each.  So
+    the growth m observed between ``level`` and the next coarser mesh generated is used
+    where it is slower than d (taken as ≥ 1: refining does add cells), the step then capped at
+    :data:`_MAX_SATURATED_STEP`: a saturated family is crossed in fewer remeshes at the
+    price of a bounded overshoot.
+    """
+    ratio = max(needed / level.n_cells, 1.0)
+    step = max(1.25, ratio ** (1.0 / d))
+    coarser = [lv for lv in levels if lv.n_cells > 0 and lv.scale < level.scale]
+    if not coarser:
+        return step
+    previous = max(coarser, key=lambda lv: lv.scale)
+    growth = math.log(level.n_cells / previous.n_cells) / math.log(level.scale / previous.scale)
+    if growth >= d:
+        return step
+    growth = max(growth, min(1.0, d))
+    return max(step, min(_MAX_SATURATED_STEP, ratio ** (1.0 / growth)))
 
 
 def _check_on_finer_mesh(family, own: MeshLevel, probe: MeshLevel, coef: float, cutoff: float):

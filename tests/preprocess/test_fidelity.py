@@ -132,15 +132,17 @@ def test_auto_refines_a_too_coarse_cad_mesh_and_builds_once_on_it(plate_referenc
 
 
 def test_auto_coarsens_when_the_tolerance_allows(plate_reference_omega1):
-    """With a 15 % tolerance (e ≤ 3.75 %) a coarse probe mesh suffices: auto picks it over
-    the spec's 0.05, and its ω₁ really is within 3.75 % of the fine mesh's."""
+    """With a 15 % tolerance (e ≤ 3.75 %) the coarser probe suffices: from the spec's 0.02
+    (679 cells) auto picks the 2h probe (396 cells), and its ω₁ really is within 3.75 % of
+    the fine mesh's."""
     from preprocess.auto.mesh_study import MESH_SAFETY, RESPONSE_PER_FREQUENCY, choose_mesh
     from preprocess.pipeline import modal_analysis
 
     tolerance = 0.15
-    spec = _plate_spec(0.05)
+    spec = _plate_spec(0.02)
     choice = choose_mesh(spec, 1000.0, tolerance)
-    assert choice.changed and choice.mesh.size > 0.05 and choice.n_cells < 386
+    assert choice.changed and choice.mesh.size > 0.02 and choice.n_cells < 679
+    assert choice.discretization is not None  # the probe's, for the build
     omega = float(modal_analysis(dataclasses.replace(spec, mesh=choice.mesh), 1)[0])
     observed = (omega - plate_reference_omega1) / plate_reference_omega1
     assert 0 < observed < tolerance / (RESPONSE_PER_FREQUENCY * MESH_SAFETY)
@@ -432,22 +434,30 @@ def test_mesh_study_names_a_structural_group_missing_from_the_mesh():
         choose_mesh(spec_from_dict(data, REPO / "meshes"), 1.0, 0.03)
 
 
-def test_untrusted_probes_that_cannot_be_replaced_are_reported(plate_reference_omega1):
-    """Plate at size 0.05 with a 1 % tolerance: the finer probe's estimated error exceeds
-    the tolerance, but the spec's own mesh is the same 386-cell mesh (gmsh saturates at
-    the plate's features), so no finer pair exists — the study must say its estimate is
-    unreliable rather than use it silently; and the mesh it picks must still be finer
-    than the spec's (ω₁ nearer the 0.012 mesh's)."""
+def test_a_saturated_cad_mesh_is_paired_with_a_finer_probe(plate_reference_omega1):
+    """Plate at size 0.05 with a 1 % tolerance: gmsh makes the same 396-cell mesh at 0.1
+    (the plate's features, not the size, set it there), so the study pairs the spec's
+    mesh with a finer one (≥ 1.25× its cells) instead of a much coarser mesh of another
+    regime.  The estimate from that pair must not be optimistic about the spec's mesh
+    (its predicted ω₁ error ≥ the error observed against the 0.012 mesh, itself a lower
+    bound of the true error), and the mesh it picks must be nearer the fine mesh's ω₁
+    than the spec's."""
     from preprocess.auto.mesh_study import choose_mesh
     from preprocess.pipeline import modal_analysis
 
     spec = _plate_spec(0.05)
     choice = choose_mesh(spec, 1000.0, 0.01)
-    assert any("unreliable" in r for r in choice.reasons), choice.reasons
-    assert choice.n_cells > 386
+    own = next(lv for lv in choice.levels if lv.scale == 1.0)
+    solved = [lv for lv in choice.levels if lv.omega is not None]
+    assert len(solved) == 2 and own in solved, choice.reasons
+    partner = next(lv for lv in solved if lv is not own)
+    assert partner.scale > 1.0 and partner.n_cells >= 1.25 * own.n_cells, choice.reasons
+    assert choice.reliable and choice.n_cells > own.n_cells
     coarse = float(modal_analysis(spec, 1)[0])
     built = float(modal_analysis(dataclasses.replace(spec, mesh=choice.mesh), 1)[0])
     assert abs(built - plate_reference_omega1) < abs(coarse - plate_reference_omega1)
+    observed = (coarse - plate_reference_omega1) / plate_reference_omega1
+    assert choice.error(own.n_cells) >= observed > 0
 
 
 def test_surface_algorithm_is_checked():
