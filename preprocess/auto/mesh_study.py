@@ -70,7 +70,10 @@ _MAX_REFINE_STEPS = 8
 #: frequency (:func:`preprocess.modal.compute_modes`); the mesh study solves that many, with
 #: vectors, on the mesh it expects to choose, so that the build's request is served by it.
 BUILD_FIRST_PAIRS = 12
-_MAX_SATURATED_STEP = 1.6  # largest refinement step where gmsh saturates (_refinement_step)
+_MAX_SATURATED_STEP = 1.6
+#: Cells above this many times the volume estimate: gmsh is feature-limited at that size
+#: (:func:`_feature_limited`; the plate: 30× at size 0.05, 3.3× at 0.02, 2× at 0.012).
+_FEATURE_LIMITED_RATIO = 8.0  # largest refinement step where gmsh saturates (_refinement_step)
 #: The surface algorithm tried where gmsh's default fails on a mesh of the study
 #: (MeshAdapt: slower, but meshes the surfaces on which Frontal-Delaunay leaves
 #: degenerate triangles — the solid antenna at 1.25× finer sizes, docs/mesh-adequacy.md).
@@ -494,8 +497,10 @@ def _own_first_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, 
     spec's mesh is the likeliest choice, so it is solved with the vectors the build asks
     for (:meth:`_MeshFamily.solve`) and the build reuses its discretization, factorization
     and eigen-solve.  Where gmsh saturates at the spec's size (2h gives nearly the same
-    mesh: the CAD's features, not the size, set it), a coarser partner would lie in
-    another regime and the spec's mesh is likely too coarse: the partner is then a finer
+    mesh: the CAD's features, not the size, set it — or the cell count is far above the
+    volume estimate, :func:`_feature_limited`, which saves that remesh), a coarser
+    partner would lie in another regime and the spec's mesh is likely too coarse: the
+    partner is then a finer
     mesh (≈ 2× the cells, :func:`_refinement_step`), solved with vectors as the likeliest
     choice.  (None, None) where neither direction gives a mesh with another cell count.
     """
@@ -512,10 +517,12 @@ def _own_first_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, 
         level.body = family.current_body()
         return level
 
-    try:
-        half = coarser(0.5)
-    except MeshingFailed:
-        half = None
+    half = None
+    if not _feature_limited(family, own):
+        try:
+            half = coarser(0.5)
+        except MeshingFailed:
+            pass
     if half is not None:
         family.solve(half, cutoff)
         family.solve(own, cutoff, vectors=True)
@@ -536,12 +543,29 @@ def _own_first_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, 
     return levels, None, None
 
 
+def _feature_limited(family, level: MeshLevel) -> bool:
+    """Whether gmsh made ``level`` with far more cells than its size asks for —
+    :data:`_FEATURE_LIMITED_RATIO` × the volume estimate 6 V / h³ — so that the CAD's
+    features, not the size, set its elements and a coarser size gives nearly the same
+    mesh (the plate: 396 cells at size 0.05, 30× the estimate, and the same 396 at 0.1).
+    Only saves the remesh at 2h that would show it; False where the volume is unknown."""
+    from .. import mesh as meshing
+
+    volume = sum(getattr(family.geometry, "volumes", {}).values())
+    if not volume or level.size is None:
+        return False
+    estimate = meshing.estimate_cells(volume, level.size, family.spec.mesh.element)
+    return level.n_cells > _FEATURE_LIMITED_RATIO * max(estimate, 1)
+
+
 def _finer_partner(family, levels: list[MeshLevel], own: MeshLevel, cutoff) -> MeshLevel | None:
     """A mesh with ≥ 1.25× the spec's cells (aiming at 2×), solved with vectors; None
     where gmsh cannot make one within :data:`_MAX_REFINE_STEPS` steps."""
     level, scale = own, 1.0
     for _ in range(_MAX_REFINE_STEPS):
-        scale *= _refinement_step(levels, level, 2.0 * own.n_cells, family.dimension)
+        scale *= _refinement_step(
+            levels, level, 2.0 * own.n_cells, family.dimension, saturated=True
+        )
         try:
             level = family.level(family.mesh_spec(scale), scale)
         except MeshingFailed:
@@ -774,7 +798,9 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
     return chosen(level, "refined as far as allowed, still short of the criterion")
 
 
-def _refinement_step(levels: list[MeshLevel], level: MeshLevel, needed: float, d: float) -> float:
+def _refinement_step(
+    levels: list[MeshLevel], level: MeshLevel, needed: float, d: float, *, saturated: bool = False
+) -> float:
     """Scale factor of the next refinement from ``level`` toward ``needed`` cells.
 
     Asymptotically N ∝ s^d, and the step (N*/N)^(1/d) (at least ×1.25) cannot overshoot.
@@ -783,15 +809,19 @@ def _refinement_step(levels: list[MeshLevel], level: MeshLevel, needed: float, d
     the growth m observed between ``level`` and the next coarser mesh generated is used
     where it is slower than d (taken as ≥ 1: refining does add cells), the step then capped at
     :data:`_MAX_SATURATED_STEP`: a saturated family is crossed in fewer remeshes at the
-    price of a bounded overshoot.
+    price of a bounded overshoot.  ``saturated``: ``level`` is known to be feature-limited
+    (:func:`_feature_limited`), growth 0 where no coarser mesh was made.
     """
     ratio = max(needed / level.n_cells, 1.0)
     step = max(1.25, ratio ** (1.0 / d))
     coarser = [lv for lv in levels if lv.n_cells > 0 and lv.scale < level.scale]
-    if not coarser:
+    if coarser:
+        previous = max(coarser, key=lambda lv: lv.scale)
+        growth = math.log(level.n_cells / previous.n_cells) / math.log(level.scale / previous.scale)
+    elif saturated:
+        growth = 0.0
+    else:
         return step
-    previous = max(coarser, key=lambda lv: lv.scale)
-    growth = math.log(level.n_cells / previous.n_cells) / math.log(level.scale / previous.scale)
     if growth >= d:
         return step
     growth = max(growth, min(1.0, d))

@@ -128,3 +128,54 @@ def test_auto_model_on_the_studied_mesh_equals_a_fresh_build_of_its_spec():
     fresh_vib = np.delete(fresh.omega, fresh.static_correction_modes)
     for i in np.setdiff1d(np.arange(model.n_modes), model.static_correction_modes):
         assert np.min(np.abs(fresh_vib - model.omega[i])) <= 1e-8 * model.omega[i]
+
+
+def _plate_spec(size: float):
+    from preprocess.spec import load_spec
+
+    spec = load_spec(REPO / "meshes" / "plate_with_hole.toml")
+    return dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, size=size))
+
+
+@pytest.mark.parametrize("size", [0.02, 0.05])
+def test_auto_on_the_cad_plate_builds_on_a_probe_and_equals_a_fresh_build(monkeypatch, size):
+    """The STEP plate at size 0.02 (the spec's mesh is adequate and was the finer probe)
+    and at 0.05 (gmsh saturates there, so the finer probe partner is the mesh chosen):
+    auto makes exactly two discretizations (the two probes) and one eigen-solve with
+    vectors — the build takes the chosen probe's — and its model equals a fresh build of
+    the spec it reports (own mesh, assembly, factorization and eigen-solve)."""
+    pytest.importorskip("dolfinx")
+    import preprocess.family
+    from preprocess.auto.fidelity import choose_fidelity
+    from preprocess.pipeline import build_model
+    from preprocess.solid.discretization import SolidFamily
+    from preprocess.spec import ModesSpec
+
+    made, solved = [], []
+    discretize, eigenpairs = preprocess.family.discretize, SolidFamily.eigenpairs
+    monkeypatch.setattr(
+        preprocess.family, "discretize", lambda *a, **k: made.append(1) or discretize(*a, **k)
+    )
+    monkeypatch.setattr(
+        SolidFamily, "eigenpairs", lambda self, n, **k: solved.append(n) or eigenpairs(self, n, **k)
+    )
+    omega1 = 356.8
+    period = 2 * np.pi / omega1
+    motion = SpinUp([0, 1, 0], 1.5 * omega1, 5 * period)
+    choice = choose_fidelity(_plate_spec(size), motion, 8 * period, 0.03)
+    assert len(made) == 2 and len(solved) == 1, (made, solved, choice.reasons)
+    assert not any("the build has" in r for r in choice.reasons)
+    monkeypatch.undo()
+    below = ModesSpec(count=None, max_frequency_hz=choice.cutoff / (2 * np.pi))
+    fresh = build_model(
+        dataclasses.replace(choice.spec, modes=below),
+        quiet=True,
+        load_sets=choice.load_sets,
+        static_correction_tolerance=0.03,
+    ).model
+    model = choice.report.model
+    assert model.n_nodes == fresh.n_nodes  # gmsh remade the very mesh
+    assert model.metadata["static_correction_sets"] == fresh.metadata["static_correction_sets"]
+    fresh_vib = np.delete(fresh.omega, fresh.static_correction_modes)
+    for i in np.setdiff1d(np.arange(model.n_modes), model.static_correction_modes):
+        assert np.min(np.abs(fresh_vib - model.omega[i])) <= 1e-8 * model.omega[i]

@@ -756,3 +756,50 @@ def test_a_re_estimate_from_the_finer_pair_drives_the_choice():
     assert choice.coefficient == pytest.approx(expected)
     allowed = 0.03 / (RESPONSE_PER_FREQUENCY * MESH_SAFETY)
     assert choice.n_cells >= (expected / allowed) ** 0.75
+
+
+def _counted(n_cells, scale):
+    from preprocess.auto.mesh_study import MeshLevel
+
+    return MeshLevel(None, n_cells, None, scale)
+
+
+def test_refinement_steps_follow_the_cell_law_outside_saturation():
+    """Cells growing as s³ (every mesh so far): the step is the old (N*/N)^(1/3), at least
+    ×1.25 — it cannot overshoot N* where the law holds."""
+    from preprocess.auto.mesh_study import _refinement_step
+
+    levels = [_counted(125, 0.5), _counted(1000, 1.0)]
+    assert _refinement_step(levels, levels[1], 8000.0, 3) == pytest.approx(2.0)
+    assert _refinement_step(levels, levels[1], 1100.0, 3) == pytest.approx(1.25)
+
+
+def test_refinement_steps_cross_a_saturated_family_in_bounded_strides():
+    """The plate: 396 cells at sizes 0.1 and 0.05 (growth 0). A ×1.25 step would remesh
+    the same 396 cells again and again; the step takes the growth as ≥ 1 — N*/N, capped
+    at ×1.6 — and the same without a coarser mesh when the level is known to be
+    feature-limited."""
+    from preprocess.auto.mesh_study import _MAX_SATURATED_STEP, _refinement_step
+
+    levels = [_counted(396, 0.5), _counted(396, 1.0)]
+    assert _refinement_step(levels, levels[1], 500.0, 3) == pytest.approx(500 / 396)
+    assert _refinement_step(levels, levels[1], 650.0, 3) == _MAX_SATURATED_STEP
+    alone = [_counted(396, 1.0)]
+    assert _refinement_step(alone, alone[0], 650.0, 3) == pytest.approx(1.25)
+    assert _refinement_step(alone, alone[0], 650.0, 3, saturated=True) == _MAX_SATURATED_STEP
+
+
+def test_feature_limited_compares_cells_with_the_volume_estimate():
+    """6 V / h³ cells expected; far more (× 8) means the CAD's features set the mesh."""
+    from types import SimpleNamespace
+
+    from preprocess.auto.mesh_study import MeshLevel, _feature_limited
+
+    family = SimpleNamespace(
+        geometry=SimpleNamespace(volumes={1: 2.7e-4}),
+        spec=SimpleNamespace(mesh=SimpleNamespace(element="tet")),
+    )
+    assert _feature_limited(family, MeshLevel(0.05, 396, None, 1.0))  # 13 expected
+    assert not _feature_limited(family, MeshLevel(0.02, 679, None, 1.0))  # 202 expected
+    no_volume = SimpleNamespace(geometry=None, spec=family.spec)
+    assert not _feature_limited(no_volume, MeshLevel(0.05, 396, None, 1.0))
