@@ -86,6 +86,94 @@ def _auto(scene, level: str, *, safety: float | None = None, check_mesh: bool = 
     }
 
 
+#: (label, module path, attribute) of the stages the profile times, each exclusive of
+#: the others nested in it (a stack of timers); "other" is the rest of the total.
+STAGES = [
+    ("motion sampling", "preprocess.auto.fidelity", "sample_motion"),
+    ("CAD import", "preprocess.mesh", "build_gmsh_model"),
+    ("gmsh meshing", "preprocess.mesh", "generate_mesh"),
+    ("DOLFINx mesh", "preprocess.mesh", "to_dolfinx"),
+    ("assembly (K, M)", "preprocess.solid.discretization", "SolidFamily.__init__"),
+    ("eigen-solve, values only", "preprocess.solid.discretization", "SolidFamily.frequency_probe"),
+    ("eigen-solve with vectors", "preprocess.solid.discretization", "SolidFamily.eigenpairs"),
+    ("static solves", "preprocess.solid.discretization", "SolidFamily.static_solve"),
+    ("S⁽ᵏ⁾", "preprocess.solid.discretization", "SolidFamily.motion_stiffness"),
+    ("invariants", "preprocess.solid.discretization", "SolidFamily.invariants"),
+    ("unit loads", "preprocess.solid.discretization", "SolidFamily.unit_loads"),
+    ("stiffened-truncation check", "preprocess.auto.fidelity", "_check_stiffened_truncation"),
+    ("simulation", "accuracy_speed", "simulate"),
+]
+
+
+class StageProfile:
+    """Exclusive wall time and calls of :data:`STAGES` while installed (``with``)."""
+
+    def __init__(self):
+        self.seconds = {label: 0.0 for label, _, _ in STAGES}
+        self.calls = {label: 0 for label, _, _ in STAGES}
+        self._stack: list[list] = []  # [label, start, nested seconds]
+        self._patched: list[tuple[object, str, object]] = []
+
+    def _wrap(self, label, function):
+        def timed(*args, **kwargs):
+            self._stack.append([label, time.perf_counter(), 0.0])
+            try:
+                return function(*args, **kwargs)
+            finally:
+                _, start, nested = self._stack.pop()
+                spent = time.perf_counter() - start
+                self.seconds[label] += spent - nested
+                self.calls[label] += 1
+                if self._stack:
+                    self._stack[-1][2] += spent
+
+        return timed
+
+    def __enter__(self):
+        import importlib
+
+        for label, module, name in STAGES:
+            owner = importlib.import_module(module) if module != "accuracy_speed" else bench
+            *path, attr = name.split(".")
+            for part in path:
+                owner = getattr(owner, part)
+            original = getattr(owner, attr)
+            self._patched.append((owner, attr, original))
+            setattr(owner, attr, self._wrap(label, original))
+        return self
+
+    def __exit__(self, *exc):
+        for owner, attr, original in reversed(self._patched):
+            setattr(owner, attr, original)
+
+
+def profile_stages(scene, record: dict, repeat: int) -> list[dict]:
+    """Where the time goes: the cheapest manual setting, its confirming refinement and auto
+    on each spec mesh, stage by stage (:class:`StageProfile`), the fastest of ``repeat``
+    runs each — a separate pass after the timed rows, so the timers do not disturb them."""
+    manual = bench.cheapest_manual(record["runs"])
+    refinement = bench.confirming_refinement(record["runs"], manual, list(scene.meshes))
+    runs = [("manual", manual["mesh"], lambda: bench.time_manual(scene, manual))]
+    if refinement is not None:
+        runs.append(
+            ("its refinement", refinement["mesh"], lambda: bench.time_manual(scene, refinement))
+        )
+    runs += [("auto", lv, lambda lv=lv: _auto(scene, lv)) for lv in scene.meshes]
+    rows = []
+    for config, spec, run in runs:
+        best = None
+        for _ in range(repeat):
+            with StageProfile() as prof:
+                start = time.perf_counter()
+                run()
+                total = time.perf_counter() - start
+            if best is None or total < best["total_s"]:
+                best = {"total_s": total, "seconds": prof.seconds, "calls": prof.calls}
+        best["seconds"]["other"] = best["total_s"] - sum(best["seconds"].values())
+        rows.append({"config": config, "spec": spec} | best)
+    return rows
+
+
 def _best_of(repeat: int, run) -> dict:
     """``run()`` ``repeat`` times; the one with the least total wall time."""
     results = [run() for _ in range(repeat)]
@@ -157,6 +245,7 @@ def run_scene(scene, record: dict, repeat: int, log=print) -> dict:
             for k in ("mesh", "n_vibration_modes", "static_correction", "steps_per_period", "error")
         },
         "rows": rows,
+        "stages": profile_stages(scene, record, repeat),
     }
 
 
@@ -226,8 +315,32 @@ def write_markdown(results: list[dict], path: Path, argv: list[str], wall: float
                 f"{r['ratio']:.2f}× | {r['ratio_confirmed']:.2f}× | {err} |"
             )
         lines.append("")
+        lines += _stage_table(res.get("stages", []))
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _stage_table(rows: list[dict]) -> list[str]:
+    """Markdown: seconds per stage (calls in brackets), one column per profiled run."""
+    if not rows:
+        return []
+    labels = [label for label, _, _ in STAGES if any(r["calls"][label] for r in rows)]
+    out = [
+        "Where the time goes (a separate, profiled pass: wall seconds of each stage, "
+        "exclusive of the stages nested in it, fastest of the repeats; calls in brackets):",
+        "",
+        "| stage | " + " | ".join(f"{r['config']} ({r['spec']} spec)" for r in rows) + " |",
+        "|---|" + "---|" * len(rows),
+    ]
+    for label in labels:
+        cells = [
+            f"{r['seconds'][label]:.3f} ({r['calls'][label]})" if r["calls"][label] else "—"
+            for r in rows
+        ]
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    out.append("| other | " + " | ".join(f"{r['seconds']['other']:.3f}" for r in rows) + " |")
+    out.append("| **total** | " + " | ".join(f"**{r['total_s']:.3f}**" for r in rows) + " |")
+    return out + [""]
 
 
 def main(argv: list[str] | None = None) -> int:
