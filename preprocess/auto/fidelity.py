@@ -23,7 +23,9 @@ The choices and the reasoning behind them:
 4. **Mesh** — chosen *before* the one model build wherever the spec says how to
    resize its mesh (``[mesh] size``, ``elements_per_feature`` or a script's
    ``density_parameters`` / ``size_parameters``; :mod:`preprocess.auto.mesh_study`): the
-   modes below ω_c on two probe meshes (scales 1/2, 1/4, … of the spec's) give a
+   modes below ω_c on two probe meshes (for a CAD solid the spec's own and its 2h mesh,
+   or a finer one where gmsh is feature-limited; otherwise scales 1/2, 1/4, … of the
+   spec's) give a
    Richardson estimate e(N) ≈ c N^{−q} (q from the element families: 2p/3 for
    solids of degree p, 1 for shells, 4 for beams) of the relative frequency error of
    any mesh of N cells, the response error is ≈ 2e (deflection ∝ 1/ω²), and the
@@ -34,8 +36,9 @@ The choices and the reasoning behind them:
    only); a beam/shell model that cannot be resized is not estimated.
 5. **What it costs** — the builds share one discretization per mesh
    (:class:`SharedEigenSolve`): where the mesh study solved modes on the mesh it
-   chooses, the build takes that probe's discretization (K, M, and the factorization of
-   K its values-only eigen-solve made); every later build on the mesh (the 12-set
+   chooses, the build takes that probe's discretization (K, M, the factorization of K
+   and — where the study expected to choose it — the eigenpairs the build asks for, with
+   vectors); every later build on the mesh (the 12-set
    rebuild of structures, the stiffened-truncation check's larger basis) takes its modes
    from the first eigen-solve and its static responses from the first static solves, so
    it pays only the per-basis stages (static correction, S⁽ᵏ⁾, invariants).

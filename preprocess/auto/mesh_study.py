@@ -1,5 +1,11 @@
 """Mesh adequacy for ``fidelity = "auto"``: estimate the discretization error of the kept
-modes on coarse probe meshes and pick the coarsest mesh that meets a tolerance.
+modes on two probe meshes and pick the coarsest mesh that meets a tolerance.
+
+For a CAD solid remeshed by size the spec's own mesh is one probe and its partner the
+2h mesh, or a finer one where gmsh is feature-limited at the spec's size
+(:func:`_own_first_pair`); the likely choice is solved with the build's eigenpairs so
+that the build reuses it.  For the other families the probes are coarser meshes (2h,
+4h, …) and the spec's mesh joins them where they are too few or too coarse.
 
 A *mesh family* is a way to make the spec's mesh finer or coarser by a scale s
 (element size h/s):
@@ -70,10 +76,10 @@ _MAX_REFINE_STEPS = 8
 #: frequency (:func:`preprocess.modal.compute_modes`); the mesh study solves that many, with
 #: vectors, on the mesh it expects to choose, so that the build's request is served by it.
 BUILD_FIRST_PAIRS = 12
-_MAX_SATURATED_STEP = 1.6
+_MAX_SATURATED_STEP = 1.6  # largest refinement step where gmsh saturates (_refinement_step)
 #: Cells above this many times the volume estimate: gmsh is feature-limited at that size
 #: (:func:`_feature_limited`; the plate: 30× at size 0.05, 3.3× at 0.02, 2× at 0.012).
-_FEATURE_LIMITED_RATIO = 8.0  # largest refinement step where gmsh saturates (_refinement_step)
+_FEATURE_LIMITED_RATIO = 8.0
 #: The surface algorithm tried where gmsh's default fails on a mesh of the study
 #: (MeshAdapt: slower, but meshes the surfaces on which Frontal-Delaunay leaves
 #: degenerate triangles — the solid antenna at 1.25× finer sizes, docs/mesh-adequacy.md).
@@ -458,7 +464,10 @@ def richardson_coefficient(
 def choose_mesh(spec: PreprocessSpec, cutoff: float, tolerance: float) -> MeshChoice:
     """Pick the coarsest mesh whose estimated error meets ``tolerance`` — before building.
 
-    1. *probes*: the geometry is meshed at scales 1/2, 1/4, … of the spec's mesh
+    1. *probes*: for a CAD solid remeshed by size, the spec's mesh and its 2h mesh, or
+       a finer partner where gmsh is feature-limited at the spec's size
+       (:func:`_own_first_pair`); otherwise the geometry is meshed at scales 1/2, 1/4,
+       … of the spec's mesh
        (gmsh only, cheap; for density parameters only scales that divide every
        count) and the modes below ω_c are solved on the finest probe and on the first
        coarser one with at least 1.25× fewer cells (meshes that gmsh makes identical
@@ -500,9 +509,10 @@ def _own_first_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, 
     mesh: the CAD's features, not the size, set it — or the cell count is far above the
     volume estimate, :func:`_feature_limited`, which saves that remesh), a coarser
     partner would lie in another regime and the spec's mesh is likely too coarse: the
-    partner is then a finer
-    mesh (≈ 2× the cells, :func:`_refinement_step`), solved with vectors as the likeliest
-    choice.  (None, None) where neither direction gives a mesh with another cell count.
+    partner is then a finer mesh (≈ 2× the cells, :func:`_refinement_step`), solved with
+    vectors as the likeliest choice, and the spec's mesh for values only.  Without a finer
+    mesh, sizes 4h … 16h are tried for a coarser partner; (None, None) where neither
+    direction gives a mesh with another cell count.
     """
     own = family.level(family.spec.mesh, 1.0)
     own.body = family.current_body()  # while gmsh holds it: the others are meshed next
@@ -643,6 +653,7 @@ def _choose_mesh(family, spec, cutoff, tolerance) -> MeshChoice:
             if family.by_parameters
             else f"gmsh gives the same mesh from size {2 * family.base_size:.3g} to "
             f"{2**_MAX_PROBE_DOUBLINGS * family.base_size:.3g}"
+            + (" and at finer sizes" if getattr(family, "own_first", False) else "")
         )
         return MeshChoice(
             spec.mesh,
