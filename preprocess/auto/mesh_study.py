@@ -570,7 +570,8 @@ def _feature_limited(family, level: MeshLevel) -> bool:
 
 def _finer_partner(family, levels: list[MeshLevel], own: MeshLevel, cutoff) -> MeshLevel | None:
     """A mesh with ≥ 1.25× the spec's cells (aiming at 2×), solved with vectors; None
-    where gmsh cannot make one within :data:`_MAX_REFINE_STEPS` steps."""
+    where gmsh cannot make one within :data:`_MAX_REFINE_STEPS` steps (or [mesh]
+    max_cells forbids it: the partner is the study's choice, not the user's)."""
     level, scale = own, 1.0
     for _ in range(_MAX_REFINE_STEPS):
         scale *= _refinement_step(
@@ -578,7 +579,7 @@ def _finer_partner(family, levels: list[MeshLevel], own: MeshLevel, cutoff) -> M
         )
         try:
             level = family.level(family.mesh_spec(scale), scale)
-        except MeshingFailed:
+        except InputError:  # gmsh failed, or the mesh would pass [mesh] max_cells
             return None
         levels.append(level)
         if level.n_cells >= _MIN_CELL_RATIO * own.n_cells:
