@@ -55,6 +55,9 @@ __all__ = [
     "prescribed_modal_system",
     "prescribed_modal_accelerations",
     "prescribed_modal_system_batch",
+    "prescribed_modal_system_terms",
+    "ModalSystemTerms",
+    "modal_system_matrices",
     "hub_loads",
     "frame_outputs",
     "frame_outputs_batch",
@@ -499,14 +502,47 @@ def hub_loads(
 
 
 # ------------------------------------------------------- batched (many instants)
-def prescribed_modal_system_batch(
-    terms: BodyTerms, history: FrameHistory, modal_force=None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`prescribed_modal_system` at n instants at once.
+@dataclass(frozen=True)
+class ModalSystemTerms:
+    """The prescribed-motion modal system at n instants as combinations of constant matrices.
 
-    The same coefficients, assembled as a few matrix products over all
-    instants: ``K = A(t) · basis`` (one (n, 9 or 30) × (9 or 30, ν²) product),
-    ``G = 2 ω(t) · g`` and ``r`` from the invariants.
+    ``G_n = g_const + Σ_p g_coef[n, p] g_basis[p]``,
+    ``K_n = k_const + Σ_p k_coef[n, p] k_basis[p]`` and ``r_n`` (M = U), from
+    :func:`prescribed_modal_system_terms`.
+
+    Attributes
+    ----------
+    g_const : (ν, ν)  [1/time]
+        Modal damping ``2 ζ_i ω_i δ_ij``.
+    g_coef : (n, pg)  [rad/time], g_basis : (pg, ν, ν)
+        ``2 ω_a`` and ``g_ja`` (the axes a where ω is not zero at every instant).
+    k_const : (ν, ν)  [1/time²]
+        ``ω_i² δ_ij``.
+    k_coef : (n, pk)  [1/time²], k_basis : (pk, ν, ν)
+        The ``D_ab`` (and, with motion stiffness, ``A_k``) that are not zero at
+        every instant, and their ``E_ij[a, b]`` (``S⁽ᵏ⁾_ij``) matrices.
+    r : (n, ν)
+    """
+
+    g_const: np.ndarray
+    g_coef: np.ndarray
+    g_basis: np.ndarray
+    k_const: np.ndarray
+    k_coef: np.ndarray
+    k_basis: np.ndarray
+    r: np.ndarray
+
+
+def prescribed_modal_system_terms(
+    terms: BodyTerms, history: FrameHistory, modal_force=None
+) -> ModalSystemTerms:
+    """:func:`prescribed_modal_system` at n instants, as coefficients of constant matrices.
+
+    ``K(t) = Λ + Σ_ab D_ab(t) E_··[a, b] (+ Σ_k A_k(t) S⁽ᵏ⁾)`` and
+    ``G(t) = 2 Σ_a ω_a(t) g_·a + diag(2 ζ ω)``: every time dependence is a
+    scalar function times a constant ν × ν matrix.  Coefficients that vanish at
+    every instant (a spin about one axis excites 1 of the 3 ω and about 12 of
+    the 30 A_k) are left out.
 
     Parameters
     ----------
@@ -518,9 +554,7 @@ def prescribed_modal_system_batch(
 
     Returns
     -------
-    G : (n, ν, ν)  [1/time]
-    K : (n, ν, ν)  [1/time²]
-    r : (n, ν)
+    ModalSystemTerms
     """
     nu = terms.n_modes
     w = np.asarray(history.angular_velocity, dtype=float)
@@ -536,14 +570,9 @@ def prescribed_modal_system_batch(
     d_mat[:, 1, 2] -= alpha[:, 0]
     d_mat[:, 2, 0] -= alpha[:, 1]
     d_mat[:, 2, 1] += alpha[:, 0]
-    # G_ij = 2 ω·g_ji + damping δ_ij.  Coefficients that vanish at every instant
-    # (a spin about one axis excites 1 of the 3 ω and about 12 of the 30 A_k)
-    # are left out of the products: the same sums, a fraction of the work.
+    # G_ij = 2 ω·g_ji + damping δ_ij
     g_t = np.swapaxes(terms.modal_cross_moment, 0, 1).reshape(nu * nu, 3)
     w_on = np.any(w != 0.0, axis=0)
-    g = 2.0 * (w[:, w_on] @ g_t[:, w_on].T).reshape(n, nu, nu)
-    diag = np.arange(nu)
-    g[:, diag, diag] += terms.damping
     coeff = d_mat.reshape(n, 9)
     if terms.motion_stiffness is not None:
         coeff = np.concatenate(
@@ -556,14 +585,60 @@ def prescribed_modal_system_batch(
             axis=1,
         )
     on = np.any(coeff != 0.0, axis=0)
-    k = (coeff[:, on] @ terms.stiffness_basis[on]).reshape(n, nu, nu)
-    k[:, diag, diag] += terms.stiffness
     r = -a0 @ terms.modal_momentum.T - alpha @ terms.modal_angular_momentum.T
     r = r - centripetal.reshape(n, 9) @ terms.modal_first_moment.reshape(nu, 9).T
     r = r + ww.reshape(n, 9) @ terms.rotary_quadratic.reshape(nu, 9).T
     if modal_force is not None:
         r = r + np.asarray(modal_force, dtype=float).reshape(n, nu)
-    return g, k, r
+    return ModalSystemTerms(
+        g_const=np.diag(terms.damping),
+        g_coef=2.0 * w[:, w_on],
+        g_basis=np.ascontiguousarray(g_t[:, w_on].T).reshape(-1, nu, nu),
+        k_const=np.diag(terms.stiffness),
+        k_coef=np.ascontiguousarray(coeff[:, on]),
+        k_basis=terms.stiffness_basis[on].reshape(-1, nu, nu),
+        r=r,
+    )
+
+
+def prescribed_modal_system_batch(
+    terms: BodyTerms, history: FrameHistory, modal_force=None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`prescribed_modal_system` at n instants at once.
+
+    The same coefficients, assembled as a few matrix products over all
+    instants from :func:`prescribed_modal_system_terms`: ``K = A(t) · basis``
+    (one (n, 9 or 30) × (9 or 30, ν²) product), ``G = 2 ω(t) · g`` and ``r``
+    from the invariants.
+
+    Parameters
+    ----------
+    terms : BodyTerms
+    history : FrameHistory
+        Motion of B at the n instants.
+    modal_force : (n, ν) array or None
+        External modal forces at the instants.
+
+    Returns
+    -------
+    G : (n, ν, ν)  [1/time]
+    K : (n, ν, ν)  [1/time²]
+    r : (n, ν)
+    """
+    return modal_system_matrices(prescribed_modal_system_terms(terms, history, modal_force))
+
+
+def modal_system_matrices(
+    system: ModalSystemTerms,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(G, K, r)`` of shapes (n, ν, ν), (n, ν, ν), (n, ν) from :class:`ModalSystemTerms`."""
+    n, nu = system.r.shape
+    diag = np.arange(nu)
+    g = (system.g_coef @ system.g_basis.reshape(-1, nu * nu)).reshape(n, nu, nu)
+    g[:, diag, diag] += np.diagonal(system.g_const)
+    k = (system.k_coef @ system.k_basis.reshape(-1, nu * nu)).reshape(n, nu, nu)
+    k[:, diag, diag] += np.diagonal(system.k_const)
+    return g, k, system.r
 
 
 def _stacked(array: np.ndarray, axis: int) -> np.ndarray:

@@ -7,6 +7,9 @@
 * :func:`generalized_alpha_affine` — the same scheme with every step's
   matrices built in batch and the step written as an affine map of
   ``(q, q̇, q̈)`` (stacked LAPACK solves, then a tight loop): the fast path.
+* :func:`generalized_alpha_combined` — the same scheme for matrices given as
+  combinations of constant matrices: the step loop compiled with numba when
+  it is installed (:mod:`dynamics.step_kernel`), else the affine maps.
 * :func:`implicit_midpoint` — fixed-step implicit midpoint rule for a
   nonlinear first-order system ``ẏ = f(t, y)`` (the free-motion equations),
   solved by Newton's method with a finite-difference Jacobian.  It is
@@ -28,12 +31,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .equations import ModalSystemTerms, modal_system_matrices
+from .step_kernel import DISABLE_ENV, compiled_steps
+
 __all__ = [
     "SCIPY_METHODS",
     "GeneralizedAlphaParameters",
     "generalized_alpha_parameters",
     "generalized_alpha_linear",
     "generalized_alpha_affine",
+    "generalized_alpha_combined",
     "AFFINE_MAX_MODES",
     "implicit_midpoint",
     "implicit_midpoint_newton",
@@ -290,6 +297,123 @@ def generalized_alpha_affine(
                 )
                 if slot[n + 1] >= 0:
                     out[slot[n + 1]] = x
+    return out[:, 0:nu], out[:, nu : 2 * nu], out[:, 2 * nu :]
+
+
+#: Steps per call of the compiled kernel (its coefficient tables: ~(pg + pk + ν) · 8 B a step).
+_KERNEL_CHUNK = 2**16
+
+
+def generalized_alpha_combined(
+    system_terms: Callable[[np.ndarray], ModalSystemTerms],
+    times: np.ndarray,
+    q0: np.ndarray,
+    qdot0: np.ndarray,
+    rho_inf: float = 0.9,
+    *,
+    keep: np.ndarray | None = None,
+    compiled: bool | None = None,
+    report: dict | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Generalized-α for ``q̈ + G(t) q̇ + K(t) q = r(t)`` given as combinations of constant matrices.
+
+    ``G_n = G₀ + Σ_p g_coef[n, p] g_basis[p]`` and ``K_n`` likewise
+    (:class:`~dynamics.equations.ModalSystemTerms`): the same scheme as
+    :func:`generalized_alpha_linear` with M = U.  With numba installed the whole
+    step loop runs compiled (:mod:`dynamics.step_kernel`: per step ``G_n``,
+    ``K_n``, ``L_n`` formed from the coefficients and one ν × ν elimination with
+    partial pivoting); without it, :func:`generalized_alpha_affine` on the
+    matrices built in batch.  Same answers to round-off (tested to 1e-10).
+
+    Parameters
+    ----------
+    system_terms : callable ``t (n,) -> ModalSystemTerms``
+        The system at many times.
+    times : (nt,) array
+        Step times (any spacing), starting at the initial time.
+    q0, qdot0 : (ν,) arrays
+    rho_inf : float
+    keep : (m,) int array or None
+        Indices of ``times`` whose states are returned (default all).
+    compiled : bool or None
+        None: the compiled kernel when available, else numpy; True: require it
+        (RuntimeError if numba is missing); False: numpy.
+    report : dict or None
+        Receives ``"kernel"``: ``"numba"`` or ``"numpy"`` (what ran).
+
+    Returns
+    -------
+    q, qdot, qddot : (m, ν) arrays
+        At ``times[keep]``.
+    """
+    kernel = None if compiled is False else compiled_steps()
+    if compiled is True and kernel is None:
+        raise RuntimeError(
+            "generalized_alpha_combined(compiled=True): the numba kernel is not available "
+            f"(install numba, unset {DISABLE_ENV}) - or pass compiled=None to fall back to numpy"
+        )
+    times = np.asarray(times, dtype=float)
+    if kernel is not None:
+        try:
+            out = _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep)
+        except np.linalg.LinAlgError:
+            raise
+        except Exception:  # noqa: BLE001 - numba could not compile or load: numpy path
+            if compiled is True:
+                raise
+            kernel = None
+    if kernel is None:
+
+        def system_batch(t: np.ndarray):
+            return modal_system_matrices(system_terms(t))
+
+        out = generalized_alpha_affine(system_batch, times, q0, qdot0, rho_inf, keep=keep)
+    if report is not None:
+        report["kernel"] = "numpy" if kernel is None else "numba"
+    return out
+
+
+def _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep):
+    par = generalized_alpha_parameters(rho_inf)
+    params = np.array([par.alpha_m, par.alpha_f, par.gamma, par.beta])
+    nt = times.shape[0]
+    nu = q0.shape[0]
+    keep = np.arange(nt) if keep is None else np.asarray(keep, dtype=int)
+    out = np.empty((keep.shape[0], 3 * nu))
+    g0, k0, r0 = modal_system_matrices(system_terms(times[:1]))
+    x = np.concatenate([q0, qdot0, r0[0] - g0[0] @ qdot0 - k0[0] @ q0]).astype(float)
+    slot = np.full(nt, -1, dtype=np.int64)
+    slot[keep] = np.arange(keep.shape[0])
+    if slot[0] >= 0:
+        out[slot[0]] = x
+    steps = np.diff(times)
+    t_f = times[1:] - par.alpha_f * steps
+    for start in range(0, nt - 1, _KERNEL_CHUNK):
+        stop = min(nt - 1, start + _KERNEL_CHUNK)
+        sys_ = system_terms(t_f[start:stop])
+        failed = kernel(
+            *(
+                np.ascontiguousarray(a, dtype=float)
+                for a in (
+                    sys_.g_const,
+                    sys_.g_coef,
+                    sys_.g_basis,
+                    sys_.k_const,
+                    sys_.k_coef,
+                    sys_.k_basis,
+                    sys_.r,
+                    steps[start:stop],
+                )
+            ),
+            params,
+            x,
+            slot[start + 1 : stop + 1],
+            out,
+        )
+        if failed >= 0:
+            raise np.linalg.LinAlgError(
+                f"generalized-α: singular step matrix at t = {times[start + failed]:.6g}"
+            )
     return out[:, 0:nu], out[:, nu : 2 * nu], out[:, 2 * nu :]
 
 

@@ -40,7 +40,7 @@ from .integrators import (
     SCIPY_METHODS,
     cayley_attitude,
     cayley_position,
-    generalized_alpha_affine,
+    generalized_alpha_combined,
     generalized_alpha_linear,
     implicit_midpoint,
     implicit_midpoint_newton,
@@ -276,7 +276,8 @@ def simulate_prescribed(
     path : str
         ``"fast"``: the motion, every time-dependent matrix and the
         generalized-α step maps built for all steps at once
-        (:func:`~dynamics.integrators.generalized_alpha_affine`), outputs
+        (:func:`~dynamics.integrators.generalized_alpha_combined`: compiled
+        with numba when it is installed, else the affine maps), outputs
         vectorized; ``"reference"``: the step-by-step path
         (:func:`~dynamics.integrators.generalized_alpha_linear`, one
         ``motion.state`` and one ``prescribed_modal_system`` per step).  Same
@@ -340,6 +341,9 @@ def simulate_prescribed(
     def system_batch(tb: np.ndarray):
         return eqs.prescribed_modal_system_batch(terms, frame_history(motion, tb), forces_at(tb))
 
+    def system_terms(tb: np.ndarray) -> eqs.ModalSystemTerms:
+        return eqs.prescribed_modal_system_terms(terms, frame_history(motion, tb), forces_at(tb))
+
     outputs = _prescribed_outputs if path == "reference" else _prescribed_outputs_batch
     info["path"] = path
     if method == "generalized-alpha":
@@ -351,8 +355,8 @@ def simulate_prescribed(
             q, qd, qdd = generalized_alpha_linear(system, times, q_init, qd_init, rho_inf)
             q, qd, qdd = q[idx], qd[idx], qdd[idx]
         else:
-            q, qd, qdd = generalized_alpha_affine(
-                system_batch, times, q_init, qd_init, rho_inf, keep=idx
+            q, qd, qdd = generalized_alpha_combined(
+                system_terms, times, q_init, qd_init, rho_inf, keep=idx, report=info
             )
         times = times[idx]
         info["integration_s"] = time.perf_counter() - start

@@ -62,6 +62,7 @@ if [ ! -f "$STAMP" ] || [ "$ROOT/pyproject.toml" -nt "$STAMP" ]; then
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check --no-deps -e "$ROOT"
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check \
     -c "$CONSTRAINTS" "pytest>=7" "ruff>=0.4" "import-linter>=2.0" "hypothesis>=6"
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check -c "$CONSTRAINTS" "numba>=0.57" || echo "flexbody setup: numba not installed (optional: the prescribed-motion loop runs on numpy)" >&2
   touch "$STAMP"
 fi
 "$VENV/bin/python" -c "import numpy, h5py, dolfinx; assert h5py.__file__.startswith('/usr/lib'), h5py.__file__; print(f'flexbody setup: ok (numpy {numpy.__version__}, dolfinx {dolfinx.__version__})')"

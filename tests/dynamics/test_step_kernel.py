@@ -1,0 +1,220 @@
+"""The optional compiled step loop (``dynamics/step_kernel.py``) against the numpy paths.
+
+``simulate_prescribed(path="fast")`` runs the generalized-α loop compiled with
+numba when numba is installed and on the numpy affine maps otherwise
+(``FLEXBODY_NO_NUMBA`` forces numpy).  Both evaluate the same scheme, so they
+must agree to round-off: tolerance 1e-10 of each history's peak, as in
+``test_fast_path.py`` (round-off grows with the step count to ~1e-13 here; a
+wrong coefficient or a step off by one shows as O(dt) = 1e-3 or more).  The
+kernel's code is also run as plain Python (no numba needed) on short runs, so
+its algorithm is tested on every machine; the numba tests skip cleanly when
+numba is missing.  All are checked against the step-by-step reference path,
+an independent implementation (``generalized_alpha_linear`` with one
+``prescribed_modal_system`` per step).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from dynamics import equations as eqs
+from dynamics import integrators, step_kernel
+from dynamics.motion import SpinUp
+from dynamics.simulate import simulate_prescribed
+
+from . import beam_reference
+from .test_equations import _particle_body
+from .test_fast_path import TOL, _close, _compare, _Wobble
+
+HAVE_NUMBA = step_kernel.compiled_steps() is not None
+needs_numba = pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed (optional)")
+
+
+def _beam():
+    return beam_reference.cantilever(
+        n_elements=8, n_modes_per_plane=2, ei_chord=1.0, ei_flap=2.0
+    ).model
+
+
+def _general_case():
+    model, _ = _particle_body()
+    kw = dict(
+        dt=0.005,
+        damping_ratio=[0.01, 0.02, 0.0],
+        modal_force=lambda t: np.array([np.sin(t), 0.0, 0.1]),
+        q0=[0.01, -0.02, 0.0],
+        qdot0=[0.0, 0.1, 0.0],
+    )
+    return model, _Wobble(), 3.0, kw
+
+
+@needs_numba
+@pytest.mark.parametrize("motion_stiffness", [True, False])
+def test_compiled_equals_numpy_and_reference_spin_up(monkeypatch, motion_stiffness):
+    model = _beam()
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.5 * model.omega[0], rise_time=10.0)
+    kw = dict(dt=0.01, output_interval=0.05, motion_stiffness=motion_stiffness)
+    compiled = simulate_prescribed(model, motion, 15.0, **kw)
+    assert compiled.info["kernel"] == "numba"
+    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    numpy_path = simulate_prescribed(model, motion, 15.0, **kw)
+    assert numpy_path.info["kernel"] == "numpy"
+    ref = simulate_prescribed(model, motion, 15.0, path="reference", **kw)
+    _compare(compiled, numpy_path)
+    _compare(compiled, ref)
+
+
+@needs_numba
+def test_compiled_equals_numpy_general_motion_damping_forces(monkeypatch):
+    # all 21 sets, a 6-DOF motion known only through state(t), damping, modal forces
+    model, motion, t_end, kw = _general_case()
+    compiled = simulate_prescribed(model, motion, t_end, **kw)
+    assert compiled.info["kernel"] == "numba"
+    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    _compare(compiled, simulate_prescribed(model, motion, t_end, **kw))
+    monkeypatch.setattr(integrators, "AFFINE_MAX_MODES", 0)  # the per-step-solve numpy loop
+    _compare(compiled, simulate_prescribed(model, motion, t_end, **kw))
+
+
+@pytest.mark.parametrize("max_modes", [16, 0])
+def test_numpy_fallback_equals_reference(monkeypatch, max_modes):
+    # without numba (forced): both numpy loops against the reference path
+    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    monkeypatch.setattr(integrators, "AFFINE_MAX_MODES", max_modes)
+    model, motion, t_end, kw = _general_case()
+    fast = simulate_prescribed(model, motion, t_end, **kw)
+    assert fast.info["kernel"] == "numpy"
+    _compare(fast, simulate_prescribed(model, motion, t_end, path="reference", **kw))
+
+
+def _system_terms(model, motion, motion_stiffness=True, damping=0.02):
+    from dynamics.kinematics import frame_history
+
+    terms = eqs.body_terms(model, motion_stiffness=motion_stiffness, damping_ratio=damping)
+
+    def system_terms(t):
+        return eqs.prescribed_modal_system_terms(terms, frame_history(motion, t))
+
+    return system_terms
+
+
+@pytest.mark.parametrize("motion_stiffness", [True, False])
+def test_plain_python_kernel_equals_numpy_affine(motion_stiffness):
+    # the kernel's source run by the interpreter (what numba compiles), unequal
+    # steps and a subset of kept states: against the numpy affine maps
+    model, motion, _, _ = _general_case()
+    system_terms = _system_terms(model, motion, motion_stiffness)
+    times = np.cumsum(np.r_[0.0, np.linspace(0.004, 0.006, 120)])
+    keep = np.arange(0, times.shape[0], 7)
+    q0, v0 = np.array([0.01, -0.02, 0.0]), np.array([0.0, 0.1, 0.0])
+    python = integrators._combined_compiled(
+        step_kernel.generalized_alpha_steps, system_terms, times, q0, v0, 0.8, keep
+    )
+
+    def system_batch(t):
+        return eqs.modal_system_matrices(system_terms(t))
+
+    affine = integrators.generalized_alpha_affine(system_batch, times, q0, v0, 0.8, keep=keep)
+    for a, b in zip(python, affine, strict=True):
+        _close(a, b)
+
+
+def test_modal_system_terms_rebuild_the_batch_matrices():
+    # G, K from the coefficient form against the per-instant system (1e-12 relative)
+    model, _ = _particle_body()
+    terms = eqs.body_terms(model, damping_ratio=0.05)
+    motion = _Wobble()
+    times = np.array([0.0, 0.7, 1.9])
+    from dynamics.kinematics import frame_history
+
+    g, k, r = eqs.modal_system_matrices(
+        eqs.prescribed_modal_system_terms(terms, frame_history(motion, times))
+    )
+    for i, t in enumerate(times):
+        g1, k1, r1 = eqs.prescribed_modal_system(terms, motion.state(float(t)))
+        np.testing.assert_allclose(g[i], g1, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(k[i], k1, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(r[i], r1, rtol=1e-12, atol=1e-12)
+
+
+def _singular_terms(h: float):
+    # ρ∞ = 1 (α_m = α_f = γ = ½, β = ¼) and h = ½: K = −16 U makes
+    # L = (1−α_m) U + (1−α_f) β h² K = ½ U − ½ U vanish exactly, from t_f > 1.1 on
+    par = integrators.generalized_alpha_parameters(1.0)
+    kval = -(1.0 - par.alpha_m) / ((1.0 - par.alpha_f) * par.beta * h * h)
+    assert kval == -16.0
+    nu = 2
+
+    def system_terms(t):
+        n = t.shape[0]
+        return eqs.ModalSystemTerms(
+            g_const=np.zeros((nu, nu)),
+            g_coef=np.zeros((n, 0)),
+            g_basis=np.zeros((0, nu, nu)),
+            k_const=np.zeros((nu, nu)),
+            k_coef=np.where(t > 1.1, kval, 0.0)[:, None],
+            k_basis=np.eye(nu)[None],
+            r=np.ones((n, nu)),
+        )
+
+    return system_terms
+
+
+@pytest.mark.parametrize("kernel", [pytest.param("numba", marks=needs_numba), "python", "numpy"])
+def test_singular_step_matrix_is_reported(monkeypatch, kernel):
+    h = 0.5
+    times = np.arange(0.0, 3.0 + h / 2, h)
+    system_terms = _singular_terms(h)
+    # the step from t = 1 (balance at t_f = 1.25) is the first with L = 0
+    with pytest.raises(np.linalg.LinAlgError, match="singular step matrix at t = 1$"):
+        if kernel == "python":
+            integrators._combined_compiled(
+                step_kernel.generalized_alpha_steps,
+                system_terms,
+                times,
+                np.zeros(2),
+                np.zeros(2),
+                1.0,
+                None,
+            )
+        else:
+            if kernel == "numpy":
+                monkeypatch.setattr(integrators, "AFFINE_MAX_MODES", 0)
+            integrators.generalized_alpha_combined(
+                system_terms, times, np.zeros(2), np.zeros(2), 1.0, compiled=kernel == "numba"
+            )
+
+
+def test_compiled_required_but_disabled_is_a_clear_error(monkeypatch):
+    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    model = _beam()
+    system_terms = _system_terms(model, SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0))
+    with pytest.raises(RuntimeError, match="numba kernel is not available"):
+        integrators.generalized_alpha_combined(
+            system_terms, np.linspace(0, 1, 11), np.zeros(4), np.zeros(4), compiled=True
+        )
+
+
+def test_numba_is_never_imported_without_need():
+    # `import dynamics` and a numpy-path run (FLEXBODY_NO_NUMBA) never import numba
+    code = (
+        "import os, sys, numpy as np\n"
+        "os.environ['FLEXBODY_NO_NUMBA'] = '1'\n"
+        "import dynamics\n"
+        "assert 'numba' not in sys.modules\n"
+        "from dynamics.simulate import simulate_prescribed\n"
+        "m = dynamics.FlexibleBodyModel.from_arrays(omega=[1.0], mass=1.0,\n"
+        "    first_moment=np.zeros(3), inertia=np.eye(3), modal_momentum=np.zeros((1, 3)),\n"
+        "    modal_first_moment=np.eye(3)[None], modal_second_moment=np.eye(3)[None, None],\n"
+        "    motion_stiffness=-np.ones((21, 1, 1)))\n"
+        "r = simulate_prescribed(m, dynamics.SpinUp([0, 0, 1], 1.0, 1.0), 1.0, dt=0.1)\n"
+        "assert r.info['kernel'] == 'numpy', r.info\n"
+        "assert 'numba' not in sys.modules\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert TOL == 1e-10
