@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .equations import ModalSystemTerms, modal_system_matrices
-from .step_kernel import DISABLE_ENV, compiled_steps
+from .step_kernel import DISABLE_ENV, compiled_is_warm, compiled_steps, mark_warm
 
 __all__ = [
     "SCIPY_METHODS",
@@ -41,6 +41,7 @@ __all__ = [
     "generalized_alpha_linear",
     "generalized_alpha_affine",
     "generalized_alpha_combined",
+    "COMPILED_MIN_WORK",
     "AFFINE_MAX_MODES",
     "implicit_midpoint",
     "implicit_midpoint_newton",
@@ -302,6 +303,11 @@ def generalized_alpha_affine(
 
 #: Steps per call of the compiled kernel (its coefficient tables: ~(pg + pk + ν) · 8 B a step).
 _KERNEL_CHUNK = 2**16
+#: ``n_steps · max(ν, 8)²`` from which :func:`generalized_alpha_combined` uses the compiled
+#: kernel by default although numba is not warm in the process: numba's one-time cost
+#: (~0.4 s a process, :mod:`dynamics.step_kernel`) is about what the numpy path spends on
+#: 65 000 steps of 8 modes (~6 µs a step, benchmarks/dynamics_speed.py).
+COMPILED_MIN_WORK = 2**22
 
 
 def generalized_alpha_combined(
@@ -336,8 +342,10 @@ def generalized_alpha_combined(
     keep : (m,) int array or None
         Indices of ``times`` whose states are returned (default all).
     compiled : bool or None
-        None: the compiled kernel when available, else numpy; True: require it
-        (RuntimeError if numba is missing); False: numpy.
+        None: the compiled kernel when numba is available and either warm in
+        this process already or the run is long enough to pay its start-up
+        (``n_steps · max(ν, 8)² ≥`` :data:`COMPILED_MIN_WORK`), else numpy;
+        True: require it (RuntimeError if numba is missing); False: numpy.
     report : dict or None
         Receives ``"kernel"``: ``"numba"`` or ``"numpy"`` (what ran).
 
@@ -346,16 +354,21 @@ def generalized_alpha_combined(
     q, qdot, qddot : (m, ν) arrays
         At ``times[keep]``.
     """
-    kernel = None if compiled is False else compiled_steps()
+    times = np.asarray(times, dtype=float)
+    work = (times.shape[0] - 1) * max(q0.shape[0], 8) ** 2
+    wanted = compiled is True or (
+        compiled is None and (compiled_is_warm() or work >= COMPILED_MIN_WORK)
+    )
+    kernel = compiled_steps() if wanted else None
     if compiled is True and kernel is None:
         raise RuntimeError(
             "generalized_alpha_combined(compiled=True): the numba kernel is not available "
             f"(install numba, unset {DISABLE_ENV}) - or pass compiled=None to fall back to numpy"
         )
-    times = np.asarray(times, dtype=float)
     if kernel is not None:
         try:
             out = _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep)
+            mark_warm()
         except np.linalg.LinAlgError:
             raise
         except Exception:  # noqa: BLE001 - numba could not compile or load: numpy path

@@ -50,12 +50,14 @@ from .integrators import (
 from .kinematics import frame_history, quaternion_rate, quaternion_to_matrix
 from .model import FlexibleBodyModel
 from .motion import FrameState
+from .step_kernel import DISABLE_ENV, compiled_steps
 
 __all__ = [
     "SimulationResult",
     "PRESCRIBED_METHODS",
     "FREE_METHODS",
     "PATHS",
+    "KERNELS",
     "RIGID_SPEED_NAMES",
     "simulate_prescribed",
     "simulate_free",
@@ -68,6 +70,8 @@ PRESCRIBED_METHODS = ("generalized-alpha", *SCIPY_METHODS)
 FREE_METHODS = ("implicit-midpoint", *SCIPY_METHODS)
 #: Code paths: ``fast`` (batched, the default) and ``reference`` (step by step).
 PATHS = ("fast", "reference")
+
+KERNELS = ("auto", "numba", "numpy")
 #: Names accepted in ``prescribed_axes`` (index 0..5 also accepted).
 RIGID_SPEED_NAMES = ("v1", "v2", "v3", "w1", "w2", "w3")
 
@@ -174,6 +178,17 @@ def _check_path(path: str) -> str:
     return path
 
 
+def _check_kernel(kernel: str) -> bool | None:
+    if kernel not in KERNELS:
+        raise SceneError(f"kernel must be one of {', '.join(KERNELS)}; got {kernel!r}")
+    if kernel == "numba" and compiled_steps() is None:
+        raise SceneError(
+            f"kernel='numba': numba is not available (pip install numba, unset {DISABLE_ENV}); "
+            "kernel='auto' uses it where it is installed and falls back to numpy"
+        )
+    return {"auto": None, "numba": True, "numpy": False}[kernel]
+
+
 def _check_model(model) -> None:
     if not isinstance(model, FlexibleBodyModel):
         raise SceneError(f"model must be a FlexibleBodyModel, got {type(model).__name__}")
@@ -243,6 +258,7 @@ def simulate_prescribed(
     output_interval: float | None = None,
     modal_force: Callable[[float], np.ndarray] | None = None,
     path: str = "fast",
+    kernel: str = "auto",
 ) -> SimulationResult:
     """Response of the body to a prescribed motion of its frame B.
 
@@ -282,6 +298,11 @@ def simulate_prescribed(
         (:func:`~dynamics.integrators.generalized_alpha_linear`, one
         ``motion.state`` and one ``prescribed_modal_system`` per step).  Same
         scheme, same answers to round-off (tested).
+    kernel : str
+        Step loop of the fast generalized-α path: ``"auto"`` (numba where it
+        pays, :func:`~dynamics.integrators.generalized_alpha_combined`),
+        ``"numba"`` (required: an error if numba is missing) or ``"numpy"``.
+        ``info["kernel"]`` says which ran.
 
     Returns
     -------
@@ -301,6 +322,7 @@ def simulate_prescribed(
     output_interval = _check_positive("output_interval", output_interval, allow_none=True)
     method = _check_method(method, PRESCRIBED_METHODS)
     path = _check_path(path)
+    compiled = _check_kernel(kernel)
     if not (isinstance(rho_inf, int | float) and 0.0 <= rho_inf <= 1.0):
         raise SceneError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
     rtol = _check_positive("rtol", rtol)
@@ -356,7 +378,14 @@ def simulate_prescribed(
             q, qd, qdd = q[idx], qd[idx], qdd[idx]
         else:
             q, qd, qdd = generalized_alpha_combined(
-                system_terms, times, q_init, qd_init, rho_inf, keep=idx, report=info
+                system_terms,
+                times,
+                q_init,
+                qd_init,
+                rho_inf,
+                keep=idx,
+                compiled=compiled,
+                report=info,
             )
         times = times[idx]
         info["integration_s"] = time.perf_counter() - start

@@ -15,7 +15,11 @@ partial pivoting and applies the Newmark updates.  Written in the subset of
 Python that numba compiles; :func:`compiled_steps` returns the numba-compiled
 version (``cache=True``: compiled once per machine, then loaded from the cache)
 or None when numba is not installed, cannot compile, or ``FLEXBODY_NO_NUMBA``
-is set.  The plain-Python function is the same code and is what the tests run
+is set.  numba costs about 0.4 s once per process (its import, 0.2 s, and
+the first call, which loads the cached machine code and initializes numba's
+CPU target, 0.2 s), so the integrator uses it by default only where that pays
+(:data:`dynamics.integrators.COMPILED_MIN_WORK`) or once it is warm.  The
+plain-Python function is the same code and is what the tests run
 against the numpy path when numba is absent (slowly, on a few steps).
 
 numba is optional: ``import dynamics`` and every path work without it (the
@@ -29,12 +33,19 @@ import os
 
 import numpy as np
 
-__all__ = ["generalized_alpha_steps", "compiled_steps", "DISABLE_ENV"]
+__all__ = [
+    "generalized_alpha_steps",
+    "compiled_steps",
+    "compiled_is_warm",
+    "mark_warm",
+    "DISABLE_ENV",
+]
 
 #: Set this environment variable (to anything but "" or "0") to never use numba.
 DISABLE_ENV = "FLEXBODY_NO_NUMBA"
 
 _COMPILED: list = []  # [dispatcher or None] once resolved
+_WARM: list = []  # [True] once the compiled kernel has run in this process
 
 
 def generalized_alpha_steps(
@@ -194,3 +205,17 @@ def compiled_steps():
             except Exception:  # noqa: BLE001 - any numba failure means: use numpy
                 _COMPILED.append(None)
     return _COMPILED[0]
+
+
+def compiled_is_warm() -> bool:
+    """True once the compiled kernel has run in this process (numba's start-up is paid).
+
+    Never imports numba.
+    """
+    return bool(_WARM) and os.environ.get(DISABLE_ENV, "") in ("", "0")
+
+
+def mark_warm() -> None:
+    """Record that the compiled kernel ran (called by the integrator after a run)."""
+    if not _WARM:
+        _WARM.append(True)

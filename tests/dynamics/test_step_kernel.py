@@ -23,6 +23,7 @@ import pytest
 
 from dynamics import equations as eqs
 from dynamics import integrators, step_kernel
+from dynamics.errors import SceneError
 from dynamics.motion import SpinUp
 from dynamics.simulate import simulate_prescribed
 
@@ -58,7 +59,7 @@ def test_compiled_equals_numpy_and_reference_spin_up(monkeypatch, motion_stiffne
     model = _beam()
     motion = SpinUp(axis=[0, 0, 1], final_rate=1.5 * model.omega[0], rise_time=10.0)
     kw = dict(dt=0.01, output_interval=0.05, motion_stiffness=motion_stiffness)
-    compiled = simulate_prescribed(model, motion, 15.0, **kw)
+    compiled = simulate_prescribed(model, motion, 15.0, kernel="numba", **kw)
     assert compiled.info["kernel"] == "numba"
     monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
     numpy_path = simulate_prescribed(model, motion, 15.0, **kw)
@@ -72,7 +73,7 @@ def test_compiled_equals_numpy_and_reference_spin_up(monkeypatch, motion_stiffne
 def test_compiled_equals_numpy_general_motion_damping_forces(monkeypatch):
     # all 21 sets, a 6-DOF motion known only through state(t), damping, modal forces
     model, motion, t_end, kw = _general_case()
-    compiled = simulate_prescribed(model, motion, t_end, **kw)
+    compiled = simulate_prescribed(model, motion, t_end, kernel="numba", **kw)
     assert compiled.info["kernel"] == "numba"
     monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
     _compare(compiled, simulate_prescribed(model, motion, t_end, **kw))
@@ -218,3 +219,29 @@ def test_numba_is_never_imported_without_need():
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert TOL == 1e-10
+
+
+def test_kernel_choice_is_checked(monkeypatch):
+    model = _beam()
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
+    with pytest.raises(SceneError, match="kernel must be one of auto, numba, numpy"):
+        simulate_prescribed(model, motion, 1.0, dt=0.1, kernel="fortran")
+    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    with pytest.raises(SceneError, match="numba is not available"):
+        simulate_prescribed(model, motion, 1.0, dt=0.1, kernel="numba")
+
+
+@needs_numba
+def test_auto_uses_numba_where_it_pays(monkeypatch):
+    # a long run (work above COMPILED_MIN_WORK) or a warm kernel: numba; else numpy
+    model = _beam()
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
+    monkeypatch.setattr(step_kernel, "_WARM", [])
+    short = simulate_prescribed(model, motion, 1.0, dt=0.01)
+    assert short.info["kernel"] == "numpy"
+    monkeypatch.setattr(integrators, "COMPILED_MIN_WORK", 100 * 64)
+    long = simulate_prescribed(model, motion, 1.0, dt=0.01)
+    assert long.info["kernel"] == "numba"
+    monkeypatch.setattr(integrators, "COMPILED_MIN_WORK", 2**22)
+    assert simulate_prescribed(model, motion, 1.0, dt=0.01).info["kernel"] == "numba"  # warm
+    _compare(long, short)
