@@ -701,29 +701,63 @@ def frame_outputs_batch(
     q = np.asarray(q, dtype=float)
     qd = np.asarray(qdot, dtype=float)
     qdd = np.asarray(qddot, dtype=float)
-    cfg = _configuration_batch(terms, q)
+    nu = terms.n_modes
+    n = q.shape[0]
     v = np.asarray(history.velocity, dtype=float)
     w = np.asarray(history.angular_velocity, dtype=float)
     v_rate = np.asarray(history.velocity_rate, dtype=float)
     alpha = np.asarray(history.angular_acceleration, dtype=float)
-    u = np.concatenate([v, w, qd], axis=1)
-    n_all, jw, bqd, hqd = _velocity_terms_batch(terms, q, u, cfg, modal_rows=False)
-    n_v, n_w = n_all[:, 0:3], n_all[:, 3:6]
+    # Rows 1-6 need B, H and Σ_i q̇_i ∂J/∂q_i only as products with q̇ and q̈, so the
+    # per-mode (n, ν, 3, 3) and (n, 3, ν) tensors of _configuration_batch are never formed:
+    # with X_jk = tr(E_jk) U − E_jk and X̃_jk = X_jk + X_kj,
+    #   J = J₀ + Σ_j q_j J1_j + ½ Σ_jk q_j q_k X̃_jk,
+    #   Σ_i q̇_i ∂J/∂q_i = Σ_i q̇_i (J1_i + Σ_j q_j X̃_ji),
+    #   B x = Cᵀ x,  H x = Γᵀ x + Σ_ij q_j x_i g_ji  (x = q̇, q̈),
+    # plus, with motion stiffness, the linear maps of y_k = (S_k q)·x (B, H, ∂J/∂q terms).
+    s = terms.first_moment + q @ terms.modal_momentum
+    j1 = terms.inertia_first_order.reshape(nu, 9)
+    x2 = terms.inertia_second_order + np.swapaxes(terms.inertia_second_order, 0, 1)
+    xq = (q @ x2.reshape(nu, nu * 9)).reshape(n, nu, 9)  # Σ_j q_j X̃_jk
+    j = terms.inertia + (q @ j1 + 0.5 * np.einsum("nk,nkx->nx", q, xq)).reshape(n, 3, 3)
+    jdot = (qd @ j1 + np.einsum("nk,nkx->nx", qd, xq)).reshape(n, 3, 3)
+    gq = (q @ terms.modal_cross_moment.reshape(nu, nu * 3)).reshape(n, nu, 3)
+    bqd = qd @ terms.modal_momentum
+    bqdd = qdd @ terms.modal_momentum
+    hqd = qd @ terms.modal_angular_momentum + np.einsum("nia,ni->na", gq, qd)
+    hqdd = qdd @ terms.modal_angular_momentum + np.einsum("nia,ni->na", gq, qdd)
+    wxv = np.cross(w, v)
+    jw = np.einsum("nab,nb->na", j, w)
+    if terms.motion_stiffness is not None:
+        stacked = _stacked(terms.motion_stiffness, 2)
+        sq = (q @ stacked).reshape(n, 21, nu)  # S_k q
+        quad = 0.5 * np.einsum("nki,ni->nk", sq, q)  # ½ qᵀ S_k q
+        y_qd = np.einsum("nki,ni->nk", sq, qd)
+        y_qdd = np.einsum("nki,ni->nk", sq, qdd)
+        qsq = np.einsum("nki,ni->nk", (qd @ stacked).reshape(n, 21, nu), qd)  # q̇ᵀ S_k q̇
+        s = s + quad[:, 0:3]
+        j = j + _inertia_map(quad)
+        jdot = jdot + _inertia_map(y_qd)
+        jw = np.einsum("nab,nb->na", j, w)
+        bqd = bqd + y_qd[:, 0:3]
+        bqdd = bqdd + y_qdd[:, 0:3]
+        hqd = hqd + _angular_map(y_qd)
+        hqdd = hqdd + _angular_map(y_qdd)
+    n_v = terms.mass * wxv + np.cross(w, np.cross(w, s)) + 2.0 * np.cross(w, bqd)
+    n_w = np.cross(s, wxv) + np.cross(w, jw) + np.einsum("nab,nb->na", jdot, w)
+    n_w += np.cross(w, hqd)
+    if terms.motion_stiffness is not None:
+        n_v = n_v + qsq[:, 0:3]
+        n_w = n_w + _angular_map(qsq)
     # M[0:3] u̇ = m v̇ − s × α + B q̈ ;  M[3:6] u̇ = s × v̇ + J α + H q̈
-    hub_f = terms.mass * v_rate - np.cross(cfg.s, alpha) + np.einsum("nai,ni->na", cfg.b, qdd) + n_v
-    hub_t = (
-        np.cross(cfg.s, v_rate)
-        + np.einsum("nab,nb->na", cfg.j, alpha)
-        + np.einsum("nai,ni->na", cfg.h, qdd)
-        + n_w
-    )
-    lin = terms.mass * v - np.cross(cfg.s, w) + bqd
-    ang = np.cross(cfg.s, v) + jw + hqd
-    modal = np.einsum("nai,na->ni", cfg.b, v) + np.einsum("nai,na->ni", cfg.h, w) + qd
+    hub_f = terms.mass * v_rate - np.cross(s, alpha) + bqdd + n_v
+    hub_t = np.cross(s, v_rate) + np.einsum("nab,nb->na", j, alpha) + hqdd + n_w
+    lin = terms.mass * v - np.cross(s, w) + bqd
+    ang = np.cross(s, v) + jw + hqd
+    # q̇·(Bᵀ v + Hᵀ ω + q̇) = v·(B q̇) + ω·(H q̇) + q̇·q̇
     kinetic = 0.5 * (
-        np.einsum("na,na->n", v, lin)
-        + np.einsum("na,na->n", w, ang)
-        + np.einsum("ni,ni->n", qd, modal)
+        np.einsum("na,na->n", v, lin + bqd)
+        + np.einsum("na,na->n", w, ang + hqd)
+        + np.einsum("ni,ni->n", qd, qd)
     )
     return hub_f, hub_t, kinetic, lin, ang
 
