@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -43,13 +44,18 @@ _FIGURE_WIDTH_IN = 8.0
 _PLOT_BUCKETS = 960
 
 
-def _new_figure(n_rows: int) -> Figure:
+def _new_figure(n_rows: int) -> tuple[Figure, np.ndarray]:
+    """A figure of ``n_rows`` panels sharing the time axis, and its axes."""
     # fixed margins: constrained layout lays out (draws) each figure twice
     height = 2.2 * n_rows + 1.0
     fig = Figure(figsize=(_FIGURE_WIDTH_IN, height))
     fig.subplots_adjust(left=0.11, right=0.98, bottom=0.9 / height, top=1.0 - 0.75 / height)
     FigureCanvasAgg(fig)
-    return fig
+    # a fixed title height: the panels have no titles, and placing one automatically
+    # measures the tick labels of every panel at each draw (a third of the drawing time)
+    with rc_context({"axes.titley": 1.0}):
+        axes = fig.subplots(n_rows, 1, sharex=True, squeeze=False)[:, 0]
+    return fig, axes
 
 
 def decimate_for_plot(t, y, buckets: int = _PLOT_BUCKETS) -> tuple[np.ndarray, np.ndarray]:
@@ -170,8 +176,7 @@ def displacement_figure(run: SceneRun, point_index: int) -> Figure:
     scene = run.scene
     point = scene.points[point_index]
     units = scene.model.units
-    fig = _new_figure(3)
-    axes = fig.subplots(3, 1, sharex=True)
+    fig, axes = _new_figure(3)
     for theory in (THEORY_PRESENT, THEORY_CONVENTIONAL):
         if theory not in run.runs:
             continue
@@ -231,8 +236,7 @@ def hub_torque_figure(run: SceneRun) -> Figure:
     """Hub torque (on the body at O, B components) of every theory run."""
     scene = run.scene
     units = scene.model.units
-    fig = _new_figure(3)
-    axes = fig.subplots(3, 1, sharex=True)
+    fig, axes = _new_figure(3)
     for theory in (THEORY_PRESENT, THEORY_CONVENTIONAL):
         if theory not in run.runs:
             continue

@@ -255,14 +255,14 @@ def results_csv_header(scene: Scene) -> list[str]:
 def _write_csv(path: Path, scene: Scene, run: TheoryRun) -> None:
     t = np.asarray(run.result.t, dtype=float)
     table = np.column_stack([t, run.point_displacement.reshape(t.size, -1)])
-    np.savetxt(
-        path,
-        table,
-        delimiter=",",
-        header=",".join(results_csv_header(scene)),
-        comments="",
-        fmt="%.17g",
-    )
+    # the bytes of np.savetxt(fmt="%.17g", delimiter=",", comments=""), formatted from
+    # Python floats in one join (savetxt formats numpy scalars row by row: 3x slower)
+    row = ",".join(["%.17g"] * table.shape[1])
+    lines = [",".join(results_csv_header(scene))]
+    lines += [row % tuple(values) for values in table.tolist()]
+    lines.append("")
+    with open(path, "w") as handle:
+        handle.write("\n".join(lines))
 
 
 def _set_attr(attrs: h5py.AttributeManager, key: str, value: object) -> None:
