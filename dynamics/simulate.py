@@ -334,7 +334,8 @@ def simulate_prescribed(
     terms = eqs.body_terms(model, motion_stiffness=motion_stiffness, damping_ratio=zeta)
 
     sample = np.linspace(0.0, t_end, 101)
-    max_rate = max(float(np.linalg.norm(motion.state(float(s)).angular_velocity)) for s in sample)
+    rates = np.asarray(frame_history(motion, sample).angular_velocity, dtype=float)
+    max_rate = float(np.max(np.linalg.norm(rates, axis=1)))
     if dt is None:
         dt = default_time_step(model, t_end, max_rate)
 
