@@ -48,7 +48,7 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from dynamics import integrators  # noqa: E402
+from dynamics import integrators, step_kernel  # noqa: E402
 from dynamics.model import write_model  # noqa: E402
 from dynamics.motion import SpinUp  # noqa: E402
 from dynamics.simulate import simulate_free, simulate_prescribed  # noqa: E402
@@ -98,21 +98,82 @@ def _timed(fun) -> tuple[float, object]:
 
 
 # ------------------------------------------------------------- 1. integration
+#: The fast path's step loops measured: the numba kernel (when numba imports) and numpy.
+FAST_KERNELS = ("numba", "numpy")
+
+
+def _kernels() -> tuple[str, ...]:
+    return FAST_KERNELS if step_kernel.compiled_steps() is not None else ("numpy",)
+
+
+def _warm_numba() -> None:
+    """Pay numba's once-per-process start-up before anything is timed."""
+    if "numba" in _kernels():
+        simulate_prescribed(spin_beam(2), _motion(), 0.01, dt=0.001, kernel="numba")
+
+
+def numba_startup(repeats: int) -> dict:
+    """numba's once-per-process cost: its import and the first (cached) kernel call."""
+    if "numba" not in _kernels():
+        return {"skipped": "numba not installed"}
+    code = textwrap.dedent(
+        """
+        import json, time
+        import numpy as np
+        from dynamics import step_kernel
+        t0 = time.perf_counter()
+        kernel = step_kernel.compiled_steps()
+        t1 = time.perf_counter()
+        nu = 2
+        kernel(np.zeros((nu, nu)), np.zeros((1, 1)), np.zeros((1, nu, nu)), np.eye(nu),
+               np.zeros((1, 1)), np.zeros((1, nu, nu)), np.zeros((1, nu)), np.ones(1),
+               np.array([0.4, 0.47, 0.57, 0.28]), np.zeros(3 * nu),
+               np.full(1, -1, dtype=np.int64), np.zeros((1, 3 * nu)))
+        t2 = time.perf_counter()
+        print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1}))
+        """
+    )
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    runs = []
+    for _ in range(repeats):
+        proc = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+        )
+        runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+    total = [r["import_s"] + r["first_call_s"] for r in runs]
+    return {
+        "import_s": _stats([r["import_s"] for r in runs]),
+        "first_call_s": _stats([r["first_call_s"] for r in runs]),
+        "total_s": _stats(total),
+    }
+
+
 def integration(repeats: int, ref_repeats: int, n_steps: int) -> dict:
     model = spin_beam()
     dt = RISE_TIME / n_steps
     runs: dict[str, list[float]] = {}
     totals: dict[str, list[float]] = {}
     peaks = {}
+    kernels = _kernels()
+    _warm_numba()
     for r in range(repeats):
-        cases = [("fast", True), ("fast", False)]
+        cases = [(f"fast-{kernel}", kernel, stiff) for kernel in kernels for stiff in (True, False)]
         if r < ref_repeats:
-            cases += [("reference", True), ("reference", False)]
-        for path, stiff in cases:
+            cases += [("reference", "auto", True), ("reference", "auto", False)]
+        for name, kernel, stiff in cases:
+            path = "reference" if name == "reference" else "fast"
             res = simulate_prescribed(
-                model, _motion(), RISE_TIME, dt=dt, motion_stiffness=stiff, path=path
+                model,
+                _motion(),
+                RISE_TIME,
+                dt=dt,
+                motion_stiffness=stiff,
+                path=path,
+                kernel=kernel,
             )
-            key = f"{path}/{'present' if stiff else 'conventional'}"
+            if path == "fast":
+                assert res.info["kernel"] == kernel, res.info
+            key = f"{name}/{'present' if stiff else 'conventional'}"
             runs.setdefault(key, []).append(res.info["integration_s"])
             totals.setdefault(key, []).append(res.info["wall_time_s"])
             tip = res.q @ model.phi[-1].T
@@ -122,15 +183,17 @@ def integration(repeats: int, ref_repeats: int, n_steps: int) -> dict:
         for k, v in runs.items()
     }
     for theory in ("present", "conventional"):
-        fast = out[f"fast/{theory}"]["integration_s"]
         ref = out[f"reference/{theory}"]["integration_s"]
-        out[f"speedup_{theory}"] = {
-            "min_over_min": ref["min"] / fast["min"],
-            "median_over_median": ref["median"] / fast["median"],
-        }
+        for kernel in kernels:
+            fast = out[f"fast-{kernel}/{theory}"]["integration_s"]
+            out[f"speedup_{theory}_{kernel}"] = {
+                "min_over_min": ref["min"] / fast["min"],
+                "median_over_median": ref["median"] / fast["median"],
+            }
     out["tip_peak_m"] = peaks
     out["n_steps"] = n_steps
     out["n_modes"] = model.n_modes
+    out["kernels"] = list(kernels)
     return out
 
 
@@ -164,14 +227,16 @@ position = [{length}, 0.0, 0.0]
 
 
 def _write_scene(folder: Path, n_steps: int) -> Path:
+    """The scene file: n_steps of the benchmark's step RISE_TIME / N_STEPS (quick: fewer)."""
     write_model(folder / "spin_beam.h5", spin_beam())
     scene = folder / "spin_beam.toml"
+    dt = RISE_TIME / N_STEPS  # within the step limit of the 8th mode; --quick runs shorter
     scene.write_text(
         _SCENE.format(
-            duration=RISE_TIME,
+            duration=dt * n_steps,
             rate=FINAL_RATE,
             rise=RISE_TIME,
-            dt=RISE_TIME / n_steps,
+            dt=dt,
             length=LENGTH,
         )
     )
@@ -206,11 +271,26 @@ def whole_run(repeats: int, n_steps: int) -> dict:
 
 
 def _split_in_process(scene_path: Path, repeats: int, folder: Path) -> dict:
+    parts: dict[str, list[float]] = {}
+    # what a fresh `flexbody run` does: numba is not warm there, and for this scene the
+    # work is below COMPILED_MIN_WORK, so kernel="auto" runs numpy; the benchmark's own
+    # process has warmed numba, which would otherwise make "auto" pick it here
+    saved = os.environ.get(step_kernel.DISABLE_ENV)
+    os.environ[step_kernel.DISABLE_ENV] = "1"
+    try:
+        return _split_runs(scene_path, repeats, folder, parts)
+    finally:
+        if saved is None:
+            del os.environ[step_kernel.DISABLE_ENV]
+        else:
+            os.environ[step_kernel.DISABLE_ENV] = saved
+
+
+def _split_runs(scene_path: Path, repeats: int, folder: Path, parts: dict) -> dict:
     from dynamics.plotting import write_plots
     from dynamics.results import run_scene, write_results
     from dynamics.scene import load_scene
 
-    parts: dict[str, list[float]] = {}
     for _ in range(repeats):
         t_load, scene = _timed(lambda: load_scene(scene_path))
         t_run, run = _timed(lambda scene=scene: run_scene(scene))
@@ -255,16 +335,25 @@ def per_step(modes: list[int], step_counts: list[int], repeats: int) -> dict:
             for steps in step_counts:
                 t_end = RISE_TIME * steps / N_STEPS
                 dt = RISE_TIME / N_STEPS
-                cost: dict[str, list[float]] = {"affine": [], "solve": []}
+                cost: dict[str, list[float]] = {"affine": [], "solve": [], "numba": []}
                 loops = [("affine", 10**6), ("solve", 0)]
                 if nu > 16 and steps > 2000:  # forming 3ν × 3ν maps: measured on 2000 steps
                     loops = [("solve", 0)]
                     cost["affine"] = [np.nan]
+                if "numba" in _kernels():
+                    loops.append(("numba", saved))
+                else:
+                    cost["numba"] = [np.nan]
                 for _ in range(repeats):
                     for loop, limit in loops:
                         integrators.AFFINE_MAX_MODES = limit
                         res = simulate_prescribed(
-                            model, motion, t_end, dt=dt, output_interval=t_end
+                            model,
+                            motion,
+                            t_end,
+                            dt=dt,
+                            output_interval=t_end,
+                            kernel="numba" if loop == "numba" else "numpy",
                         )
                         cost[loop].append(res.info["integration_s"] / res.info["n_steps"])
                 integrators.AFFINE_MAX_MODES = saved
@@ -277,18 +366,23 @@ def per_step(modes: list[int], step_counts: list[int], repeats: int) -> dict:
                     "lu_solve_s": lu,
                     "affine_per_step_s": _stats(cost["affine"]),
                     "solve_per_step_s": _stats(cost["solve"]),
+                    "numba_per_step_s": _stats(cost["numba"]),
                     "reference_per_step_s": ref.info["integration_s"] / ref.info["n_steps"],
-                    "default_loop": "affine" if nu <= saved else "solve",
+                    "default_loop": "affine" if nu <= saved else "solve",  # numpy, numba not warm
                 }
-                best = np.nanmin([row["affine_per_step_s"]["min"], row["solve_per_step_s"]["min"]])
+                best = np.nanmin(
+                    [row[f"{loop}_per_step_s"]["min"] for loop in ("affine", "solve", "numba")]
+                )
                 default = row[f"{row['default_loop']}_per_step_s"]["min"]
                 row["default_over_lu"] = default / lu
+                row["numba_over_lu"] = row["numba_per_step_s"]["min"] / lu
                 row["best_over_lu"] = float(best / lu)
                 row["reference_over_default"] = row["reference_per_step_s"] / default
                 rows.append(row)
                 print(
                     f"  ν={nu:3d} steps={steps:6d}: affine {cost['affine'][0] * 1e6:7.1f} µs, "
-                    f"solve {cost['solve'][0] * 1e6:7.1f} µs, LU {lu * 1e6:6.1f} µs, "
+                    f"solve {cost['solve'][0] * 1e6:7.1f} µs, "
+                    f"numba {cost['numba'][0] * 1e6:7.1f} µs, LU {lu * 1e6:6.1f} µs, "
                     f"reference {row['reference_per_step_s'] * 1e6:7.1f} µs",
                     flush=True,
                 )
@@ -301,8 +395,11 @@ def per_step(modes: list[int], step_counts: list[int], repeats: int) -> dict:
 def scipy_methods(n_steps: int) -> dict:
     model = spin_beam()
     dt = RISE_TIME / n_steps
-    fast = simulate_prescribed(model, _motion(), RISE_TIME, dt=dt, output_interval=0.01)
-    out = {"generalized_alpha_fast_s": fast.info["integration_s"]}
+    kernel = _kernels()[0]
+    fast = simulate_prescribed(
+        model, _motion(), RISE_TIME, dt=dt, output_interval=0.01, kernel=kernel
+    )
+    out = {"generalized_alpha_fast_s": fast.info["integration_s"], "kernel": kernel}
     tip_ga = fast.q @ model.phi[-1].T
     for method in ("RK45", "DOP853"):
         res = simulate_prescribed(
@@ -478,7 +575,7 @@ def exudyn_peer(venv: Path, repeats: int, n_steps: int) -> dict:
         )
         worker = Path(tmp) / "worker.py"
         worker.write_text(_EXUDYN_WORKER)
-        ours = []
+        ours: dict[str, list[float]] = {kernel: [] for kernel in _kernels()}
         exu_runs = []
         for _ in range(repeats):  # interleaved with the project's fast path
             proc = subprocess.run(
@@ -490,9 +587,20 @@ def exudyn_peer(venv: Path, repeats: int, n_steps: int) -> dict:
             if proc.returncode != 0:
                 return {"skipped": f"exudyn run failed: {proc.stderr.strip()[-800:]}", "venv": how}
             exu_runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
-            res = simulate_prescribed(model, _motion(), RISE_TIME, dt=RISE_TIME / n_steps)
-            ours.append(res.info["integration_s"])
+            for kernel in ours:
+                res = simulate_prescribed(
+                    model, _motion(), RISE_TIME, dt=RISE_TIME / n_steps, kernel=kernel
+                )
+                ours[kernel].append(res.info["integration_s"])
     exu_integ = [r["integration_s"][0] for r in exu_runs]
+    ratios = {
+        kernel: {
+            "flexbody_fast_integration_s": _stats(v),
+            "exudyn_over_flexbody_min": min(exu_integ) / min(v),
+            "exudyn_over_flexbody_median": statistics.median(exu_integ) / statistics.median(v),
+        }
+        for kernel, v in ours.items()
+    }
     return {
         "venv": how,
         "venv_path": str(venv),
@@ -500,9 +608,7 @@ def exudyn_peer(venv: Path, repeats: int, n_steps: int) -> dict:
         "exudyn_integration_s": _stats(exu_integ),
         "exudyn_build_s": _stats([r["build_s"][0] for r in exu_runs]),
         "exudyn_tip_peak_m": exu_runs[0]["tip_peak_m"],
-        "flexbody_fast_integration_s": _stats(ours),
-        "exudyn_over_flexbody_min": min(exu_integ) / min(ours),
-        "exudyn_over_flexbody_median": statistics.median(exu_integ) / statistics.median(ours),
+        "flexbody": ratios,
         "n_modes": model.n_modes,
         "n_steps": n_steps,
     }
@@ -532,23 +638,48 @@ def main(argv=None) -> int:
         }
     }
     started = time.perf_counter()
+    result["numba"] = {
+        "available": "numba" in _kernels(),
+        "compiled_min_work": integrators.COMPILED_MIN_WORK,
+    }
+    loads: dict[str, list[float]] = {}
+
+    def section(name: str, fun):
+        before = os.getloadavg()
+        out = fun()
+        loads[name] = [before[0], os.getloadavg()[0]]  # 1-min load average, before / after
+        return out
+
+    print("0. numba start-up (fresh interpreters)", flush=True)
+    result["numba"]["startup"] = section("numba_startup", lambda: numba_startup(3))
     print("1. integration, fast vs reference", flush=True)
-    result["integration"] = integration(2 if quick else 5, 1 if quick else 2, steps)
+    result["integration"] = section(
+        "integration", lambda: integration(2 if quick else 5, 1 if quick else 2, steps)
+    )
     print("2. whole run", flush=True)
-    result["whole_run"] = whole_run(1 if quick else 3, steps)
+    result["whole_run"] = section("whole_run", lambda: whole_run(1 if quick else 3, steps))
     print("3. per-step cost vs modes", flush=True)
-    result["per_step"] = per_step(
-        [2, 8] if quick else [2, 4, 8, 16, 32, 64],
-        [2000] if quick else [2000, 20000],
-        1 if quick else 2,
+    result["per_step"] = section(
+        "per_step",
+        lambda: per_step(
+            [2, 8] if quick else [2, 4, 8, 16, 32, 64],
+            [2000] if quick else [2000, 20000],
+            1 if quick else 2,
+        ),
     )
     print("4. scipy solve_ivp", flush=True)
-    result["scipy"] = scipy_methods(steps)
+    result["scipy"] = section("scipy", lambda: scipy_methods(steps))
     print("5. free motion", flush=True)
-    result["free_motion"] = free_motion(1 if quick else 2, 200 if quick else 1000)
+    result["free_motion"] = section(
+        "free_motion", lambda: free_motion(1 if quick else 2, 200 if quick else 1000)
+    )
     if not args.no_exudyn:
         print("6. Exudyn ObjectFFRFreducedOrder", flush=True)
-        result["exudyn"] = exudyn_peer(args.exudyn_venv, 1 if quick else 3, steps)
+        result["exudyn"] = section(
+            "exudyn", lambda: exudyn_peer(args.exudyn_venv, 1 if quick else 3, steps)
+        )
+    result["load_average_1min"] = loads
+    result["cpu_count"] = os.cpu_count()
     result["benchmark_wall_s"] = time.perf_counter() - started
     args.out_dir.mkdir(parents=True, exist_ok=True)
     path = args.out_dir / "dynamics-speed.json"
