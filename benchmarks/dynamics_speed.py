@@ -324,6 +324,14 @@ def _lu_solve_time(nu: int, repeats: int = 2000) -> float:
     return best
 
 
+def _default_loop(nu: int, steps: int, affine_max_modes: int) -> str:
+    """The loop ``kernel="auto"`` picks in a fresh process (generalized_alpha_combined)."""
+    work = steps * max(nu, 8) ** 2
+    if "numba" in _kernels() and work >= integrators.COMPILED_MIN_WORK:
+        return "numba"
+    return "affine" if nu <= affine_max_modes else "solve"
+
+
 def per_step(modes: list[int], step_counts: list[int], repeats: int) -> dict:
     rows = []
     motion = _motion()
@@ -368,7 +376,8 @@ def per_step(modes: list[int], step_counts: list[int], repeats: int) -> dict:
                     "solve_per_step_s": _stats(cost["solve"]),
                     "numba_per_step_s": _stats(cost["numba"]),
                     "reference_per_step_s": ref.info["integration_s"] / ref.info["n_steps"],
-                    "default_loop": "affine" if nu <= saved else "solve",  # numpy, numba not warm
+                    # what kernel="auto" runs in a fresh process (numba not warm yet)
+                    "default_loop": _default_loop(nu, steps, saved),
                 }
                 best = np.nanmin(
                     [row[f"{loop}_per_step_s"]["min"] for loop in ("affine", "solve", "numba")]
