@@ -32,7 +32,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .equations import ModalSystemTerms, modal_system_matrices
-from .step_kernel import DISABLE_ENV, compiled_is_warm, compiled_steps, mark_warm
+from .step_kernel import (
+    DISABLE_ENV,
+    compiled_is_warm,
+    compiled_steps,
+    disable_compiled,
+    mark_warm,
+)
 
 __all__ = [
     "SCIPY_METHODS",
@@ -371,9 +377,10 @@ def generalized_alpha_combined(
             mark_warm()
         except np.linalg.LinAlgError:
             raise
-        except Exception:  # noqa: BLE001 - numba could not compile or load: numpy path
+        except Exception as exc:  # noqa: BLE001 - numba could not compile or load: numpy path
             if compiled is True:
                 raise
+            disable_compiled(f"{type(exc).__name__}: {exc}")
             kernel = None
     if kernel is None:
 

@@ -30,6 +30,7 @@ is the fallback, same scheme, same answers to round-off).
 from __future__ import annotations
 
 import os
+import warnings
 
 import numpy as np
 
@@ -38,6 +39,7 @@ __all__ = [
     "compiled_steps",
     "compiled_is_warm",
     "mark_warm",
+    "disable_compiled",
     "DISABLE_ENV",
 ]
 
@@ -219,3 +221,15 @@ def mark_warm() -> None:
     """Record that the compiled kernel ran (called by the integrator after a run)."""
     if not _WARM:
         _WARM.append(True)
+
+
+def disable_compiled(reason: str) -> None:
+    """Stop using the compiled kernel in this process (it failed: ``reason``), with a warning."""
+    warnings.warn(
+        f"flexbody: the numba step kernel failed ({reason}); using the numpy loop "
+        f"(same answers, slower). Set {DISABLE_ENV}=1 to skip numba.",
+        RuntimeWarning,
+        stacklevel=3,
+    )
+    _COMPILED[:] = [None]
+    _WARM.clear()

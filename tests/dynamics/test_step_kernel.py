@@ -245,3 +245,21 @@ def test_auto_uses_numba_where_it_pays(monkeypatch):
     monkeypatch.setattr(integrators, "COMPILED_MIN_WORK", 2**22)
     assert simulate_prescribed(model, motion, 1.0, dt=0.01).info["kernel"] == "numba"  # warm
     _compare(long, short)
+
+
+def test_failing_compiled_kernel_falls_back_to_numpy(monkeypatch):
+    # a kernel that cannot run (as numba failing to compile or load its cache): a warning,
+    # the numpy loop's answer, and numba not tried again in the process
+    def broken(*args):
+        raise RuntimeError("cannot cache function: no locator available")
+
+    monkeypatch.setattr(step_kernel, "_COMPILED", [broken])
+    monkeypatch.setattr(step_kernel, "_WARM", [True])
+    model = _beam()
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
+    with pytest.warns(RuntimeWarning, match="numba step kernel failed.*no locator"):
+        res = simulate_prescribed(model, motion, 1.0, dt=0.01)
+    assert res.info["kernel"] == "numpy"
+    assert step_kernel.compiled_steps() is None
+    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    _compare(res, simulate_prescribed(model, motion, 1.0, dt=0.01, path="reference"))
