@@ -623,6 +623,59 @@ def exudyn_peer(venv: Path, repeats: int, n_steps: int) -> dict:
     }
 
 
+# ------------------------------------------------------------- summary
+def _ms(stats: dict) -> str:
+    return f"{stats['min']:.3g} s | {stats['median']:.3g} s"
+
+
+def summary(result: dict) -> str:
+    """The headline numbers of a run as markdown rows (what docs/performance.md quotes)."""
+    lines = [f"load average (1 min) per section, before/after: {result['load_average_1min']}"]
+    integ = result["integration"]
+    for theory in ("present", "conventional"):
+        lines.append(
+            f"| reference, {theory} | {_ms(integ[f'reference/{theory}']['integration_s'])} |"
+        )
+        for kernel in integ["kernels"]:
+            speed = integ[f"speedup_{theory}_{kernel}"]
+            lines.append(
+                f"| fast, {kernel}, {theory} | "
+                f"{_ms(integ[f'fast-{kernel}/{theory}']['integration_s'])}"
+                f" | {speed['min_over_min']:.1f}× (min/min), "
+                f"{speed['median_over_median']:.1f}× (median/median) |"
+            )
+    whole = result["whole_run"]
+    lines.append(f"| whole run, plots | {_ms(whole['run_with_plots_s'])} |")
+    lines.append(f"| whole run, --no-plots | {_ms(whole['run_no_plots_s'])} |")
+    lines.append(
+        "split (min): " + ", ".join(f"{k} {v['min']:.3f}" for k, v in whole["split"].items())
+    )
+    startup = result["numba"].get("startup", {})
+    if "total_s" in startup:
+        lines.append(f"| numba start-up | {_ms(startup['total_s'])} |")
+    lines.append(
+        "| ν | steps | affine | solve | numba | LU | reference | auto | auto/LU | numba/LU |"
+    )
+    for row in result["per_step"]["rows"]:
+        cost = [row[f"{loop}_per_step_s"]["min"] * 1e6 for loop in ("affine", "solve", "numba")]
+        lines.append(
+            f"| {row['n_modes']} | {row['n_steps']} | "
+            + " | ".join(f"{c:.1f}" for c in cost)
+            + f" | {row['lu_solve_s'] * 1e6:.1f} | {row['reference_per_step_s'] * 1e6:.0f}"
+            f" | {row['default_loop']} | {row['default_over_lu']:.2f}"
+            f" | {row['numba_over_lu']:.2f} |"
+        )
+    free = result["free_motion"]
+    lines.append(f"free motion: {free['speedup_min_over_min']:.1f}× (min/min)")
+    exu = result.get("exudyn", {})
+    for kernel, val in exu.get("flexbody", {}).items():
+        lines.append(
+            f"Exudyn / flexbody ({kernel}): {val['exudyn_over_flexbody_min']:.1f}× (min), "
+            f"{val['exudyn_over_flexbody_median']:.1f}× (median)"
+        )
+    return "\n".join(lines)
+
+
 # ------------------------------------------------------------- main
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -632,7 +685,13 @@ def main(argv=None) -> int:
         "--exudyn-venv", type=Path, default=Path(tempfile.gettempdir()) / "flexbody-exudyn-venv"
     )
     parser.add_argument("--no-exudyn", action="store_true")
+    parser.add_argument(
+        "--summary", type=Path, metavar="JSON", help="print the summary of an earlier run and exit"
+    )
     args = parser.parse_args(argv)
+    if args.summary is not None:
+        print(summary(json.loads(args.summary.read_text())))
+        return 0
     quick = args.quick
     steps = 2000 if quick else N_STEPS
     result: dict = {
@@ -694,6 +753,7 @@ def main(argv=None) -> int:
     path = args.out_dir / "dynamics-speed.json"
     path.write_text(json.dumps(result, indent=2))
     print(json.dumps(result, indent=2))
+    print(summary(result))
     print(f"wrote {path}")
     return 0
 
