@@ -375,12 +375,10 @@ def generalized_alpha_combined(
         try:
             out = _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep)
             mark_warm()
-        except np.linalg.LinAlgError:
-            raise
-        except Exception as exc:  # noqa: BLE001 - numba could not compile or load: numpy path
+        except _KernelFailure as failure:  # numba could not compile or load: numpy path
             if compiled is True:
-                raise
-            disable_compiled(f"{type(exc).__name__}: {exc}")
+                raise failure.__cause__ from None
+            disable_compiled(str(failure))
             kernel = None
     if kernel is None:
 
@@ -391,6 +389,10 @@ def generalized_alpha_combined(
     if report is not None:
         report["kernel"] = "numpy" if kernel is None else "numba"
     return out
+
+
+class _KernelFailure(Exception):
+    """The compiled kernel itself failed (numba could not compile or load it)."""
 
 
 def _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep):
@@ -411,25 +413,23 @@ def _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep):
     for start in range(0, nt - 1, _KERNEL_CHUNK):
         stop = min(nt - 1, start + _KERNEL_CHUNK)
         sys_ = system_terms(t_f[start:stop])
-        failed = kernel(
-            *(
-                np.ascontiguousarray(a, dtype=float)
-                for a in (
-                    sys_.g_const,
-                    sys_.g_coef,
-                    sys_.g_basis,
-                    sys_.k_const,
-                    sys_.k_coef,
-                    sys_.k_basis,
-                    sys_.r,
-                    steps[start:stop],
-                )
-            ),
-            params,
-            x,
-            slot[start + 1 : stop + 1],
-            out,
-        )
+        arrays = [
+            np.ascontiguousarray(a, dtype=float)
+            for a in (
+                sys_.g_const,
+                sys_.g_coef,
+                sys_.g_basis,
+                sys_.k_const,
+                sys_.k_coef,
+                sys_.k_basis,
+                sys_.r,
+                steps[start:stop],
+            )
+        ]
+        try:
+            failed = kernel(*arrays, params, x, slot[start + 1 : stop + 1], out)
+        except Exception as exc:  # noqa: BLE001 - only the kernel call: numba's own failures
+            raise _KernelFailure(f"{type(exc).__name__}: {exc}") from exc
         if failed >= 0:
             raise np.linalg.LinAlgError(
                 f"generalized-α: singular step matrix at t = {times[start + failed]:.6g}"

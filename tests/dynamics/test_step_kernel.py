@@ -263,3 +263,17 @@ def test_failing_compiled_kernel_falls_back_to_numpy(monkeypatch):
     assert step_kernel.compiled_steps() is None
     monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
     _compare(res, simulate_prescribed(model, motion, 1.0, dt=0.01, path="reference"))
+
+
+def test_errors_of_the_inputs_are_not_taken_for_numba_failures(monkeypatch):
+    # a modal force of the wrong size raises its own SceneError on the compiled path
+    # (the kernel here: its source, uncompiled); numba stays in use
+    monkeypatch.setattr(step_kernel, "_COMPILED", [step_kernel.generalized_alpha_steps])
+    monkeypatch.setattr(step_kernel, "_WARM", [True])
+    model = _beam()
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
+    ok = simulate_prescribed(model, motion, 0.2, dt=0.01)
+    assert ok.info["kernel"] == "numba"  # what the numba kernel would report
+    with pytest.raises(SceneError, match="modal_force"):
+        simulate_prescribed(model, motion, 0.2, dt=0.01, modal_force=lambda t: np.zeros(3))
+    assert step_kernel.compiled_steps() is step_kernel.generalized_alpha_steps
