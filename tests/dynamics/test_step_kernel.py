@@ -277,3 +277,38 @@ def test_errors_of_the_inputs_are_not_taken_for_numba_failures(monkeypatch):
     with pytest.raises(SceneError, match="modal_force"):
         simulate_prescribed(model, motion, 0.2, dt=0.01, modal_force=lambda t: np.zeros(3))
     assert step_kernel.compiled_steps() is step_kernel.generalized_alpha_steps
+
+
+def test_without_numba_installed_everything_runs_on_numpy():
+    # numba made unimportable (as on a machine without it): kernel="auto" on a run long
+    # enough to want it falls back to numpy quietly, kernel="numba" is a clear error
+    code = (
+        "import sys, warnings\n"
+        "class Block:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name.split('.')[0] in ('numba', 'llvmlite'):\n"
+        "            raise ImportError(name + ' blocked')\n"
+        "sys.meta_path.insert(0, Block())\n"
+        "warnings.simplefilter('error')\n"
+        "import numpy as np, dynamics\n"
+        "from dynamics import integrators, step_kernel\n"
+        "from dynamics.errors import SceneError\n"
+        "from dynamics.simulate import simulate_prescribed\n"
+        "assert step_kernel.compiled_steps() is None\n"
+        "integrators.COMPILED_MIN_WORK = 1\n"
+        "m = dynamics.FlexibleBodyModel.from_arrays(omega=[1.0], mass=1.0,\n"
+        "    first_moment=np.zeros(3), inertia=np.eye(3), modal_momentum=np.zeros((1, 3)),\n"
+        "    modal_first_moment=np.eye(3)[None], modal_second_moment=np.eye(3)[None, None],\n"
+        "    motion_stiffness=-np.ones((21, 1, 1)))\n"
+        "motion = dynamics.SpinUp([0, 0, 1], 1.0, 1.0)\n"
+        "r = simulate_prescribed(m, motion, 1.0, dt=0.1)\n"
+        "assert r.info['kernel'] == 'numpy', r.info\n"
+        "try:\n"
+        "    simulate_prescribed(m, motion, 1.0, dt=0.1, kernel='numba')\n"
+        "except SceneError as exc:\n"
+        "    assert 'numba is not available' in str(exc)\n"
+        "else:\n"
+        "    raise AssertionError('kernel=numba without numba must fail')\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
