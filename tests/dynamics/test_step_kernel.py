@@ -200,6 +200,15 @@ def test_compiled_required_but_disabled_is_a_clear_error(monkeypatch):
         )
 
 
+#: Python source: a one-mode model ``m`` from arrays (needs ``np`` and ``dynamics``).
+_ONE_MODE_MODEL = (
+    "m = dynamics.FlexibleBodyModel.from_arrays(omega=[1.0], mass=1.0,\n"
+    "    first_moment=np.zeros(3), inertia=np.eye(3), modal_momentum=np.zeros((1, 3)),\n"
+    "    modal_first_moment=np.eye(3)[None], modal_second_moment=np.eye(3)[None, None],\n"
+    "    motion_stiffness=-np.ones((21, 1, 1)))\n"
+)
+
+
 def test_numba_is_never_imported_without_need():
     # `import dynamics` and a numpy-path run (FLEXBODY_NO_NUMBA) never import numba
     code = (
@@ -208,11 +217,8 @@ def test_numba_is_never_imported_without_need():
         "import dynamics\n"
         "assert 'numba' not in sys.modules\n"
         "from dynamics.simulate import simulate_prescribed\n"
-        "m = dynamics.FlexibleBodyModel.from_arrays(omega=[1.0], mass=1.0,\n"
-        "    first_moment=np.zeros(3), inertia=np.eye(3), modal_momentum=np.zeros((1, 3)),\n"
-        "    modal_first_moment=np.eye(3)[None], modal_second_moment=np.eye(3)[None, None],\n"
-        "    motion_stiffness=-np.ones((21, 1, 1)))\n"
-        "r = simulate_prescribed(m, dynamics.SpinUp([0, 0, 1], 1.0, 1.0), 1.0, dt=0.1)\n"
+        + _ONE_MODE_MODEL
+        + "r = simulate_prescribed(m, dynamics.SpinUp([0, 0, 1], 1.0, 1.0), 1.0, dt=0.1)\n"
         "assert r.info['kernel'] == 'numpy', r.info\n"
         "assert 'numba' not in sys.modules\n"
     )
@@ -296,11 +302,8 @@ def test_without_numba_installed_everything_runs_on_numpy():
         "from dynamics.simulate import simulate_prescribed\n"
         "assert step_kernel.compiled_steps() is None\n"
         "integrators.COMPILED_MIN_WORK = 1\n"
-        "m = dynamics.FlexibleBodyModel.from_arrays(omega=[1.0], mass=1.0,\n"
-        "    first_moment=np.zeros(3), inertia=np.eye(3), modal_momentum=np.zeros((1, 3)),\n"
-        "    modal_first_moment=np.eye(3)[None], modal_second_moment=np.eye(3)[None, None],\n"
-        "    motion_stiffness=-np.ones((21, 1, 1)))\n"
-        "motion = dynamics.SpinUp([0, 0, 1], 1.0, 1.0)\n"
+        + _ONE_MODE_MODEL
+        + "motion = dynamics.SpinUp([0, 0, 1], 1.0, 1.0)\n"
         "r = simulate_prescribed(m, motion, 1.0, dt=0.1)\n"
         "assert r.info['kernel'] == 'numpy', r.info\n"
         "try:\n"
