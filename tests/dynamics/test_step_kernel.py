@@ -315,3 +315,19 @@ def test_without_numba_installed_everything_runs_on_numpy():
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_compiled_path_across_chunks(monkeypatch):
+    # runs longer than one kernel call (_KERNEL_CHUNK steps) carry the state across calls:
+    # chunks of 7 steps against one call, the kernel's source uncompiled (round-off only)
+    model, motion, _, _ = _general_case()
+    system_terms = _system_terms(model, motion)
+    times = np.linspace(0.0, 0.5, 101)
+    keep = np.arange(0, 101, 3)
+    q0, v0 = np.array([0.01, -0.02, 0.0]), np.array([0.0, 0.1, 0.0])
+    args = (step_kernel.generalized_alpha_steps, system_terms, times, q0, v0, 0.9, keep)
+    whole = integrators._combined_compiled(*args)
+    monkeypatch.setattr(integrators, "_KERNEL_CHUNK", 7)
+    chunked = integrators._combined_compiled(*args)
+    for a, b in zip(chunked, whole, strict=True):
+        _close(a, b, tol=1e-13)
