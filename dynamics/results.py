@@ -252,17 +252,22 @@ def results_csv_header(scene: Scene) -> list[str]:
     return ["t"] + [f"{p.name}_{c}" for p in scene.points for c in _COMPONENTS]
 
 
+#: Rows formatted per write of a results CSV.
+_CSV_BLOCK_ROWS = 2**14
+
+
 def _write_csv(path: Path, scene: Scene, run: TheoryRun) -> None:
     t = np.asarray(run.result.t, dtype=float)
     table = np.column_stack([t, run.point_displacement.reshape(t.size, -1)])
     # the bytes of np.savetxt(fmt="%.17g", delimiter=",", comments=""), formatted from
     # Python floats in one join (savetxt formats numpy scalars row by row: 3x slower)
-    row = ",".join(["%.17g"] * table.shape[1])
-    lines = [",".join(results_csv_header(scene))]
-    lines += [row % tuple(values) for values in table.tolist()]
-    lines.append("")
+    # (blocks of rows keep the memory of the text bounded for any run length)
+    row = ",".join(["%.17g"] * table.shape[1]) + "\n"
     with open(path, "w") as handle:
-        handle.write("\n".join(lines))
+        handle.write(",".join(results_csv_header(scene)) + "\n")
+        for start in range(0, table.shape[0], _CSV_BLOCK_ROWS):
+            block = table[start : start + _CSV_BLOCK_ROWS].tolist()
+            handle.write("".join([row % tuple(values) for values in block]))
 
 
 def _set_attr(attrs: h5py.AttributeManager, key: str, value: object) -> None:

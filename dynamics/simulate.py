@@ -70,7 +70,7 @@ PRESCRIBED_METHODS = ("generalized-alpha", *SCIPY_METHODS)
 FREE_METHODS = ("implicit-midpoint", *SCIPY_METHODS)
 #: Code paths: ``fast`` (batched, the default) and ``reference`` (step by step).
 PATHS = ("fast", "reference")
-
+#: Step loops of the fast generalized-α path: ``auto`` (numba where it pays), ``numba``, ``numpy``.
 KERNELS = ("auto", "numba", "numpy")
 #: Names accepted in ``prescribed_axes`` (index 0..5 also accepted).
 RIGID_SPEED_NAMES = ("v1", "v2", "v3", "w1", "w2", "w3")
