@@ -154,6 +154,7 @@ class MixedFamily(modes.FactorizedOperators):
             ).ravel()
         clamped = clamped[active[clamped]]
         self.transform, self.retained = transformation(n_full, active, clamped, constraint_blocks)
+        self.constraint_blocks = constraint_blocks  # the couplings, for inspection
         t = self.transform.tocsc()
         k_full = sp.block_diag([k_solid, self.system.stiffness], format="csr")
         m_full = sp.block_diag([m_solid, self.system.mass], format="csr")
