@@ -83,9 +83,8 @@ def build(model, **parameters) -> None:
     """
     import inspect
 
-    defaults = {
-        k: p.default for k, p in inspect.signature(_SOLID["build"]).parameters.items() if k != "model"
-    }
+    signature = inspect.signature(_SOLID["build"]).parameters
+    defaults = {k: p.default for k, p in signature.items() if k != "model"}
     unknown = sorted(set(parameters) - set(defaults))
     if unknown:
         raise TypeError(f"antenna_shell_reflector.build: unknown parameter(s) {unknown}")

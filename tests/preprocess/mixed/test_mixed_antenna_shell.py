@@ -4,32 +4,30 @@ The mixed model is meshes/antenna_shell_reflector.toml (+ .py): hub, boom, tip f
 yoke and the reflector's backing (rim, ribs, pad) solid (P2 tetrahedra), the 0.75-in
 skin a DKT + CST shell on the backing's front face, tied to it by shared nodes.  The
 independent reference is the all-solid antenna (meshes/antenna.toml, the skin a P2
-layer), both at the same element sizes (12/12/9 in; the shipped solid spec is 9/8/6),
-the same materials and moduli.  Numbers (scripts/antenna_shell_study.py prints them,
-docs/antenna.md "Solid antenna with a shell reflector" has the table at three sizes):
+layer), both at the same element sizes, 12/12/9 in (the shipped solid spec is 9/8/6),
+with the same materials and moduli.  scripts/antenna_shell_study.py prints the numbers
+at four size levels (table in docs/antenna.md, "Solid antenna with a shell reflector"):
 
-* both models' **mesh errors** are large (refining one level, 12/12/9 → 9/8/6, moves
-  the all-solid f₁ by −1.4 % and f₂, f₃ by +6 %, +12 %: the r = 5 in yoke rod and the
-  1.5 in boom plates are coarsely faceted) but common: the same solid parts on the same
-  sizes.  The *difference* between the models moves under that refinement by 0.19 %
-  (f₁), 0.05 % (f₂), 0.14–0.33 % (f₃–f₅): that is the mesh error of what is compared;
-* the **modelling difference** (shell vs 0.75-in solid skin): the shell lies on the
-  backing's front face, so the skin's mass sits t/2 = 0.375 in further back (a radial
-  shift ≤ 0.375 · ρ/2F ≈ 0.14 in at the aperture's 89-in radius: ≤ 0.1 % of the
-  reflector's inertia about b1, hence ≲ 0.1 % in the swing mode), and the skin loses
-  its eccentricity t/2 against the rim and ribs (composite bending stiffness of rim +
-  skin strip −12 %, of a rib + skin flange up to −27 %).  Modes 1–2 (boom torsion and
-  b1–b3 bending, the reflector riding rigidly) see only the first; modes 3–5 (the
-  reflector rocking on the post, second bending) also the second, and the one-element
-  P2 solid skin is itself too stiff in bending.  Measured at 9/8/6 the difference is
-  +0.07 % (f₁), +0.005 % (f₂), −1.3 %, −1.5 %, −2.7 % (f₃–f₅), −0.1 % (f₆);
-* tolerances: f₁, f₂ and the spun f₁, f₂ 0.5 % (0.1 % modelling + 0.2 % mesh, with
-  margin); f₃–f₆ 4 % (2.7 % modelling + 0.33 % mesh + 1 %), and the shell model softer
-  in f₃–f₅ (the lost eccentricity makes it so); the swing mode's spin-stiffening
-  balance −(S_D22 + S_D33)₁₁ / (E₂₂ + E₃₃)₁₁ within 1e-3 (0.9611 in both: it is set
-  by the clamp, which both share; the reflector's model enters through its mass
-  distribution only, 0.3 % of a 4 % deficit) and S₁₁ itself 0.5 %;
-* the total mass within 0.5 % (P1-faceted geometry in both; 0.28 %, halving per level);
+* **mesh errors**: both models' own are large (12/12/9 → 9/8/6 moves the all-solid f₁
+  by −1.4 %, f₂ by +6.4 %, f₃ by +11.8 %: the faceted r = 5 in yoke rod, the 1.5 in
+  boom plates) but common (the same solid parts on the same sizes).  The *difference*
+  between the models moves by 0.19 % (f₁), 0.25 % (spun f₁), 0.06 % (f₂), ≤ 0.44 %
+  (f₃–f₆, spun) under that refinement: the mesh error of what is compared;
+* **modelling difference** (shell vs 0.75-in solid skin): the shell's mid-surface is
+  t/2 = 0.375 in behind the solid skin's, so (1) the skin's mass sits further back (a
+  radial shift ≤ 0.14 in at the aperture's 89-in radius: ≲ 0.1 % on the swing mode;
+  measured +0.07 %/+0.08 % in f₁ at the two finest levels, +0.13 % in spun f₁), and
+  (2) the skin loses its eccentricity against the rim and ribs (composite bending
+  stiffness −12 % … −27 %), while (3) the one-element P2 solid skin is too stiff in
+  bending: both soften the reflector-rocking modes 3–5 of the shell model, by
+  0.9–3.0 % at every level;
+* tolerances: f₁, f₂ and the spun f₁, f₂ (present theory, Ω = π about b1, gyroscopic
+  coupling included) 1 % (≤ 0.2 % modelling + 0.25 % mesh, × 2); f₃–f₆ and spun f₃–f₆
+  4 % (3.0 % + 0.44 % + margin), with the shell model softer in f₃–f₅; the swing mode's
+  −(S_D22 + S_D33)₁₁ 0.5 % (agrees to ≤ 0.02 % at every level) and its balance against
+  the softening (E₂₂ + E₃₃)₁₁ 1e-3 absolute (0.961 in both: the reflector's mass
+  distribution, 0.3 %, times the 4 % deficit is ~1e-4); the mass 0.5 % (P1 faceting,
+  −0.28 % here, halving per level);
 * the tie covers the backing's footprints exactly: the tied skin nodes are the nodes of
   the skin triangles whose centroid lies in the footprints (rim annulus, pad, ribs:
   planar regions in the b2–b3 plane, from meshes/antenna.py's parameters), and those
@@ -37,35 +35,24 @@ docs/antenna.md "Solid antenna with a shell reflector" has the table at three si
   3 % (−1.35 %: the 12-in pad disc is faceted by ~12-in triangles — an inscribed
   hexagon loses 17 % of it, 2.2 % of the total — which the annulus's two boundaries
   partly compensate; the surface offset is O(t/F) = 0.3 %);
-* against the all-structural assemblage (meshes/antenna_mixed.toml, point clamp at O
-  on the spin axis, beam boom): its swing-mode balance is 0.996 — the 3.5 % deficit of
-  both solid-hub models is the virial of the 14-in hub face's clamp reactions, not the
-  reflector's element family (which moves it by 1e-4).
+* against the all-structural assemblage (meshes/antenna_mixed.toml: point clamp at O
+  on the spin axis, beam boom): its swing-mode balance is 0.996, so the 3.5 % deficit
+  of both solid-hub models belongs to the support they share, not to the reflector's
+  element family (which moves it by 1e-4).
 """
 
 from __future__ import annotations
 
 import math
-import tomllib
+import runpy
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[3]
-SIZES = {"size_reflector": 12.0, "size_boom": 12.0, "size_hub": 9.0}
-SPIN_RATE = math.pi  # rad/s, the antenna scene's Ω about b1
-N_MODES = 6
-
-
-def _spec(name: str, n_modes: int = N_MODES, sizes: dict | None = SIZES):
-    from preprocess.spec import spec_from_dict
-
-    data = tomllib.loads((REPO / "meshes" / f"{name}.toml").read_text())
-    if sizes:
-        data["geometry"]["parameters"].update(sizes)
-    data["modes"] = {"count": n_modes}
-    return spec_from_dict(data, REPO / "meshes")
+STUDY = runpy.run_path(str(REPO / "scripts" / "antenna_shell_study.py"))
+SIZES = (12.0, 12.0, 9.0)  # size_reflector, size_boom, size_hub [in]
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +61,7 @@ def shell():
     from preprocess.family import discretize
     from preprocess.pipeline import build_discretization
 
-    spec = _spec("antenna_shell_reflector")
+    spec = STUDY["antenna_spec"]("antenna_shell_reflector", SIZES)
     disc = discretize(spec)
     return disc, build_discretization(disc, spec.modes).model
 
@@ -83,24 +70,7 @@ def shell():
 def solid():
     from preprocess.pipeline import build_model
 
-    return build_model(_spec("antenna"), quiet=True).model
-
-
-def _spin_terms(model):
-    """(stiffening, softening) per Ω² of a spin about b1: −(S_D22 + S_D33), E₂₂ + E₃₃."""
-    from dynamics.model import LOAD_SET_NAMES
-
-    s = model.motion_stiffness
-    k22, k33 = LOAD_SET_NAMES.index("D_22"), LOAD_SET_NAMES.index("D_33")
-    e = model.modal_second_moment
-    return -(s[k22] + s[k33]), e[:, :, 1, 1] + e[:, :, 2, 2]
-
-
-def _spun_frequencies(model, spin_rate: float = SPIN_RATE):
-    """Present-theory steady-spin frequencies [Hz]: √eig(Λ + Ω² (−S_D22 − S_D33 − E₂₂ − E₃₃))."""
-    stiffening, softening = _spin_terms(model)
-    present = np.diag(model.omega**2) + spin_rate**2 * (stiffening - softening)
-    return np.sqrt(np.linalg.eigvalsh(present)) / (2 * math.pi)
+    return build_model(STUDY["antenna_spec"]("antenna", SIZES), quiet=True).model
 
 
 def _in_footprints(y: np.ndarray, z: np.ndarray, parameters: dict) -> np.ndarray:
@@ -127,7 +97,8 @@ def _footprint_area(parameters: dict, n: int = 2001) -> float:
     """Area of the footprints on the paraboloid x = x_v + ρ²/(4F), by midpoint quadrature
     of √(1 + (ρ/2F)²) dy dz over their projection (the skin's back face is offset by t
     from the paraboloid: O(t/F) relative)."""
-    zc, ra, f = parameters["aperture_center_z"], parameters["aperture_radius"], parameters["focal_length"]
+    zc, ra = parameters["aperture_center_z"], parameters["aperture_radius"]
+    f = parameters["focal_length"]
     h = 2.0 * ra / n
     centres = -ra + h * (np.arange(n) + 0.5)
     y, z = np.meshgrid(centres, zc + centres, indexing="ij")
@@ -137,7 +108,6 @@ def _footprint_area(parameters: dict, n: int = 2001) -> float:
 
 def test_skin_is_tied_over_the_backing_footprints(shell):
     import inspect
-    import runpy
 
     disc, _ = shell
     build = runpy.run_path(str(REPO / "meshes" / "antenna.py"))["build"]
@@ -171,7 +141,7 @@ def test_frequencies_match_the_all_solid_antenna(shell, solid):
     _, model = shell
     f_shell, f_solid = model.omega / (2 * math.pi), solid.omega / (2 * math.pi)
     print(f"\nf shell skin {np.round(f_shell, 5)} Hz\nf solid skin {np.round(f_solid, 5)} Hz")
-    np.testing.assert_allclose(f_shell[:2], f_solid[:2], rtol=5e-3)
+    np.testing.assert_allclose(f_shell[:2], f_solid[:2], rtol=0.01)
     np.testing.assert_allclose(f_shell[2:], f_solid[2:], rtol=0.04)
     assert (f_shell[2:5] < f_solid[2:5]).all()  # the skin's lost eccentricity softens
 
@@ -180,36 +150,40 @@ def test_swing_mode_spin_stiffening_matches(shell, solid):
     _, model = shell
     for m in (model, solid):  # mode 1 is the swing about b1 in both
         assert m.modal_angular_momentum[0, 0] ** 2 / m.inertia[0, 0] > 0.99
-    (st_shell, so_shell), (st_solid, so_solid) = _spin_terms(model), _spin_terms(solid)
-    balance_shell = st_shell[0, 0] / so_shell[0, 0]
-    balance_solid = st_solid[0, 0] / so_solid[0, 0]
-    print(f"\nswing mode: −(S_D22 + S_D33)₁₁ {st_shell[0, 0]:.5f} / {st_solid[0, 0]:.5f}, "
-          f"balance {balance_shell:.5f} / {balance_solid:.5f}")
-    assert st_shell[0, 0] == pytest.approx(st_solid[0, 0], rel=5e-3)
-    assert balance_shell == pytest.approx(balance_solid, abs=1e-3)
+    (st_shell, so_shell), (st_solid, so_solid) = (STUDY["swing_terms"](m) for m in (model, solid))
+    print(
+        f"\nswing mode: −(S_D22 + S_D33)₁₁ {st_shell:.5f} / {st_solid:.5f}, "
+        f"balance {st_shell / so_shell:.5f} / {st_solid / so_solid:.5f}"
+    )
+    assert st_shell == pytest.approx(st_solid, rel=5e-3)
+    assert st_shell / so_shell == pytest.approx(st_solid / so_solid, abs=1e-3)
 
 
 def test_spun_frequencies_match_and_stay_real(shell, solid):
     _, model = shell
-    spun_shell, spun_solid = _spun_frequencies(model), _spun_frequencies(solid)
-    print(f"\nspun at Ω = π: shell skin {np.round(spun_shell, 5)}\n"
-          f"               solid skin {np.round(spun_solid, 5)} Hz")
-    np.testing.assert_allclose(spun_shell[:2], spun_solid[:2], rtol=5e-3)
+    spun_shell, spun_solid = (STUDY["spun_frequencies"](m) for m in (model, solid))
+    print(
+        f"\nspun at Ω = π about b1: shell skin {np.round(spun_shell, 5)}\n"
+        f"                        solid skin {np.round(spun_solid, 5)} Hz"
+    )
+    np.testing.assert_allclose(spun_shell[:2], spun_solid[:2], rtol=0.01)
     np.testing.assert_allclose(spun_shell[2:], spun_solid[2:], rtol=0.04)
-    for m in (model, solid):  # Ω > ω₁: the conventional theory has lost mode 1
-        _, softening = _spin_terms(m)
-        conventional = np.diag(m.omega**2) - SPIN_RATE**2 * softening
-        assert np.linalg.eigvalsh(conventional).min() < 0
+    for m in (model, solid):  # Ω > ω₁: the conventional theory loses the swing mode
+        conventional = STUDY["spun_frequencies"](m, motion_stiffness=False)
+        assert np.isnan(conventional).any() and np.isfinite(STUDY["spun_frequencies"](m)).all()
 
 
-def test_the_clamp_not_the_reflector_sets_the_swing_balance(shell):
+def test_the_support_not_the_reflector_sets_the_swing_balance(shell):
     from preprocess.pipeline import build_model
 
     _, model = shell
-    assemblage = build_model(_spec("antenna_mixed", n_modes=2, sizes=None), quiet=True).model
-    st, so = _spin_terms(model)
-    st_a, so_a = _spin_terms(assemblage)
-    print(f"\nswing balance: solid hub + shell skin {st[0, 0] / so[0, 0]:.4f}, "
-          f"assemblage (point clamp) {st_a[0, 0] / so_a[0, 0]:.4f}")
-    assert st_a[0, 0] / so_a[0, 0] == pytest.approx(1.0, abs=0.01)
-    assert st_a[0, 0] / so_a[0, 0] - st[0, 0] / so[0, 0] > 0.02
+    spec = STUDY["antenna_spec"]("antenna_mixed", n_modes=2)
+    assemblage = build_model(spec, quiet=True).model
+    balance = np.divide(*STUDY["swing_terms"](model))
+    balance_assemblage = np.divide(*STUDY["swing_terms"](assemblage))
+    print(
+        f"\nswing balance: solid hub + shell skin {balance:.4f}, "
+        f"assemblage (point clamp, beam boom) {balance_assemblage:.4f}"
+    )
+    assert balance_assemblage == pytest.approx(1.0, abs=0.01)
+    assert balance_assemblage - balance > 0.02
