@@ -97,7 +97,8 @@ def rbe3_coefficients(
     face_positions : (k, 3)
         The independent face nodes [length].
     weights : (k,), optional
-        Non-negative weights w_i (default equal).
+        Non-negative weights w_i (default equal); the face's area shares ∫ N_i dA make
+        a force through the face's centroid a uniform traction.
 
     Raises
     ------
@@ -108,14 +109,17 @@ def rbe3_coefficients(
     k = x.shape[0]
     w = np.ones(k) if weights is None else np.asarray(weights, dtype=float)
     total = w.sum()
+    if not total > 0:
+        raise InputError(f"RBE3 face weights must sum to a positive number; they sum to {total}")
     centroid = (w @ x) / total
     r = x - centroid
     a = np.einsum("i,ij,ik->jk", w, r, r)
     a = np.trace(a) * np.eye(3) - a
     scale = np.linalg.norm(a)
-    if k < 3 or np.linalg.cond(a) > 1e12 or scale == 0.0:
+    if k < 3 or scale == 0.0 or np.linalg.cond(a) > 1e12:
         raise InputError(
-            f"RBE3 needs at least 3 non-collinear face nodes to define a rotation; it has {k}"
+            f"RBE3 needs at least 3 non-collinear face nodes of positive weight to define a "
+            f"rotation; it has {k} nodes, {int(np.count_nonzero(w))} with weight > 0"
         )
     a_inv = np.linalg.inv(a)
     rot = np.einsum("jk,i,ikl->jil", a_inv, w, skew(r)).reshape(3, 3 * k)  # θ = A⁻¹ Σ w [r×] u

@@ -69,6 +69,32 @@ def _face_nodes(fe, body, face: str) -> np.ndarray:
     return np.asarray(nodes, dtype=int)
 
 
+def _face_area_weights(fe, body, face: str) -> np.ndarray:
+    """(n_nodes,) each solid node's share of the area of the surface group ``face``.
+
+    ``w_i = ∫_face N_i dA`` with the scalar Lagrange basis N_i of the solid (so Σ w_i is
+    the face's area and ``Σ w_i x_i`` its first moment, exactly on affine facets; for P2
+    the vertices of a flat triangle get 0 and its edge midpoints A/3 each).  Round-off
+    below zero is set to 0.
+    """
+    import dolfinx.fem.petsc
+    import ufl
+
+    ds = ufl.Measure("ds", domain=body.mesh, subdomain_data=body.facet_tags)
+    v = ufl.TestFunction(fe.scalar_space)
+    vector = dolfinx.fem.petsc.assemble_vector(fem.compile_form(v * ds(body.surface_groups[face])))
+    weights = np.array(vector.array, dtype=float)
+    vector.destroy()
+    scale = np.abs(weights).max() if weights.size else 0.0
+    weights[np.abs(weights) <= 1e-12 * scale] = 0.0
+    if (weights < 0).any():
+        raise InputError(
+            f"face {face!r}: the area weights of its nodes are not all ≥ 0 (curved "
+            'high-order facets); use weights = "equal" for this RBE3'
+        )
+    return weights
+
+
 class MixedFamily(modes.FactorizedOperators):
     """Solids, beams, shells and lumped masses in one body.
 
@@ -249,7 +275,10 @@ class MixedFamily(modes.FactorizedOperators):
                 coeff = rbe2_coefficients(xb[b], xs[face])
                 out.append(ConstraintBlock(c.name, face_dofs, node_dofs, coeff))
             else:
-                coeff = rbe3_coefficients(xb[b], xs[face])
+                weights = None
+                if c.weights == "area":
+                    weights = _face_area_weights(self.fe, body.solid, c.face)[face]
+                coeff = rbe3_coefficients(xb[b], xs[face], weights)
                 out.append(ConstraintBlock(c.name, node_dofs, face_dofs, coeff))
             anchors.append(np.array([b]))
         return out, np.concatenate(anchors) if anchors else np.zeros(0, int)

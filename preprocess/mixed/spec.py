@@ -9,6 +9,10 @@
 
     [couplings.foot]
     kind = "rbe3"            # distributing: the node follows the face's weighted mean motion
+    node = "foot_node"
+    face = "foot_face"
+    weights = "area"         # optional: "area" (default: each face node's share of the
+                             # face area, ∫ N_i dA) or "equal" (1 per face node)
 
     [couplings.weld]
     kind = "shared"          # conformal meshes: the group's nodes that coincide with solid
@@ -25,7 +29,7 @@ from pathlib import Path
 
 from dynamics.errors import InputError
 
-__all__ = ["COUPLING_KINDS", "Coupling", "parse_couplings"]
+__all__ = ["COUPLING_KINDS", "RBE3_WEIGHTS", "Coupling", "parse_couplings"]
 
 #: The coupling kinds, in words.
 COUPLING_KINDS = {
@@ -33,7 +37,13 @@ COUPLING_KINDS = {
     "rbe3": "distributing: the node follows the weighted least-squares rigid motion of the face",
     "shared": "conformal: coincident structural and solid nodes share translations",
 }
-_KEYS = {"rbe2": {"kind", "node", "face"}, "rbe3": {"kind", "node", "face"}}
+_KEYS = {"rbe2": {"kind", "node", "face"}, "rbe3": {"kind", "node", "face", "weights"}}
+#: RBE3 weightings of the face nodes, in words.
+RBE3_WEIGHTS = {
+    "area": "each face node's share of the face area, ∫ N_i dA (a force through the "
+    "face's centroid becomes a uniform traction)",
+    "equal": "1 per face node (the mean of the nodal motions; mesh-dependent on a graded face)",
+}
 _KEYS["shared"] = {"kind", "group", "tolerance"}
 
 
@@ -53,6 +63,8 @@ class Coupling:
         Structural group whose nodes are tied where they coincide with solid nodes (shared).
     tolerance : float
         Coincidence tolerance relative to the body's bounding-box size (shared).
+    weights : {"area", "equal"}
+        RBE3 weighting of the face nodes (:data:`RBE3_WEIGHTS`).
     """
 
     name: str
@@ -61,6 +73,7 @@ class Coupling:
     face: str | None = None
     group: str | None = None
     tolerance: float = 1e-8
+    weights: str = "area"
 
 
 def parse_couplings(tables: dict, spec_path: Path | None = None) -> list[Coupling]:
@@ -95,6 +108,12 @@ def parse_couplings(tables: dict, spec_path: Path | None = None) -> list[Couplin
         tol = table.get("tolerance", 1e-8)
         if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0 < tol < 0.1:
             raise InputError(f"{where} tolerance = {tol!r}; use a number in (0, 0.1)")
+        weights = table.get("weights", "area")
+        if not isinstance(weights, str) or weights not in RBE3_WEIGHTS:
+            raise InputError(
+                f"{where} weights = {weights!r}; use one of {sorted(RBE3_WEIGHTS)} "
+                f"({'; '.join(f'{k}: {v}' for k, v in RBE3_WEIGHTS.items())})"
+            )
         out.append(
             Coupling(
                 str(name),
@@ -103,6 +122,7 @@ def parse_couplings(tables: dict, spec_path: Path | None = None) -> list[Couplin
                 face=table.get("face"),
                 group=table.get("group"),
                 tolerance=float(tol),
+                weights=str(weights),
             )
         )
     return out

@@ -46,7 +46,18 @@ def test_missing_face_is_named():
 
 
 def test_unknown_key_is_named():
+    with pytest.raises(InputError, match=r"unknown key\(s\) \['weight'\]"):
+        parse_couplings({"a": {"kind": "rbe3", "node": "n", "face": "f", "weight": "area"}})
+
+
+def test_rbe2_takes_no_weights():
     with pytest.raises(InputError, match=r"unknown key\(s\) \['weights'\]"):
+        parse_couplings({"a": {"kind": "rbe2", "node": "n", "face": "f", "weights": "area"}})
+
+
+def test_bad_rbe3_weights_list_the_choices():
+    match = r"\[couplings.a\] weights = \[1\]; use one of.*area.*equal"
+    with pytest.raises(InputError, match=match):
         parse_couplings({"a": {"kind": "rbe3", "node": "n", "face": "f", "weights": [1]}})
 
 
