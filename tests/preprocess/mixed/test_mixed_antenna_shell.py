@@ -35,6 +35,9 @@ at four size levels (table in docs/antenna.md, "Solid antenna with a shell refle
   3 % (−1.35 %: the 12-in pad disc is faceted by ~12-in triangles — an inscribed
   hexagon loses 17 % of it, 2.2 % of the total — which the annulus's two boundaries
   partly compensate; the surface offset is O(t/F) = 0.3 %);
+* the antenna scene's spin-up (present theory, 6 modes): the b2 peak at the node
+  nearest the paper's node 572 within 3 % (−0.45 % here; 1.0 % for the shipped
+  sizes and 12 modes, docs/antenna.md);
 * against the all-structural assemblage (meshes/antenna_mixed.toml: point clamp at O
   on the spin axis, beam boom): its swing-mode balance is 0.996, so the 3.5 % deficit
   of both solid-hub models belongs to the support they share, not to the reflector's
@@ -53,6 +56,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[3]
 STUDY = runpy.run_path(str(REPO / "scripts" / "antenna_shell_study.py"))
 SIZES = (12.0, 12.0, 9.0)  # size_reflector, size_boom, size_hub [in]
+NODE_572 = np.array([255.6, 0.0, -89.0])  # the paper's output node [in]
 
 
 @pytest.fixture(scope="module")
@@ -187,3 +191,26 @@ def test_the_support_not_the_reflector_sets_the_swing_balance(shell):
     )
     assert balance_assemblage == pytest.approx(1.0, abs=0.01)
     assert balance_assemblage - balance > 0.02
+
+
+def test_spin_up_response_matches_the_all_solid_antenna(shell, solid):
+    """The antenna scene's spin-up (Eq. 1 about b1 to π rad/s in 30 s, 60 s), present
+    theory, b2 at the node nearest the paper's node 572: the peak is the quasi-static lag
+    of the swing mode, ∝ r/ω₁² (spun), so it inherits the swing mode's 1 % (× 2 for
+    ω²) plus the nearest nodes' radius (≤ 1 in apart at 89 in: ≤ 1 %) and the modes 2–6
+    share (≈ 9 % of the peak, differing by ≤ 3 %: 0.3 %): tolerance 3 %."""
+    from dynamics.motion import SpinUp
+    from dynamics.simulate import simulate_prescribed
+
+    _, model = shell
+    motion = SpinUp(axis=np.array([1.0, 0.0, 0.0]), final_rate=math.pi, rise_time=30.0)
+    peaks = {}
+    for label, m in (("shell skin", model), ("solid skin", solid)):
+        node = int(np.argmin(np.linalg.norm(m.nodes - NODE_572, axis=1)))
+        run = simulate_prescribed(m, motion, 60.0, dt=0.01, motion_stiffness=True)
+        b2 = run.q @ m.phi[node, 1]
+        peaks[label] = b2[np.abs(b2).argmax()]
+        print(
+            f"\n{label}: node {node} at {np.round(m.nodes[node], 3)}, b2 peak {peaks[label]:.4f} in"
+        )
+    assert peaks["shell skin"] == pytest.approx(peaks["solid skin"], rel=0.03)
