@@ -69,13 +69,13 @@ def _face_nodes(fe, body, face: str) -> np.ndarray:
     return np.asarray(nodes, dtype=int)
 
 
-def _face_area_weights(fe, body, face: str) -> np.ndarray:
+def _face_area_weights(fe, body, face: str, where: str) -> np.ndarray:
     """(n_nodes,) each solid node's share of the area of the surface group ``face``.
 
     ``w_i = ∫_face N_i dA`` with the scalar Lagrange basis N_i of the solid (so Σ w_i is
     the face's area and ``Σ w_i x_i`` its first moment, exactly on affine facets; for P2
     the vertices of a flat triangle get 0 and its edge midpoints A/3 each).  Round-off
-    below zero is set to 0.
+    below zero is set to 0; ``where`` names the coupling in the message of a refusal.
     """
     import dolfinx.fem.petsc
     import ufl
@@ -89,8 +89,8 @@ def _face_area_weights(fe, body, face: str) -> np.ndarray:
     weights[np.abs(weights) <= 1e-12 * scale] = 0.0
     if (weights < 0).any():
         raise InputError(
-            f"face {face!r}: the area weights of its nodes are not all ≥ 0 (curved "
-            'high-order facets); use weights = "equal" for this RBE3'
+            f"{where} face = {face!r}: the area weights of its nodes are not all ≥ 0 "
+            '(curved high-order facets); use weights = "equal" for this RBE3'
         )
     return weights
 
@@ -277,7 +277,8 @@ class MixedFamily(modes.FactorizedOperators):
             else:
                 weights = None
                 if c.weights == "area":
-                    weights = _face_area_weights(self.fe, body.solid, c.face)[face]
+                    where = f"[couplings.{c.name}]"
+                    weights = _face_area_weights(self.fe, body.solid, c.face, where)[face]
                 coeff = rbe3_coefficients(xb[b], xs[face], weights)
                 out.append(ConstraintBlock(c.name, node_dofs, face_dofs, coeff))
             anchors.append(np.array([b]))
