@@ -24,6 +24,7 @@ no longer a mesh surface: the paper's node 572 is not a node of this model.
 
 from __future__ import annotations
 
+import inspect
 import math
 import runpy
 from pathlib import Path
@@ -81,8 +82,6 @@ def build(model, **parameters) -> None:
         The skin volume or its back face is not found (a geometry change broke the
         classification by normal offset).
     """
-    import inspect
-
     signature = inspect.signature(_SOLID["build"]).parameters
     defaults = {k: p.default for k, p in signature.items() if k != "model"}
     unknown = sorted(set(parameters) - set(defaults))
@@ -132,3 +131,8 @@ def build(model, **parameters) -> None:
         model.setPhysicalName(dim, model.addPhysicalGroup(dim, tags), name)
     points = model.getBoundary([(2, s) for s in back_faces], combined=False, recursive=True)
     model.mesh.setSize(sorted({e for e in points if e[0] == 0}), p["size_reflector"])
+
+
+# the solid script's parameters and defaults, for the spec loader's checks of [geometry]
+# parameters (names, counts) and for help()
+build.__signature__ = inspect.signature(_SOLID["build"])
