@@ -64,16 +64,24 @@ def mesh_mixed(spec: PreprocessSpec) -> MixedMesh:
     Raises
     ------
     InputError
-        A geometric clamp selector or a placement (not supported for mixed bodies), a
-        clamp or a coupling group the geometry lacks, the families' own refusals.
+        A region clamp or a placement (not supported for mixed bodies), a geometric
+        selector whose group name the geometry already uses, a clamp or a coupling
+        group the geometry lacks, the families' own refusals.
+
+    Notes
+    -----
+    A geometric ``[clamp]`` selector (plane, box, nearest, surfaces) selects faces of
+    the solid, as in a solid spec; the structure is held only through its couplings
+    (or, with a physical-group clamp, by that group).
     """
     couplings = parse_couplings(spec.couplings, spec.spec_path)
-    if spec.clamp.has_geometric_selector() or spec.clamp.region is not None:
+    where = f"{spec.spec_path or 'spec'} [clamp]"
+    if spec.clamp.region is not None:
         raise InputError(
-            f"{spec.spec_path or 'spec'} [clamp]: a mixed body names its clamp as a physical "
-            "group (a face of the solid, or points/curves of the structure); plane, box, "
-            "nearest and surfaces selectors are for single-family bodies"
+            f"{where} region: partial-face clamps are for solid specs; clamp whole faces of "
+            "the solid (plane, box, nearest, surfaces or a physical group)"
         )
+    geometric = spec.clamp.has_geometric_selector()
     if getattr(spec.mesh, "placement", None) is not None:
         raise InputError(
             f"{spec.spec_path or 'spec'} [geometry] placement: not supported for a mixed body "
@@ -82,10 +90,16 @@ def mesh_mixed(spec: PreprocessSpec) -> MixedMesh:
         )
     full = read_structural_mesh(spec.mesh)
     clamp = spec.clamp.group
-    if clamp not in full.groups:
+    if geometric and clamp in full.groups:
+        raise InputError(
+            f"{where}: the selector {spec.clamp.describe()} would name its faces {clamp!r}, "
+            f"but the geometry already has a physical group {clamp!r}; give the selected "
+            'faces another name ([clamp] group = "fixed") or drop the selector'
+        )
+    if not geometric and clamp not in full.groups:
         have = sorted(full.groups)
         raise InputError(f"{full.source}: no physical group {clamp!r} (the clamp); groups: {have}")
-    clamp_on_solid = full.groups[clamp].dim == 2 and clamp not in spec.groups
+    clamp_on_solid = geometric or (full.groups[clamp].dim == 2 and clamp not in spec.groups)
     faces = tuple(dict.fromkeys(c.face for c in couplings if c.face is not None))
     for c in couplings:
         for key, dim in (("node", 0), ("face", 2), ("group", None)):
@@ -118,7 +132,6 @@ def mesh_mixed(spec: PreprocessSpec) -> MixedMesh:
             "least one rbe2/rbe3 coupling face on the solid"
         )
     kept = tuple(f for f in faces if f != solid_clamp)
-    solid = mesh_body(
-        spec.mesh, ClampSelector(group=solid_clamp), keep_surface_groups=kept, volumes_only=True
-    )
+    selector = spec.clamp if geometric else ClampSelector(group=solid_clamp)
+    solid = mesh_body(spec.mesh, selector, keep_surface_groups=kept, volumes_only=True)
     return MixedMesh(solid, structure, couplings, clamp_on_solid)

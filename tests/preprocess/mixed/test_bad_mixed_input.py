@@ -69,14 +69,16 @@ def test_node_must_be_a_point_group():
         build_model(spec, quiet=True)
 
 
-def test_geometric_clamp_selector_refused():
+def test_geometric_clamp_selector_named_like_a_group_refused():
+    # bracket_boom.py has a physical group "clamp": a selector naming its faces "clamp"
+    # would be shadowed by it
     from preprocess.pipeline import build_model
 
     spec = _spec(
         {"root": {"kind": "rbe2", "node": "boom_root", "face": "root_face"}},
         clamp={"plane": {"normal": [1, 0, 0], "point": [-0.1, 0, 0]}},
     )
-    with pytest.raises(InputError, match="mixed body names its clamp as a physical group"):
+    with pytest.raises(InputError, match=r"already has a physical group 'clamp'.*group = "):
         build_model(spec, quiet=True)
 
 

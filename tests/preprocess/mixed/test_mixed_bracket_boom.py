@@ -18,6 +18,7 @@ rotary inertia ρ(I_y + I_z), ρI_y, ρI_z is the box's own), rtol 1e-6.
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -77,3 +78,17 @@ def test_rigid_invariants_are_summed_exactly(models):
     for name in ("mass", "first_moment", "inertia"):
         a, b = getattr(models["beam"], name), getattr(models["solid"], name)
         np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-9 * np.abs(b).max(), err_msg=name)
+
+
+def test_plane_clamp_selects_the_same_face_as_the_group(models):
+    """A geometric [clamp] selector in a mixed body selects faces of the solid: the plane
+    x1 = −0.1 m is the block's back face, the physical group "clamp", so the model is the
+    group-clamped one (same mesh, same DOFs): frequencies to 1e-9 relative (round-off)."""
+    from preprocess.pipeline import build_model
+
+    data = tomllib.loads((REPO / "meshes" / "bracket_boom.toml").read_text())
+    data["clamp"] = {"group": "fixed", "plane": {"normal": [1, 0, 0], "point": [-0.1, 0, 0]}}
+    spec = spec_from_dict(data, REPO / "meshes")
+    model = build_model(spec, quiet=True).model
+    assert model.metadata["n_dofs"] == models["beam"].metadata["n_dofs"]
+    np.testing.assert_allclose(model.omega, models["beam"].omega, rtol=1e-9)
