@@ -46,7 +46,18 @@ def test_missing_face_is_named():
 
 
 def test_unknown_key_is_named():
+    with pytest.raises(InputError, match=r"unknown key\(s\) \['weight'\]"):
+        parse_couplings({"a": {"kind": "rbe3", "node": "n", "face": "f", "weight": "area"}})
+
+
+def test_rbe2_takes_no_weights():
     with pytest.raises(InputError, match=r"unknown key\(s\) \['weights'\]"):
+        parse_couplings({"a": {"kind": "rbe2", "node": "n", "face": "f", "weights": "area"}})
+
+
+def test_bad_rbe3_weights_list_the_choices():
+    match = r"\[couplings.a\] weights = \[1\]; use one of.*area.*equal"
+    with pytest.raises(InputError, match=match):
         parse_couplings({"a": {"kind": "rbe3", "node": "n", "face": "f", "weights": [1]}})
 
 
@@ -58,14 +69,16 @@ def test_node_must_be_a_point_group():
         build_model(spec, quiet=True)
 
 
-def test_geometric_clamp_selector_refused():
+def test_geometric_clamp_selector_named_like_a_group_refused():
+    # bracket_boom.py has a physical group "clamp": a selector naming its faces "clamp"
+    # would be shadowed by it
     from preprocess.pipeline import build_model
 
     spec = _spec(
         {"root": {"kind": "rbe2", "node": "boom_root", "face": "root_face"}},
         clamp={"plane": {"normal": [1, 0, 0], "point": [-0.1, 0, 0]}},
     )
-    with pytest.raises(InputError, match="mixed body names its clamp as a physical group"):
+    with pytest.raises(InputError, match=r"already has a physical group 'clamp'.*group = "):
         build_model(spec, quiet=True)
 
 
