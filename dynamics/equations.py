@@ -55,6 +55,9 @@ __all__ = [
     "prescribed_modal_system",
     "prescribed_modal_accelerations",
     "prescribed_modal_system_batch",
+    "prescribed_modal_system_terms",
+    "ModalSystemTerms",
+    "modal_system_matrices",
     "hub_loads",
     "frame_outputs",
     "frame_outputs_batch",
@@ -499,14 +502,47 @@ def hub_loads(
 
 
 # ------------------------------------------------------- batched (many instants)
-def prescribed_modal_system_batch(
-    terms: BodyTerms, history: FrameHistory, modal_force=None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`prescribed_modal_system` at n instants at once.
+@dataclass(frozen=True)
+class ModalSystemTerms:
+    """The prescribed-motion modal system at n instants as combinations of constant matrices.
 
-    The same coefficients, assembled as a few matrix products over all
-    instants: ``K = A(t) · basis`` (one (n, 9 or 30) × (9 or 30, ν²) product),
-    ``G = 2 ω(t) · g`` and ``r`` from the invariants.
+    ``G_n = g_const + Σ_p g_coef[n, p] g_basis[p]``,
+    ``K_n = k_const + Σ_p k_coef[n, p] k_basis[p]`` and ``r_n`` (M = U), from
+    :func:`prescribed_modal_system_terms`.
+
+    Attributes
+    ----------
+    g_const : (ν, ν)  [1/time]
+        Modal damping ``2 ζ_i ω_i δ_ij``.
+    g_coef : (n, pg)  [rad/time], g_basis : (pg, ν, ν)
+        ``2 ω_a`` and ``g_ja`` (the axes a where ω is not zero at every instant).
+    k_const : (ν, ν)  [1/time²]
+        ``ω_i² δ_ij``.
+    k_coef : (n, pk)  [1/time²], k_basis : (pk, ν, ν)
+        The ``D_ab`` (and, with motion stiffness, ``A_k``) that are not zero at
+        every instant, and their ``E_ij[a, b]`` (``S⁽ᵏ⁾_ij``) matrices.
+    r : (n, ν)
+    """
+
+    g_const: np.ndarray
+    g_coef: np.ndarray
+    g_basis: np.ndarray
+    k_const: np.ndarray
+    k_coef: np.ndarray
+    k_basis: np.ndarray
+    r: np.ndarray
+
+
+def prescribed_modal_system_terms(
+    terms: BodyTerms, history: FrameHistory, modal_force=None
+) -> ModalSystemTerms:
+    """:func:`prescribed_modal_system` at n instants, as coefficients of constant matrices.
+
+    ``K(t) = Λ + Σ_ab D_ab(t) E_··[a, b] (+ Σ_k A_k(t) S⁽ᵏ⁾)`` and
+    ``G(t) = 2 Σ_a ω_a(t) g_·a + diag(2 ζ ω)``: every time dependence is a
+    scalar function times a constant ν × ν matrix.  Coefficients that vanish at
+    every instant (a spin about one axis excites 1 of the 3 ω and about 12 of
+    the 30 A_k) are left out.
 
     Parameters
     ----------
@@ -518,9 +554,7 @@ def prescribed_modal_system_batch(
 
     Returns
     -------
-    G : (n, ν, ν)  [1/time]
-    K : (n, ν, ν)  [1/time²]
-    r : (n, ν)
+    ModalSystemTerms
     """
     nu = terms.n_modes
     w = np.asarray(history.angular_velocity, dtype=float)
@@ -536,14 +570,9 @@ def prescribed_modal_system_batch(
     d_mat[:, 1, 2] -= alpha[:, 0]
     d_mat[:, 2, 0] -= alpha[:, 1]
     d_mat[:, 2, 1] += alpha[:, 0]
-    # G_ij = 2 ω·g_ji + damping δ_ij.  Coefficients that vanish at every instant
-    # (a spin about one axis excites 1 of the 3 ω and about 12 of the 30 A_k)
-    # are left out of the products: the same sums, a fraction of the work.
+    # G_ij = 2 ω·g_ji + damping δ_ij
     g_t = np.swapaxes(terms.modal_cross_moment, 0, 1).reshape(nu * nu, 3)
     w_on = np.any(w != 0.0, axis=0)
-    g = 2.0 * (w[:, w_on] @ g_t[:, w_on].T).reshape(n, nu, nu)
-    diag = np.arange(nu)
-    g[:, diag, diag] += terms.damping
     coeff = d_mat.reshape(n, 9)
     if terms.motion_stiffness is not None:
         coeff = np.concatenate(
@@ -556,14 +585,60 @@ def prescribed_modal_system_batch(
             axis=1,
         )
     on = np.any(coeff != 0.0, axis=0)
-    k = (coeff[:, on] @ terms.stiffness_basis[on]).reshape(n, nu, nu)
-    k[:, diag, diag] += terms.stiffness
     r = -a0 @ terms.modal_momentum.T - alpha @ terms.modal_angular_momentum.T
     r = r - centripetal.reshape(n, 9) @ terms.modal_first_moment.reshape(nu, 9).T
     r = r + ww.reshape(n, 9) @ terms.rotary_quadratic.reshape(nu, 9).T
     if modal_force is not None:
         r = r + np.asarray(modal_force, dtype=float).reshape(n, nu)
-    return g, k, r
+    return ModalSystemTerms(
+        g_const=np.diag(terms.damping),
+        g_coef=2.0 * w[:, w_on],
+        g_basis=np.ascontiguousarray(g_t[:, w_on].T).reshape(-1, nu, nu),
+        k_const=np.diag(terms.stiffness),
+        k_coef=np.ascontiguousarray(coeff[:, on]),
+        k_basis=terms.stiffness_basis[on].reshape(-1, nu, nu),
+        r=r,
+    )
+
+
+def prescribed_modal_system_batch(
+    terms: BodyTerms, history: FrameHistory, modal_force=None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`prescribed_modal_system` at n instants at once.
+
+    The same coefficients, assembled as a few matrix products over all
+    instants from :func:`prescribed_modal_system_terms`: ``K = A(t) · basis``
+    (one (n, 9 or 30) × (9 or 30, ν²) product), ``G = 2 ω(t) · g`` and ``r``
+    from the invariants.
+
+    Parameters
+    ----------
+    terms : BodyTerms
+    history : FrameHistory
+        Motion of B at the n instants.
+    modal_force : (n, ν) array or None
+        External modal forces at the instants.
+
+    Returns
+    -------
+    G : (n, ν, ν)  [1/time]
+    K : (n, ν, ν)  [1/time²]
+    r : (n, ν)
+    """
+    return modal_system_matrices(prescribed_modal_system_terms(terms, history, modal_force))
+
+
+def modal_system_matrices(
+    system: ModalSystemTerms,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(G, K, r)`` of shapes (n, ν, ν), (n, ν, ν), (n, ν) from :class:`ModalSystemTerms`."""
+    n, nu = system.r.shape
+    diag = np.arange(nu)
+    g = (system.g_coef @ system.g_basis.reshape(-1, nu * nu)).reshape(n, nu, nu)
+    g[:, diag, diag] += np.diagonal(system.g_const)
+    k = (system.k_coef @ system.k_basis.reshape(-1, nu * nu)).reshape(n, nu, nu)
+    k[:, diag, diag] += np.diagonal(system.k_const)
+    return g, k, system.r
 
 
 def _stacked(array: np.ndarray, axis: int) -> np.ndarray:
@@ -626,29 +701,63 @@ def frame_outputs_batch(
     q = np.asarray(q, dtype=float)
     qd = np.asarray(qdot, dtype=float)
     qdd = np.asarray(qddot, dtype=float)
-    cfg = _configuration_batch(terms, q)
+    nu = terms.n_modes
+    n = q.shape[0]
     v = np.asarray(history.velocity, dtype=float)
     w = np.asarray(history.angular_velocity, dtype=float)
     v_rate = np.asarray(history.velocity_rate, dtype=float)
     alpha = np.asarray(history.angular_acceleration, dtype=float)
-    u = np.concatenate([v, w, qd], axis=1)
-    n_all, jw, bqd, hqd = _velocity_terms_batch(terms, q, u, cfg, modal_rows=False)
-    n_v, n_w = n_all[:, 0:3], n_all[:, 3:6]
+    # Rows 1-6 need B, H and Σ_i q̇_i ∂J/∂q_i only as products with q̇ and q̈, so the
+    # per-mode (n, ν, 3, 3) and (n, 3, ν) tensors of _configuration_batch are never formed:
+    # with X_jk = tr(E_jk) U − E_jk and X̃_jk = X_jk + X_kj,
+    #   J = J₀ + Σ_j q_j J1_j + ½ Σ_jk q_j q_k X̃_jk,
+    #   Σ_i q̇_i ∂J/∂q_i = Σ_i q̇_i (J1_i + Σ_j q_j X̃_ji),
+    #   B x = Cᵀ x,  H x = Γᵀ x + Σ_ij q_j x_i g_ji  (x = q̇, q̈),
+    # plus, with motion stiffness, the linear maps of y_k = (S_k q)·x (B, H, ∂J/∂q terms).
+    s = terms.first_moment + q @ terms.modal_momentum
+    j1 = terms.inertia_first_order.reshape(nu, 9)
+    x2 = terms.inertia_second_order + np.swapaxes(terms.inertia_second_order, 0, 1)
+    xq = (q @ x2.reshape(nu, nu * 9)).reshape(n, nu, 9)  # Σ_j q_j X̃_jk
+    j = terms.inertia + (q @ j1 + 0.5 * np.einsum("nk,nkx->nx", q, xq)).reshape(n, 3, 3)
+    jdot = (qd @ j1 + np.einsum("nk,nkx->nx", qd, xq)).reshape(n, 3, 3)
+    gq = (q @ terms.modal_cross_moment.reshape(nu, nu * 3)).reshape(n, nu, 3)
+    bqd = qd @ terms.modal_momentum
+    bqdd = qdd @ terms.modal_momentum
+    hqd = qd @ terms.modal_angular_momentum + np.einsum("nia,ni->na", gq, qd)
+    hqdd = qdd @ terms.modal_angular_momentum + np.einsum("nia,ni->na", gq, qdd)
+    wxv = np.cross(w, v)
+    jw = np.einsum("nab,nb->na", j, w)
+    if terms.motion_stiffness is not None:
+        stacked = _stacked(terms.motion_stiffness, 2)
+        sq = (q @ stacked).reshape(n, 21, nu)  # S_k q
+        quad = 0.5 * np.einsum("nki,ni->nk", sq, q)  # ½ qᵀ S_k q
+        y_qd = np.einsum("nki,ni->nk", sq, qd)
+        y_qdd = np.einsum("nki,ni->nk", sq, qdd)
+        qsq = np.einsum("nki,ni->nk", (qd @ stacked).reshape(n, 21, nu), qd)  # q̇ᵀ S_k q̇
+        s = s + quad[:, 0:3]
+        j = j + _inertia_map(quad)
+        jdot = jdot + _inertia_map(y_qd)
+        jw = np.einsum("nab,nb->na", j, w)
+        bqd = bqd + y_qd[:, 0:3]
+        bqdd = bqdd + y_qdd[:, 0:3]
+        hqd = hqd + _angular_map(y_qd)
+        hqdd = hqdd + _angular_map(y_qdd)
+    n_v = terms.mass * wxv + np.cross(w, np.cross(w, s)) + 2.0 * np.cross(w, bqd)
+    n_w = np.cross(s, wxv) + np.cross(w, jw) + np.einsum("nab,nb->na", jdot, w)
+    n_w += np.cross(w, hqd)
+    if terms.motion_stiffness is not None:
+        n_v = n_v + qsq[:, 0:3]
+        n_w = n_w + _angular_map(qsq)
     # M[0:3] u̇ = m v̇ − s × α + B q̈ ;  M[3:6] u̇ = s × v̇ + J α + H q̈
-    hub_f = terms.mass * v_rate - np.cross(cfg.s, alpha) + np.einsum("nai,ni->na", cfg.b, qdd) + n_v
-    hub_t = (
-        np.cross(cfg.s, v_rate)
-        + np.einsum("nab,nb->na", cfg.j, alpha)
-        + np.einsum("nai,ni->na", cfg.h, qdd)
-        + n_w
-    )
-    lin = terms.mass * v - np.cross(cfg.s, w) + bqd
-    ang = np.cross(cfg.s, v) + jw + hqd
-    modal = np.einsum("nai,na->ni", cfg.b, v) + np.einsum("nai,na->ni", cfg.h, w) + qd
+    hub_f = terms.mass * v_rate - np.cross(s, alpha) + bqdd + n_v
+    hub_t = np.cross(s, v_rate) + np.einsum("nab,nb->na", j, alpha) + hqdd + n_w
+    lin = terms.mass * v - np.cross(s, w) + bqd
+    ang = np.cross(s, v) + jw + hqd
+    # q̇·(Bᵀ v + Hᵀ ω + q̇) = v·(B q̇) + ω·(H q̇) + q̇·q̇
     kinetic = 0.5 * (
-        np.einsum("na,na->n", v, lin)
-        + np.einsum("na,na->n", w, ang)
-        + np.einsum("ni,ni->n", qd, modal)
+        np.einsum("na,na->n", v, lin + bqd)
+        + np.einsum("na,na->n", w, ang + hqd)
+        + np.einsum("ni,ni->n", qd, qd)
     )
     return hub_f, hub_t, kinetic, lin, ang
 
