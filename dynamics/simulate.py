@@ -40,7 +40,7 @@ from .integrators import (
     SCIPY_METHODS,
     cayley_attitude,
     cayley_position,
-    generalized_alpha_affine,
+    generalized_alpha_combined,
     generalized_alpha_linear,
     implicit_midpoint,
     implicit_midpoint_newton,
@@ -50,12 +50,14 @@ from .integrators import (
 from .kinematics import frame_history, quaternion_rate, quaternion_to_matrix
 from .model import FlexibleBodyModel
 from .motion import FrameState
+from .step_kernel import DISABLE_ENV, compiled_steps
 
 __all__ = [
     "SimulationResult",
     "PRESCRIBED_METHODS",
     "FREE_METHODS",
     "PATHS",
+    "KERNELS",
     "RIGID_SPEED_NAMES",
     "simulate_prescribed",
     "simulate_free",
@@ -68,6 +70,8 @@ PRESCRIBED_METHODS = ("generalized-alpha", *SCIPY_METHODS)
 FREE_METHODS = ("implicit-midpoint", *SCIPY_METHODS)
 #: Code paths: ``fast`` (batched, the default) and ``reference`` (step by step).
 PATHS = ("fast", "reference")
+#: Step loops of the fast generalized-α path: ``auto`` (numba where it pays), ``numba``, ``numpy``.
+KERNELS = ("auto", "numba", "numpy")
 #: Names accepted in ``prescribed_axes`` (index 0..5 also accepted).
 RIGID_SPEED_NAMES = ("v1", "v2", "v3", "w1", "w2", "w3")
 
@@ -174,6 +178,17 @@ def _check_path(path: str) -> str:
     return path
 
 
+def _check_kernel(kernel: str) -> bool | None:
+    if kernel not in KERNELS:
+        raise SceneError(f"kernel must be one of {', '.join(KERNELS)}; got {kernel!r}")
+    if kernel == "numba" and compiled_steps() is None:
+        raise SceneError(
+            f"kernel='numba': numba is not available (pip install numba, unset {DISABLE_ENV}); "
+            "kernel='auto' uses it where it is installed and falls back to numpy"
+        )
+    return {"auto": None, "numba": True, "numpy": False}[kernel]
+
+
 def _check_model(model) -> None:
     if not isinstance(model, FlexibleBodyModel):
         raise SceneError(f"model must be a FlexibleBodyModel, got {type(model).__name__}")
@@ -243,6 +258,7 @@ def simulate_prescribed(
     output_interval: float | None = None,
     modal_force: Callable[[float], np.ndarray] | None = None,
     path: str = "fast",
+    kernel: str = "auto",
 ) -> SimulationResult:
     """Response of the body to a prescribed motion of its frame B.
 
@@ -276,11 +292,17 @@ def simulate_prescribed(
     path : str
         ``"fast"``: the motion, every time-dependent matrix and the
         generalized-α step maps built for all steps at once
-        (:func:`~dynamics.integrators.generalized_alpha_affine`), outputs
+        (:func:`~dynamics.integrators.generalized_alpha_combined`: compiled
+        with numba when it is installed, else the affine maps), outputs
         vectorized; ``"reference"``: the step-by-step path
         (:func:`~dynamics.integrators.generalized_alpha_linear`, one
         ``motion.state`` and one ``prescribed_modal_system`` per step).  Same
         scheme, same answers to round-off (tested).
+    kernel : str
+        Step loop of the fast generalized-α path: ``"auto"`` (numba where it
+        pays, :func:`~dynamics.integrators.generalized_alpha_combined`),
+        ``"numba"`` (required: an error if numba is missing) or ``"numpy"``.
+        ``info["kernel"]`` says which ran.
 
     Returns
     -------
@@ -300,6 +322,7 @@ def simulate_prescribed(
     output_interval = _check_positive("output_interval", output_interval, allow_none=True)
     method = _check_method(method, PRESCRIBED_METHODS)
     path = _check_path(path)
+    compiled = _check_kernel(kernel)
     if not (isinstance(rho_inf, int | float) and 0.0 <= rho_inf <= 1.0):
         raise SceneError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
     rtol = _check_positive("rtol", rtol)
@@ -311,7 +334,8 @@ def simulate_prescribed(
     terms = eqs.body_terms(model, motion_stiffness=motion_stiffness, damping_ratio=zeta)
 
     sample = np.linspace(0.0, t_end, 101)
-    max_rate = max(float(np.linalg.norm(motion.state(float(s)).angular_velocity)) for s in sample)
+    rates = np.asarray(frame_history(motion, sample).angular_velocity, dtype=float)
+    max_rate = float(np.max(np.linalg.norm(rates, axis=1)))
     if dt is None:
         dt = default_time_step(model, t_end, max_rate)
 
@@ -340,6 +364,9 @@ def simulate_prescribed(
     def system_batch(tb: np.ndarray):
         return eqs.prescribed_modal_system_batch(terms, frame_history(motion, tb), forces_at(tb))
 
+    def system_terms(tb: np.ndarray) -> eqs.ModalSystemTerms:
+        return eqs.prescribed_modal_system_terms(terms, frame_history(motion, tb), forces_at(tb))
+
     outputs = _prescribed_outputs if path == "reference" else _prescribed_outputs_batch
     info["path"] = path
     if method == "generalized-alpha":
@@ -351,8 +378,15 @@ def simulate_prescribed(
             q, qd, qdd = generalized_alpha_linear(system, times, q_init, qd_init, rho_inf)
             q, qd, qdd = q[idx], qd[idx], qdd[idx]
         else:
-            q, qd, qdd = generalized_alpha_affine(
-                system_batch, times, q_init, qd_init, rho_inf, keep=idx
+            q, qd, qdd = generalized_alpha_combined(
+                system_terms,
+                times,
+                q_init,
+                qd_init,
+                rho_inf,
+                keep=idx,
+                compiled=compiled,
+                report=info,
             )
         times = times[idx]
         info["integration_s"] = time.perf_counter() - start
