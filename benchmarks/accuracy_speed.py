@@ -276,8 +276,10 @@ def confirming_refinement(runs: list[dict], setting: dict, mesh_order: list[str]
     next larger ν.  None where the benchmark has no such run.
     """
 
+    keys = ("kind", "mesh", "n_vibration_modes", "static_correction", "steps_per_period")
+    runs = [r for r in runs if all(k in r for k in keys)]  # modal runs (not full-order)
+
     def same(r, **changes):
-        keys = ("kind", "mesh", "n_vibration_modes", "static_correction", "steps_per_period")
         want = {k: setting[k] for k in keys} | changes
         return all(r[k] == want[k] for k in keys)
 

@@ -154,3 +154,31 @@ def test_stability_quick_map_greenhill_integrators(tmp_path):
         assert np.all(np.isfinite(galpha[~np.isnan(galpha)]))
     many = integ["runs"][str(max(integ["mode_counts"]))]
     assert many["generalized_alpha_last_ok"] > 3.0 > (many["rk4_last_ok"] or 0.0)
+
+
+def test_confirming_refinement_skips_full_order_runs_and_takes_the_next_mode_count():
+    """A setting on the only mesh with its finest step (the `--quick` case): the check is
+    the next larger ν; the full-order runs in the list (no ν) are not candidates."""
+    bench = _load("accuracy_speed")
+
+    def modal(nu, steps, mesh="coarse"):
+        return {
+            "kind": "present",
+            "mesh": mesh,
+            "n_vibration_modes": nu,
+            "static_correction": [],
+            "steps_per_period": steps,
+        }
+
+    runs = [
+        {"kind": "full-order", "mesh": "coarse", "steps_per_period": 40},
+        modal(1, 100),
+        modal(1, 20),
+        modal(2, 100),
+        modal(4, 100),
+    ]
+    assert bench.confirming_refinement(runs, runs[1], ["coarse"]) is runs[3]
+    assert bench.confirming_refinement(runs, runs[2], ["coarse"]) is runs[1]
+    assert bench.confirming_refinement(runs, runs[4], ["coarse"]) is None
+    finer = modal(1, 100, "fine")
+    assert bench.confirming_refinement([*runs, finer], runs[1], ["fine", "coarse"]) is finer
