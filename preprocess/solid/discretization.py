@@ -71,6 +71,7 @@ class SolidFamily:
         #: Wall times of the last eigen-solve's sub-stages [s] (factorization, iterations).
         self.solver_timings: dict[str, float] = {}
         self._unit_loads: np.ndarray | None = None
+        self._scalar_mass = None  # PETSc.Mat, made by _scalar_mass_times on first use
         n_nodes = self.fe.n_nodes  # owned by this rank
         self.node_coordinates = self.fe.node_coordinates
         self.n_dofs = 3 * self._sum_int(n_nodes)  # over all ranks
@@ -138,9 +139,8 @@ class SolidFamily:
         """(n_dofs, 21): the 12 force sets ``−M X⁽ᵏ⁾`` (clamp rows zero), couple sets zero."""
         if self._unit_loads is None:
             out = np.zeros((3 * self.fe.n_nodes, N_LOAD_SETS))  # owned rows
-            fields = loads.unit_kinematic_fields(self.fe.node_coordinates)
-            out[:, : loads.N_FORCE_SETS] = loads.unit_load_vectors(
-                fem.assemble(self._m_form), fields, self.fe.clamped_nodes
+            out[:, : loads.N_FORCE_SETS] = loads.unit_load_vectors_from_scalar_mass(
+                self._scalar_mass_times, self.fe.node_coordinates, self.fe.clamped_nodes
             )
             self._unit_loads = out
         return self._unit_loads
@@ -200,16 +200,23 @@ class SolidFamily:
             projected = self._project(self.fe, static, modes, progress)
         return self.allreduce(projected)
 
+    def _scalar_mass_times(self, columns: np.ndarray) -> np.ndarray:
+        """``M_s @ columns`` with the unconstrained scalar consistent mass (assembled on
+        first use and kept: an ninth of the vector mass's entries; it serves the unit loads
+        and the invariants)."""
+        if self._scalar_mass is None:
+            us = ufl.TrialFunction(self.fe.scalar_space)
+            vs = ufl.TestFunction(self.fe.scalar_space)
+            self._scalar_mass = fem.assemble(
+                fem.compile_form(forms.mass_form(us, vs, self.fe.density, self.fe.dx))
+            )
+        return solver.matrix_times_columns(self._scalar_mass, columns)
+
     def invariants(self, modes: np.ndarray):
         """m, c, J, C, Γ, D, E, g from the scalar consistent mass (exact quadratic forms)."""
-        us = ufl.TrialFunction(self.fe.scalar_space)
-        vs = ufl.TestFunction(self.fe.scalar_space)
-        scalar_mass = fem.assemble(
-            fem.compile_form(forms.mass_form(us, vs, self.fe.density, self.fe.dx))
-        )
         shapes, _ = self.mode_shapes(modes)
         return invariants.body_invariants(
-            lambda columns: solver.matrix_times_columns(scalar_mass, columns),
+            self._scalar_mass_times,
             self.fe.node_coordinates,
             shapes,
             reduce=self.allreduce,

@@ -17,7 +17,13 @@ from dynamics.model import N_LOAD_SETS
 
 from . import solver
 
-__all__ = ["N_FORCE_SETS", "unit_kinematic_fields", "unit_load_vectors", "solve_unit_loads"]
+__all__ = [
+    "N_FORCE_SETS",
+    "unit_kinematic_fields",
+    "unit_load_vectors",
+    "unit_load_vectors_from_scalar_mass",
+    "solve_unit_loads",
+]
 
 N_FORCE_SETS = 12
 
@@ -71,17 +77,56 @@ def unit_load_vectors(
     return out
 
 
+def unit_load_vectors_from_scalar_mass(
+    scalar_mass_times: Callable[[np.ndarray], np.ndarray],
+    node_coordinates: np.ndarray,
+    clamped_nodes: np.ndarray,
+) -> np.ndarray:
+    """The 12 sets ``f⁽ᵏ⁾ = −M X⁽ᵏ⁾`` of :func:`unit_load_vectors` from the *scalar*
+    consistent mass ``M_s`` (``uᵀ M_s v = ∫ ρ u v dV``).
+
+    The vector mass of ``ρ u·v`` is ``M_s ⊗ I₃`` (the same scalar block for each
+    component), and ``X⁽ᵏ⁾`` has one non-zero component, ``b_a`` times 1 or x_j, so
+    ``f⁽ᵏ⁾`` has that component only: ``f⁽ᵏ⁾_{3n+a} = −(M_s 1)_n`` (k = a + 1) and
+    ``−(M_s x_j)_n`` (k = 4 + 3(j−1) + (a−1)).  Four products with ``M_s`` (an ninth of the
+    vector mass's entries) replace assembling the unconstrained vector mass.
+
+    Parameters
+    ----------
+    scalar_mass_times : callable
+        ``X ↦ M_s X`` for (n, 4) columns (unconstrained scalar mass; this rank's nodes).
+    node_coordinates : (n, 3)
+    clamped_nodes : (n_c,) int
+
+    Returns
+    -------
+    (3n, 12) array, rows of clamped DOFs zero (DOF 3 node + component).
+    """
+    n = node_coordinates.shape[0]
+    columns = np.column_stack([np.ones(n), node_coordinates])  # 1, x_1, x_2, x_3
+    products = scalar_mass_times(columns)  # (n, 4)
+    out = np.zeros((n, 3, N_FORCE_SETS))
+    for a in range(3):
+        out[:, a, a] = -products[:, 0]
+    for j in range(3):
+        for a in range(3):
+            out[:, a, 3 + 3 * j + a] = -products[:, 1 + j]
+    out[np.asarray(clamped_nodes, dtype=np.int64)] = 0.0
+    return out.reshape(3 * n, N_FORCE_SETS)
+
+
 def solve_unit_loads(
     static_solver: solver.StaticSolver,
     loads: np.ndarray,
     progress: Callable[[int, int], None] | None = None,
 ) -> np.ndarray:
-    """Static displacements ``K d⁽ᵏ⁾ = f⁽ᵏ⁾`` for every column of ``loads`` (N, m)."""
-    out = np.empty_like(loads)
-    for k in range(loads.shape[1]):
-        out[:, k] = static_solver.solve(loads[:, k], what=f"unit load set {k + 1}")
-        if progress:
-            progress(k + 1, loads.shape[1])
+    """Static displacements ``K d⁽ᵏ⁾ = f⁽ᵏ⁾`` for every column of ``loads`` (N, m), all
+    columns in one block solve (:meth:`solver.StaticSolver.solve_columns`);
+    ``progress(m, m)`` when it is done."""
+    n_sets = loads.shape[1]
+    out = static_solver.solve_columns(loads, what="the unit load sets")
+    if progress:
+        progress(n_sets, n_sets)
     return out
 
 

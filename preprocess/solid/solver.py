@@ -30,6 +30,8 @@ __all__ = [
     "lowest_eigenvalues",
     "StaticSolver",
     "matrix_times_columns",
+    "dense_from_columns",
+    "columns_from_dense",
     "vector_from_array",
     "array_from_vector",
 ]
@@ -47,15 +49,39 @@ def array_from_vector(vec: PETSc.Vec) -> np.ndarray:
     return np.array(vec.getArray(readonly=True), dtype=float)
 
 
+def dense_from_columns(template: PETSc.Mat, columns: np.ndarray) -> PETSc.Mat:
+    """A dense PETSc matrix with the row layout of ``template``'s columns holding
+    ``columns`` (N_local, m), this rank's rows of every column."""
+    n_local = template.getLocalSize()[1]
+    columns = np.asarray(columns, dtype=PETSc.ScalarType).reshape(n_local, -1)
+    dense = PETSc.Mat().createDense(
+        ((n_local, PETSc.DETERMINE), (PETSc.DECIDE, columns.shape[1])), comm=template.getComm()
+    )
+    dense.setUp()
+    dense.getDenseArray()[:] = columns
+    dense.assemble()
+    return dense
+
+
+def columns_from_dense(dense: PETSc.Mat) -> np.ndarray:
+    """Copy of this rank's rows of a dense PETSc matrix, (N_local, m)."""
+    return np.array(dense.getDenseArray(), dtype=float)
+
+
 def matrix_times_columns(matrix: PETSc.Mat, columns: np.ndarray) -> np.ndarray:
-    """``A @ X`` for a PETSc matrix and a dense (N_local, m) array."""
-    x = matrix.createVecRight()
-    y = matrix.createVecLeft()
-    out = np.empty((y.getLocalSize(), columns.shape[1]))
-    for j in range(columns.shape[1]):
-        x.setArray(columns[:, j])
-        matrix.mult(x, y)
-        out[:, j] = y.getArray(readonly=True)
+    """``A @ X`` for a PETSc matrix and a dense (N_local, m) array.
+
+    One sparse × dense product (PETSc's MatMatMult): A is read once for all m columns,
+    not once per column (m mat-vecs), which is what makes it faster for m > 1.
+    """
+    columns = np.asarray(columns, dtype=float)
+    if columns.shape[1] == 0:
+        return np.empty((matrix.getLocalSize()[0], 0))
+    dense = dense_from_columns(matrix, columns)
+    product = matrix.matMult(dense)
+    out = columns_from_dense(product)
+    for mat in (dense, product):
+        mat.destroy()
     return out
 
 
@@ -82,30 +108,76 @@ class StaticSolver:
     stiffness: PETSc.Mat
 
     def solve(self, rhs: np.ndarray, *, what: str = "static load") -> np.ndarray:
-        """Solve for one right-hand side (N_local,), refine once and check the error.
+        """Solve for one right-hand side (N_local,): :meth:`solve_columns` of one column."""
+        return self.solve_columns(np.asarray(rhs)[:, None], what=what)[:, 0]
 
-        The check is on the normwise backward error ``‖r‖ / (‖K‖ ‖x‖ + ‖b‖)``,
-        which is ~1e-16 for a backward-stable factorization whatever the conditioning
-        (slender bodies have cond(K) ~ 1e10); a singular K gives O(1) or NaN.
+    def solve_columns(self, rhs: np.ndarray, *, what: str = "static load") -> np.ndarray:
+        """Solve ``K X = B`` for all columns of ``B`` (N_local, m) at once, refine once and
+        check every column's error.
+
+        The columns go to MUMPS together as one dense right-hand side (MatMatSolve): one
+        pass over the factor serves all m columns, where m single solves read it m times
+        (the triangular solves are bound by reading the factor).  Then one step of
+        iterative refinement, ``X ← X + K⁻¹ (B − K X)``, also as one block.  The check is on
+        each column's normwise backward error ``‖r‖∞ / (‖K‖∞ ‖x‖∞ + ‖b‖∞)``, which is
+        ~1e-16 for a backward-stable factorization whatever the conditioning (slender bodies
+        have cond(K) ~ 1e10); a singular K gives O(1) or NaN.
+
+        Raises
+        ------
+        InputError
+            If a column's backward error exceeds 1e-10 or the solution is not finite
+            (a singular K: the clamp does not hold every part), naming ``what``.
         """
-        b = vector_from_array(self.stiffness, rhs)
-        x = self.stiffness.createVecRight()
-        self.ksp.solve(b, x)
-        r = self.stiffness.createVecLeft()
-        correction = self.stiffness.createVecRight()
-        for _ in range(2):  # residual, one step of iterative refinement, final residual
-            self.stiffness.mult(x, r)
-            r.aypx(-1.0, b)  # r = b - K x
-            if _ == 0:
-                self.ksp.solve(r, correction)
-                x.axpy(1.0, correction)
-        solution = array_from_vector(x)
-        k_norm = self.stiffness.norm(PETSc.NormType.INFINITY)
-        scale = k_norm * x.norm(PETSc.NormType.INFINITY) + b.norm(PETSc.NormType.INFINITY)
-        backward = r.norm(PETSc.NormType.INFINITY) / max(scale, 1e-300)
-        if not np.all(np.isfinite(solution)) or backward > 1e-10:
+        rhs = np.asarray(rhs, dtype=float)
+        if rhs.shape[1] == 0:
+            return np.empty_like(rhs)
+        b = dense_from_columns(self.stiffness, rhs)
+        try:
+            factor = self.ksp.getPC().getFactorMatrix()
+            x = b.duplicate()
+            factor.matSolve(b, x)
+            residual = self.stiffness.matMult(x)
+            residual.aypx(-1.0, b)  # B − K X
+            correction = b.duplicate()
+            factor.matSolve(residual, correction)
+            x.axpy(1.0, correction)
+            final = self.stiffness.matMult(x)
+            final.aypx(-1.0, b)
+        except PETSc.Error as exc:
             raise InputError(
-                f"the static solve for {what} failed (backward error {backward:.2e}): the "
+                f"the static solve for {what} failed in MUMPS ({exc}): the stiffness matrix is "
+                "singular. Check that the clamp group constrains every connected part of the body."
+            ) from exc
+        solution = columns_from_dense(x)
+        r = columns_from_dense(final)
+        for mat in (b, x, residual, correction, final):
+            mat.destroy()
+        comm = self.stiffness.getComm().tompi4py()
+        local = np.vstack(
+            [
+                np.abs(r).max(axis=0, initial=0.0),
+                np.abs(solution).max(axis=0, initial=0.0),
+                np.abs(rhs).max(axis=0, initial=0.0),
+                (~np.isfinite(solution)).any(axis=0).astype(float),
+            ]
+        )
+        if comm.size > 1:
+            from mpi4py import MPI
+
+            reduced = np.empty_like(local)
+            comm.Allreduce(local, reduced, op=MPI.MAX)
+            local = reduced
+        r_norm, x_norm, b_norm, not_finite = local
+        k_norm = self.stiffness.norm(PETSc.NormType.INFINITY)
+        backward = r_norm / np.maximum(k_norm * x_norm + b_norm, 1e-300)
+        backward = np.where(np.isfinite(backward) & (not_finite == 0), backward, np.inf)
+        column = int(np.argmax(backward))
+        if backward[column] > 1e-10:
+            where = f" (column {column + 1} of {rhs.shape[1]})" if rhs.shape[1] > 1 else ""
+            raise InputError(
+                f"the static solve for {what}{where} failed (backward error "
+                f"{backward[column]:.2e}): the "
                 "stiffness matrix is singular. Check that the clamp group constrains every "
                 "connected part of the body."
             )
