@@ -15,6 +15,12 @@ each stage; ``--plot`` draws the curve.
     nice .venv/bin/python benchmarks/preprocess_scaling.py [--sizes 10000 20000 40000]
         [--ranks 1 2] [--json out.json] [--plot docs/preprocess_scaling.png]
     .venv/bin/python benchmarks/preprocess_scaling.py --replot a.json b.json --plot P.png
+    nice .venv/bin/python benchmarks/preprocess_scaling.py --estimate-memory \
+        --sizes 1000000 --orders 1 2 --shapes cantilever cube --json m.json
+
+``--estimate-memory`` builds nothing: it meshes, assembles K and runs MUMPS's analysis
+(ordering and symbolic factorization) to print the memory a factorization would need
+(INFOG(16), the busiest rank's estimate, as the build's refusal uses it).
 """
 
 from __future__ import annotations
@@ -100,6 +106,74 @@ def _worker(kind: str, dofs: int, out: Path) -> int:
     return 0
 
 
+def _estimate_worker(dofs: int, order: int, shape: str, out: Path) -> int:
+    """MUMPS's analysis only (no factorization) of K for one solid: the memory the
+    factorization would need, what it took to find out, in this (fresh) process."""
+    from mpi4py import MPI
+
+    from preprocess import family
+    from preprocess.solid import fem, forms, memory, solver
+    from preprocess.spec import spec_from_dict
+
+    spec = spec_from_dict(spec_for_dofs(dofs, N_MODES, order=order, shape=shape), REPO)
+    start = time.perf_counter()
+    body = family.mesh_of(spec)
+    meshed = time.perf_counter()
+    disc = fem.discretize_solid(body, spec.materials, spec.clamp.group, order)
+    stiffness = fem.assemble(
+        fem.compile_form(forms.stiffness_form(disc.trial, disc.test, disc.lmbda, disc.mu, disc.dx)),
+        [disc.clamp_bc],
+        diagonal=1.0,
+    )
+    assembled = time.perf_counter()
+    per_rank, total = memory.mumps_analysis_estimate(stiffness, solver.use_mumps_cholesky)
+    analysed = time.perf_counter()
+    n_dofs = stiffness.getSize()[0]
+    numbers = {
+        "dofs": n_dofs,
+        "order": order,
+        "shape": shape,
+        "nonzeros_K": int(stiffness.getInfo()["nz_used"]),
+        "factor_per_rank_bytes": per_rank,
+        "factor_total_bytes": total,
+        "krylov_basis_bytes": (2 * N_MODES + 20 + 1) * n_dofs * 8,
+        "seconds": {
+            "mesh": meshed - start,
+            "assemble K": assembled - meshed,
+            "MUMPS analysis": analysed - assembled,
+        },
+        "peak_bytes": _peak_memory_bytes(MPI.COMM_WORLD),
+    }
+    if MPI.COMM_WORLD.rank == 0:
+        out.write_text(json.dumps(numbers))
+    return 0
+
+
+def _estimate(dofs: int, order: int, shape: str) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "numbers.json"
+        cmd = [sys.executable, str(Path(__file__)), "--worker", "estimate", "--dofs", str(dofs)]
+        cmd += ["--order", str(order), "--shape", shape, "--out", str(out)]
+        subprocess.run(cmd, check=True, cwd=REPO)
+        return json.loads(out.read_text())
+
+
+def _estimate_table(rows: list[dict]) -> list[str]:
+    lines = [
+        f"{'shape':>10s} {'order':>5s} {'DOFs':>9s} {'nnz(K)':>11s} {'factor GB':>9s} "
+        f"{'basis GB':>8s} {'fits 24 GB':>10s} {'analysis s':>10s} {'peak GB':>8s}"
+    ]
+    for r in rows:
+        need = r["factor_per_rank_bytes"] + r["krylov_basis_bytes"]
+        lines.append(
+            f"{r['shape']:>10s} {'P' + str(r['order']):>5s} {r['dofs']:9d} {r['nonzeros_K']:11d} "
+            f"{r['factor_per_rank_bytes'] / 1e9:9.2f} {r['krylov_basis_bytes'] / 1e9:8.2f} "
+            f"{'yes' if need < 24e9 else 'no':>10s} {r['seconds']['MUMPS analysis']:10.1f} "
+            f"{r['peak_bytes'] / 1e9:8.2f}"
+        )
+    return lines
+
+
 def _mpi_environment() -> dict:
     env = dict(os.environ)
     env.update(
@@ -130,8 +204,48 @@ def _stage_total(timings: dict) -> float:
     return sum(timings[s] for s in ("mesh", "assemble K, M", "modes") if s in timings) + sum(
         t
         for s, t in timings.items()
-        if s in ("static solves", "geometric stiffness", "second-order points", "invariants")
+        if s
+        in (
+            "static solves",
+            "static correction",
+            "geometric stiffness",
+            "second-order points",
+            "truncation errors",
+            "invariants",
+        )
     )
+
+
+def _modal_stage_total(timings: dict) -> float:
+    return sum(timings[s] for s in ("mesh", "assemble K, M", "modes") if s in timings)
+
+
+def _summary(ranks: int, whole_runs: list[dict], modal_runs: list[dict]) -> dict:
+    """One size and rank count: the fastest whole and modal runs (``"whole"``,
+    ``"modal"``: the least disturbed by the other load on the machine), every run, and
+    the ratios over the repeats — min/min and median/median of the process wall times,
+    and the whole build's stages over its own modal stages (same process, so the same
+    load) as min and median."""
+    fastest = lambda runs: min(runs, key=lambda run: run["process_wall"])  # noqa: E731
+    walls_w = [run["process_wall"] for run in whole_runs]
+    walls_m = [run["process_wall"] for run in modal_runs]
+    in_process = [
+        _stage_total(run["timings"]) / _modal_stage_total(run["timings"]) for run in whole_runs
+    ]
+    return {
+        "ranks": ranks,
+        "whole": fastest(whole_runs),
+        "modal": fastest(modal_runs),
+        "whole_runs": whole_runs,
+        "modal_runs": modal_runs,
+        "ratios": {
+            "process_min": min(walls_w) / min(walls_m),
+            "process_median": float(np.median(walls_w) / np.median(walls_m)),
+            "in_process_min": min(in_process),
+            "in_process_median": float(np.median(in_process)),
+            "memory": fastest(whole_runs)["peak_bytes"] / fastest(modal_runs)["peak_bytes"],
+        },
+    }
 
 
 def _table(results: list[dict]) -> list[str]:
@@ -205,6 +319,12 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[2000, 14000, 41000])
     parser.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
+    parser.add_argument(
+        "--repeats",
+        type=int,
+        default=1,
+        help="interleaved modal/whole pairs per size and rank count (ratios: min and median)",
+    )
     parser.add_argument("--json", type=Path, help="also write the numbers here")
     parser.add_argument("--plot", type=Path, help="draw the cost curve into this PNG")
     parser.add_argument(
@@ -213,12 +333,38 @@ def main(argv=None) -> int:
         nargs="+",
         help="no measurement: draw --plot from the --json files of earlier runs",
     )
-    parser.add_argument("--worker", choices=("whole", "modal"), help=argparse.SUPPRESS)
+    parser.add_argument(
+        "--estimate-memory",
+        action="store_true",
+        help="no build: MUMPS's analysis-only estimate of the factorization's memory at "
+        "--sizes for --orders and --shapes (one fresh process each, 1 rank)",
+    )
+    parser.add_argument("--orders", type=int, nargs="+", default=[2], choices=(1, 2))
+    parser.add_argument(
+        "--shapes", nargs="+", default=["cantilever"], choices=("cantilever", "cube")
+    )
+    parser.add_argument("--worker", choices=("whole", "modal", "estimate"), help=argparse.SUPPRESS)
+    parser.add_argument("--order", type=int, default=2, help=argparse.SUPPRESS)
+    parser.add_argument("--shape", default="cantilever", help=argparse.SUPPRESS)
     parser.add_argument("--dofs", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--out", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.worker == "estimate":
+        return _estimate_worker(args.dofs, args.order, args.shape, args.out)
     if args.worker:
         return _worker(args.worker, args.dofs, args.out)
+    if args.estimate_memory:
+        rows = [
+            _estimate(dofs, order, shape)
+            for shape in args.shapes
+            for order in args.orders
+            for dofs in args.sizes
+        ]
+        for line in _estimate_table(rows):
+            print(line)
+        if args.json:
+            args.json.write_text(json.dumps(rows, indent=1))
+        return 0
     if args.replot:
         results = [r for path in args.replot for r in json.loads(path.read_text())]
         results.sort(key=lambda r: (r["ranks"], r["whole"]["dofs"]))
@@ -232,15 +378,22 @@ def main(argv=None) -> int:
     for dofs in args.sizes:
         for ranks in args.ranks:
             # interleaved: the modal-only and whole runs of one size follow each other
-            modal_run = _measure("modal", dofs, ranks)
-            whole_run = _measure("whole", dofs, ranks)
-            results.append({"ranks": ranks, "whole": whole_run, "modal": modal_run})
-            print(
-                f"  {whole_run['dofs']} DOFs, {ranks} rank(s): whole "
-                f"{whole_run['process_wall']:.1f} s, modal alone {modal_run['process_wall']:.1f} s",
-                flush=True,
-            )
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores (shared, loaded)")
+            modal_runs, whole_runs = [], []
+            for _ in range(args.repeats):
+                modal_runs.append(_measure("modal", dofs, ranks))
+                whole_runs.append(_measure("whole", dofs, ranks))
+                print(
+                    f"  {whole_runs[-1]['dofs']} DOFs, {ranks} rank(s): whole "
+                    f"{whole_runs[-1]['process_wall']:.1f} s, modal alone "
+                    f"{modal_runs[-1]['process_wall']:.1f} s (load {os.getloadavg()[0]:.2f})",
+                    flush=True,
+                )
+            results.append(_summary(ranks, whole_runs, modal_runs))
+    load = os.getloadavg()
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores (shared; load average "
+        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at the end)"
+    )
     for line in _table(results):
         print(line)
     one = [r for r in results if r["ranks"] == 1]
@@ -268,12 +421,21 @@ def main(argv=None) -> int:
             )
     for r in results:
         w, m = r["whole"], r["modal"]
-        print(
+        line = (
             f"{w['dofs']} DOFs, {r['ranks']} rank(s): whole / modal alone = "
             f"{w['process_wall'] / m['process_wall']:.2f} (process), "
             f"{_stage_total(w['timings']) / _stage_total(m['timings']):.2f} (stages), "
             f"{w['peak_bytes'] / m['peak_bytes']:.2f} (peak memory)"
         )
+        if len(r.get("whole_runs", ())) > 1:
+            ratios = r["ratios"]
+            line += (
+                f"; over {len(r['whole_runs'])} interleaved repeats: process min/min "
+                f"{ratios['process_min']:.2f}, median/median {ratios['process_median']:.2f}; "
+                f"in-process (whole's stages / its own mesh + assembly + modes) min "
+                f"{ratios['in_process_min']:.2f}, median {ratios['in_process_median']:.2f}"
+            )
+        print(line)
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
     if args.plot:

@@ -19,27 +19,47 @@ import platform
 import sys
 from pathlib import Path
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 MODAL_STAGES = ("mesh", "assemble K, M", "modes")
 
 
-def spec_for_dofs(target_dofs: int, n_modes: int) -> dict:
-    """A 1 m × 0.02 × 0.04 cantilever meshed with n × m × 2m Q2 hexahedra."""
+def spec_for_dofs(
+    target_dofs: int, n_modes: int, *, order: int = 2, shape: str = "cantilever"
+) -> dict:
+    """The solid nearest ``target_dofs`` DOFs, hexahedra of ``order`` (1 or 2).
 
-    # P2 hex nodes: (2 nl + 1)(2 nw + 1)(2 nh + 1), nh = 2 nw, nl = 25 nw
-    def dofs(nw: int) -> int:
-        return 3 * (50 * nw + 1) * (2 * nw + 1) * (4 * nw + 1)
+    ``shape``: ``"cantilever"`` (1 m × 0.02 × 0.04, n × m × 2m cells, n = 25 m: slender)
+    or ``"cube"`` (1 m cube, n × n × n cells: compact, the fill a chunky CAD part has).
+    """
+    if shape not in ("cantilever", "cube"):
+        raise ValueError(f"shape must be 'cantilever' or 'cube', not {shape!r}")
+    counts = (lambda n: (25 * n, n, 2 * n)) if shape == "cantilever" else (lambda n: (n, n, n))
 
-    nw = min(range(1, 12), key=lambda n: abs(dofs(n) - target_dofs))
+    def dofs(n: int) -> int:
+        return 3 * int(np.prod([order * c + 1 for c in counts(n)]))
+
+    nw = min(range(1, 200), key=lambda n: abs(dofs(n) - target_dofs))
+    n_length, n_width, n_height = counts(nw)
+    size = (1.0, 0.02, 0.04) if shape == "cantilever" else (1.0, 1.0, 1.0)
     return {
         "model": {"name": "bench"},
         "geometry": {
             "source": str(REPO / "meshes" / "cantilever.py"),
-            "parameters": {"n_length": 25 * nw, "n_width": nw, "n_height": 2 * nw, "hex": True},
+            "parameters": {
+                "length": size[0],
+                "width": size[1],
+                "height": size[2],
+                "n_length": n_length,
+                "n_width": n_width,
+                "n_height": n_height,
+                "hex": True,
+            },
         },
-        "mesh": {"order": 2, "element": "hex"},
+        "mesh": {"order": order, "element": "hex"},
         "materials": {"body": {"E": 2.1e11, "nu": 0.3, "rho": 7850.0}},
         "clamp": {"group": "clamp"},
         "modes": {"count": n_modes},

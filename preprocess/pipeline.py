@@ -162,6 +162,7 @@ def build_model(
         started=t0,
         output_points=(spec.output_points, output_points),
         mesh_attributes=_mesh_attributes(spec, body),
+        release_factorization=discretization is None,
     )
 
 
@@ -189,10 +190,14 @@ def build_discretization(
     started: float | None = None,
     output_points=(),
     mesh_attributes: dict | None = None,
+    release_factorization: bool = False,
 ) -> PipelineReport:
     """The stages after the mesh, over the discretization interface only.
 
-    Parameters as :func:`build_model`; ``mesh_attributes`` become the model's
+    Parameters as :func:`build_model`; ``release_factorization``: free the family's
+    factorization of K once the last solve is done (before the geometric stiffness, whose
+    arrays then stay under the factorization's peak memory) — for a discretization this
+    build made and nothing else reuses; ``mesh_attributes`` become the model's
     ``/mesh`` attributes (:func:`preprocess.mesh.mesh_attributes`); ``metadata`` is
     provenance merged into the
     model's (name, source, materials); ``output_points`` is a sequence of (p_i, 3)
@@ -221,6 +226,9 @@ def build_discretization(
             static[:, solve_sets] = disc.static_solve(
                 unit_loads[:, solve_sets], lambda i, n: timer.item("static solves", i, n)
             )
+    more_solves = any(p is not None and np.size(p) for p in output_points)
+    if release_factorization and not more_solves and hasattr(disc, "release_factorization"):
+        disc.release_factorization()
     vectors, omega = basis.vectors, basis.omega
     correction_sets = set(modes_spec.static_correction)
     if static_correction_tolerance is not None:
@@ -254,9 +262,10 @@ def build_discretization(
             project=lambda d: disc.motion_stiffness(disc.from_node_space(d), vectors),
             constrained_dofs=disc.constrained_node_dofs,
         )
-    errors = truncation.static_truncation_errors(
-        disc, vectors, static[:, solve_sets], reduce=lambda a: reduce_over_ranks(disc, a)
-    )
+    with timer.stage("truncation errors"):
+        errors = truncation.static_truncation_errors(
+            disc, vectors, static[:, solve_sets], reduce=lambda a: reduce_over_ranks(disc, a)
+        )
     truncation_errors = {
         LOAD_SET_NAMES[k]: float(e) for k, e in zip(solve_sets, errors, strict=True)
     }

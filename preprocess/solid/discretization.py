@@ -32,6 +32,19 @@ def _rayleigh_ritz(k_times, m_times, vectors: np.ndarray, reduce) -> tuple[np.nd
     return lam, vectors @ z
 
 
+def _return_freed_memory() -> None:
+    """Hand freed heap memory back to the OS (glibc's ``malloc_trim``; nothing elsewhere),
+    so that later allocations start from the lower resident size instead of adding to it
+    (measured at 41k DOFs: 210 MB of a released factorization returned)."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
+
+
 class SolidFamily:
     """A meshed solid body discretized with Lagrange elements.
 
@@ -184,6 +197,17 @@ class SolidFamily:
         if self._static_solver is None:
             self._static_solver = solver.factorize(self.stiffness)
         return loads.solve_unit_loads(self._static_solver, rhs, progress)
+
+    def release_factorization(self) -> None:
+        """Free the MUMPS factorization of K, the build's largest allocation, once no
+        solve is coming (the build calls it before the geometric stiffness, so that stage's
+        arrays do not add to the factorization's peak); a later solve factorizes again."""
+        if self._static_solver is not None:
+            # reset, not only destroy: SLEPc's spectral transformation holds this KSP too
+            self._static_solver.ksp.reset()
+            self._static_solver.ksp.destroy()
+            self._static_solver = None
+            _return_freed_memory()
 
     # --------------------------------------------------------- per-basis terms
     def motion_stiffness(

@@ -136,9 +136,7 @@ def contract_at_points(
         points = slice(start, min(start + block, n_points))
         grads = mode_gradients[points]
         # products[q, s, i, j] = Σ_m ∂φ_i,m/∂x_a ∂φ_j,m/∂x_b for s = (a, b)
-        products = np.matmul(
-            grads[:, _STRESS_ROWS], grads[:, _STRESS_COLS].transpose(0, 1, 3, 2)
-        )
+        products = np.matmul(grads[:, _STRESS_ROWS], grads[:, _STRESS_COLS].transpose(0, 1, 3, 2))
         result += weighted_stresses[:, points].reshape(n_sets, -1) @ products.reshape(
             -1, n_modes * n_modes
         )
