@@ -9,6 +9,7 @@ so the price of the 12 static solves, the geometric stiffness and the
 invariants is visible as a number measured in one run on one machine.
 
     .venv/bin/python benchmarks/preprocess_stages.py [--dofs 50000] [--modes 10]
+    .venv/bin/python benchmarks/preprocess_stages.py --contraction [--points 86400]
 """
 
 from __future__ import annotations
@@ -66,12 +67,89 @@ def spec_for_dofs(
     }
 
 
+def _contraction_per_set(grads, sigma, weights):
+    """The previous contraction of the geometric stiffness (the baseline): per load set,
+    ``∂φ_j σ`` as batched 3 × 3 products, then one product with the weighted gradients.
+    grads (ν, p, 3, 3) [i, q, m, a], sigma (m, p, 3, 3), weights (p,) → (m, ν, ν)."""
+    n_modes = grads.shape[0]
+    weighted = grads * weights[None, :, None, None]
+    result = np.empty((sigma.shape[0], n_modes, n_modes))
+    for k in range(sigma.shape[0]):
+        contracted = np.matmul(grads, sigma[k][None])
+        result[k] = weighted.reshape(n_modes, -1) @ contracted.reshape(n_modes, -1).T
+    return 0.5 * (result + result.transpose(0, 2, 1))
+
+
+def compare_contractions(n_points: int, n_modes: int, n_sets: int, repeats: int) -> dict:
+    """Seconds of the per-set baseline and of :func:`contract_at_points` (with the
+    layout changes it needs) on the same random gradients and stresses, interleaved,
+    min and median of ``repeats``; and their largest relative difference."""
+    import time
+
+    from preprocess.solid.geometric_stiffness import (
+        _STRESS_COLS,
+        _STRESS_ROWS,
+        _STRESS_WEIGHTS,
+        contract_at_points,
+    )
+
+    rng = np.random.default_rng(0)
+    grads = rng.standard_normal((n_modes, n_points, 3, 3))
+    sigma = rng.standard_normal((n_sets, n_points, 3, 3))
+    sigma = sigma + sigma.transpose(0, 1, 3, 2)
+    weights = rng.random(n_points)
+
+    def products():
+        layout = np.ascontiguousarray(grads.transpose(1, 3, 0, 2))
+        stresses = sigma[:, :, _STRESS_ROWS, _STRESS_COLS] * (
+            weights[None, :, None] * _STRESS_WEIGHTS[None, None, :]
+        )
+        out = contract_at_points(layout, stresses, n_modes)
+        return 0.5 * (out + out.transpose(0, 2, 1))
+
+    times = {"per set (before)": [], "gradient products + one GEMM (now)": []}
+    results = {}
+    for _ in range(repeats):
+        for name, run in zip(
+            times, (lambda: _contraction_per_set(grads, sigma, weights), products), strict=True
+        ):
+            start = time.perf_counter()
+            results[name] = run()
+            times[name].append(time.perf_counter() - start)
+    before, now = results.values()
+    return {
+        "times": {k: {"min": min(v), "median": float(np.median(v))} for k, v in times.items()},
+        "max_relative_difference": float(np.abs(now - before).max() / np.abs(before).max()),
+    }
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dofs", type=int, default=50000)
     parser.add_argument("--modes", type=int, default=10)
     parser.add_argument("--json", type=Path, help="also write the numbers here")
+    parser.add_argument(
+        "--contraction",
+        action="store_true",
+        help="time only the geometric-stiffness contraction, before vs now, on random data "
+        "of --points quadrature points (no build)",
+    )
+    parser.add_argument("--points", type=int, default=86400, help="41k DOFs: 1350 cells × 64")
+    parser.add_argument("--sets", type=int, default=12)
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
+    if args.contraction:
+        numbers = compare_contractions(args.points, args.modes, args.sets, args.repeats)
+        for name, t in numbers["times"].items():
+            print(f"{name:<40s} min {t['min']:.3f} s, median {t['median']:.3f} s")
+        before, now = (t["min"] for t in numbers["times"].values())
+        print(
+            f"speed-up (min/min) {before / now:.2f}; results agree to "
+            f"{numbers['max_relative_difference']:.1e} relative"
+        )
+        if args.json:
+            args.json.write_text(json.dumps(numbers, indent=1))
+        return 0
 
     from preprocess.pipeline import build_model
     from preprocess.spec import spec_from_dict
