@@ -10,6 +10,7 @@ invariants is visible as a number measured in one run on one machine.
 
     .venv/bin/python benchmarks/preprocess_stages.py [--dofs 50000] [--modes 10]
     .venv/bin/python benchmarks/preprocess_stages.py --contraction [--points 86400]
+    .venv/bin/python benchmarks/preprocess_stages.py --solves [--dofs 41000]
 """
 
 from __future__ import annotations
@@ -123,6 +124,44 @@ def compare_contractions(n_points: int, n_modes: int, n_sets: int, repeats: int)
     }
 
 
+def compare_static_solves(target_dofs: int, repeats: int) -> dict:
+    """The 12 unit-load solves on one MUMPS Cholesky factorization of the cantilever's K:
+    12 single solves vs one block of 12 (dense right-hand side), interleaved, min and
+    median of ``repeats`` [s]; and how much one step of iterative refinement moves the
+    block's solution (largest relative change over the columns)."""
+    import time
+
+    from preprocess import family
+    from preprocess.solid import solver
+    from preprocess.spec import spec_from_dict
+
+    disc = family.discretize(spec_from_dict(spec_for_dofs(target_dofs, 10), REPO))
+    loads = disc.unit_loads()[:, :12]
+    factorization = solver.factorize(disc.stiffness)
+    factor = factorization.ksp.getPC().getFactorMatrix()
+    b = solver.dense_from_columns(disc.stiffness, loads)
+    x = b.duplicate()
+    rhs, out = disc.stiffness.createVecRight(), disc.stiffness.createVecRight()
+    times = {"12 single solves": [], "one block of 12": []}
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for k in range(12):
+            rhs.setArray(loads[:, k])
+            factor.solve(rhs, out)
+        times["12 single solves"].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        factor.matSolve(b, x)
+        times["one block of 12"].append(time.perf_counter() - start)
+    unrefined = solver.columns_from_dense(x)
+    refined = factorization.solve_columns(loads)
+    change = np.abs(refined - unrefined).max(axis=0) / np.abs(refined).max(axis=0)
+    return {
+        "dofs": int(disc.n_dofs),
+        "times": {k: {"min": min(v), "median": float(np.median(v))} for k, v in times.items()},
+        "refinement_change_max": float(change.max()),
+    }
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dofs", type=int, default=50000)
@@ -134,10 +173,27 @@ def main(argv=None) -> int:
         help="time only the geometric-stiffness contraction, before vs now, on random data "
         "of --points quadrature points (no build)",
     )
+    parser.add_argument(
+        "--solves",
+        action="store_true",
+        help="time only the 12 static solves at --dofs: single vs one block (no build)",
+    )
     parser.add_argument("--points", type=int, default=86400, help="41k DOFs: 1350 cells × 64")
     parser.add_argument("--sets", type=int, default=12)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
+    if args.solves:
+        numbers = compare_static_solves(args.dofs, args.repeats)
+        print(f"{numbers['dofs']} DOFs")
+        for name, t in numbers["times"].items():
+            print(f"{name:<20s} min {t['min']:.3f} s, median {t['median']:.3f} s")
+        print(
+            "one refinement step changes the block solution by up to "
+            f"{numbers['refinement_change_max']:.1e} relative"
+        )
+        if args.json:
+            args.json.write_text(json.dumps(numbers, indent=1))
+        return 0
     if args.contraction:
         numbers = compare_contractions(args.points, args.modes, args.sets, args.repeats)
         for name, t in numbers["times"].items():
