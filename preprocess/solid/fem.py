@@ -263,6 +263,44 @@ def displacement_function(disc: SolidDiscretization, values: np.ndarray):
     return u
 
 
+#: C flags for the quadrature evaluator's kernels: -O3 for this CPU, and the float
+#: rules that let the compiler vectorize the sums (no errno, no traps, reassociation,
+#: no signed zeros) but keep IEEE NaN/inf and denormals (no -ffast-math, whose
+#: finite-math assumption and FTZ are not wanted).  Measured at 41k DOFs (P2 hex, 64
+#: points a cell): one gradient over all cells 0.046 s with DOLFINx's default -O2,
+#: 0.011 s with these (docs/performance.md).
+_NATIVE_FLAGS = [
+    "-O3",
+    "-march=native",
+    "-fno-math-errno",
+    "-fno-trapping-math",
+    "-fassociative-math",
+    "-fno-signed-zeros",
+    "-g0",
+]
+
+
+def _native_jit_parameters() -> dict:
+    """DOLFINx JIT parameters compiling for this CPU, in a cache folder of this CPU's own
+    (``<DOLFINx cache>/native-<hash of the CPU's model and flags>``), so a home folder
+    shared by machines of other CPUs never loads a kernel built for another one."""
+    import hashlib
+    import platform
+    from pathlib import Path
+
+    import dolfinx.jit
+
+    identity = platform.machine()
+    try:
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+        identity += "".join(sorted({ln for ln in lines if ln.startswith(("model name", "flags"))}))
+    except OSError:
+        pass
+    cache = Path(dolfinx.jit.get_parameters()["cache_dir"])
+    tag = hashlib.sha1(identity.encode()).hexdigest()[:12]
+    return {"cache_dir": cache / f"native-{tag}", "cffi_extra_compile_args": list(_NATIVE_FLAGS)}
+
+
 class QuadratureEvaluator:
     """Values of displacement gradients, stresses and ``|det J| w`` at quadrature points.
 
@@ -288,9 +326,14 @@ class QuadratureEvaluator:
         self.n_cells = int(mesh.topology.index_map(mesh.topology.dim).size_local)
         self._u = dolfinx.fem.Function(disc.space)
         self._n = disc.space.dofmap.index_map.size_local * 3
-        self._grad = dolfinx.fem.Expression(ufl.grad(self._u), points)
-        self._stress = dolfinx.fem.Expression(forms.stress(self._u, disc.lmbda, disc.mu), points)
-        self._det = dolfinx.fem.Expression(abs(ufl.JacobianDeterminant(mesh)), points)
+        jit = _native_jit_parameters()
+        self._grad = dolfinx.fem.Expression(ufl.grad(self._u), points, jit_params=jit)
+        self._stress = dolfinx.fem.Expression(
+            forms.stress(self._u, disc.lmbda, disc.mu), points, jit_params=jit
+        )
+        self._det = dolfinx.fem.Expression(
+            abs(ufl.JacobianDeterminant(mesh)), points, jit_params=jit
+        )
 
     def _set(self, values: np.ndarray) -> None:
         self._u.x.array[: self._n] = values[: self._n]
