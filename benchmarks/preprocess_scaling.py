@@ -158,18 +158,24 @@ def _estimate(dofs: int, order: int, shape: str) -> dict:
         return json.loads(out.read_text())
 
 
-def _estimate_table(rows: list[dict]) -> list[str]:
+def _estimate_table(rows: list[dict], machine_bytes: float = 24e9) -> list[str]:
+    """The estimates as a table: the factorization (INFOG(16)), the Krylov basis, K and M
+    (``nnz(K)`` values and column indices, M with K's pattern) and their sum, the need of
+    a build on one rank, against ``machine_bytes``."""
     lines = [
         f"{'shape':>10s} {'order':>5s} {'DOFs':>9s} {'nnz(K)':>11s} {'factor GB':>9s} "
-        f"{'basis GB':>8s} {'fits 24 GB':>10s} {'analysis s':>10s} {'peak GB':>8s}"
+        f"{'basis GB':>8s} {'K+M GB':>7s} {'need GB':>7s} {'fits 24 GB':>10s} "
+        f"{'analysis s':>10s} {'peak GB':>8s}"
     ]
     for r in rows:
-        need = r["factor_per_rank_bytes"] + r["krylov_basis_bytes"]
+        matrices = 2 * r["nonzeros_K"] * (8 + 4)
+        need = r["factor_per_rank_bytes"] + r["krylov_basis_bytes"] + matrices
         lines.append(
             f"{r['shape']:>10s} {'P' + str(r['order']):>5s} {r['dofs']:9d} {r['nonzeros_K']:11d} "
             f"{r['factor_per_rank_bytes'] / 1e9:9.2f} {r['krylov_basis_bytes'] / 1e9:8.2f} "
-            f"{'yes' if need < 24e9 else 'no':>10s} {r['seconds']['MUMPS analysis']:10.1f} "
-            f"{r['peak_bytes'] / 1e9:8.2f}"
+            f"{matrices / 1e9:7.2f} {need / 1e9:7.2f} "
+            f"{'yes' if need < machine_bytes else 'no':>10s} "
+            f"{r['seconds']['MUMPS analysis']:10.1f} {r['peak_bytes'] / 1e9:8.2f}"
         )
     return lines
 
@@ -353,6 +359,10 @@ def main(argv=None) -> int:
         return _estimate_worker(args.dofs, args.order, args.shape, args.out)
     if args.worker:
         return _worker(args.worker, args.dofs, args.out)
+    if args.estimate_memory and args.replot:
+        for line in _estimate_table([r for p in args.replot for r in json.loads(p.read_text())]):
+            print(line)
+        return 0
     if args.estimate_memory:
         rows = [
             _estimate(dofs, order, shape)
