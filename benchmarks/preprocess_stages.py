@@ -222,6 +222,8 @@ def main(argv=None) -> int:
     print(f"{'stage':<28s} {'seconds':>8s}")
     for name, seconds in report.timings.items():
         print(f"{name:<28s} {seconds:8.2f}")
+    for name, seconds in report.modes_details.items():
+        print(f"  (modes: {name:<18s} {seconds:8.2f})")
     print(f"{'total':<28s} {total:8.2f}")
     print(f"ratio whole / modal-only = {total / modal:.2f}")
     if args.json:
