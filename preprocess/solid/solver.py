@@ -116,12 +116,14 @@ class StaticSolver:
         check every column's error.
 
         The columns go to MUMPS together as one dense right-hand side (MatMatSolve): one
-        pass over the factor serves all m columns, where m single solves read it m times
-        (the triangular solves are bound by reading the factor).  Then one step of
-        iterative refinement, ``X ← X + K⁻¹ (B − K X)``, also as one block.  The check is on
-        each column's normwise backward error ``‖r‖∞ / (‖K‖∞ ‖x‖∞ + ‖b‖∞)``, which is
-        ~1e-16 for a backward-stable factorization whatever the conditioning (slender bodies
-        have cond(K) ~ 1e10); a singular K gives O(1) or NaN.
+        pass over the factor serves all m columns with matrix-matrix BLAS, where m single
+        solves read it m times with matrix-vector BLAS (measured at 41k DOFs, 12 columns:
+        1.6× faster on Debian's reference BLAS, 9× with OpenBLAS; docs/performance.md).
+        Then one step of iterative refinement, ``X ← X + K⁻¹ (B − K X)``, also as one
+        block.  The check is on each column's normwise backward error
+        ``‖r‖∞ / (‖K‖∞ ‖x‖∞ + ‖b‖∞)``, which is ~1e-16 for a backward-stable factorization
+        whatever the conditioning (slender bodies have cond(K) ~ 1e10); a singular K gives
+        O(1) or NaN.
 
         Raises
         ------
