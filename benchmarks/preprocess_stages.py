@@ -9,6 +9,8 @@ so the price of the 12 static solves, the geometric stiffness and the
 invariants is visible as a number measured in one run on one machine.
 
     .venv/bin/python benchmarks/preprocess_stages.py [--dofs 50000] [--modes 10]
+    .venv/bin/python benchmarks/preprocess_stages.py --contraction [--points 86400]
+    .venv/bin/python benchmarks/preprocess_stages.py --solves [--dofs 41000]
 """
 
 from __future__ import annotations
@@ -19,30 +21,144 @@ import platform
 import sys
 from pathlib import Path
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 MODAL_STAGES = ("mesh", "assemble K, M", "modes")
 
 
-def spec_for_dofs(target_dofs: int, n_modes: int) -> dict:
-    """A 1 m × 0.02 × 0.04 cantilever meshed with n × m × 2m Q2 hexahedra."""
+def spec_for_dofs(
+    target_dofs: int, n_modes: int, *, order: int = 2, shape: str = "cantilever"
+) -> dict:
+    """The solid nearest ``target_dofs`` DOFs, hexahedra of ``order`` (1 or 2).
 
-    # P2 hex nodes: (2 nl + 1)(2 nw + 1)(2 nh + 1), nh = 2 nw, nl = 25 nw
-    def dofs(nw: int) -> int:
-        return 3 * (50 * nw + 1) * (2 * nw + 1) * (4 * nw + 1)
+    ``shape``: ``"cantilever"`` (1 m × 0.02 × 0.04, n × m × 2m cells, n = 25 m: slender)
+    or ``"cube"`` (1 m cube, n × n × n cells: compact, the fill a chunky CAD part has).
+    """
+    if shape not in ("cantilever", "cube"):
+        raise ValueError(f"shape must be 'cantilever' or 'cube', not {shape!r}")
+    counts = (lambda n: (25 * n, n, 2 * n)) if shape == "cantilever" else (lambda n: (n, n, n))
 
-    nw = min(range(1, 12), key=lambda n: abs(dofs(n) - target_dofs))
+    def dofs(n: int) -> int:
+        return 3 * int(np.prod([order * c + 1 for c in counts(n)]))
+
+    nw = min(range(1, 200), key=lambda n: abs(dofs(n) - target_dofs))
+    n_length, n_width, n_height = counts(nw)
+    size = (1.0, 0.02, 0.04) if shape == "cantilever" else (1.0, 1.0, 1.0)
     return {
         "model": {"name": "bench"},
         "geometry": {
             "source": str(REPO / "meshes" / "cantilever.py"),
-            "parameters": {"n_length": 25 * nw, "n_width": nw, "n_height": 2 * nw, "hex": True},
+            "parameters": {
+                "length": size[0],
+                "width": size[1],
+                "height": size[2],
+                "n_length": n_length,
+                "n_width": n_width,
+                "n_height": n_height,
+                "hex": True,
+            },
         },
-        "mesh": {"order": 2, "element": "hex"},
+        "mesh": {"order": order, "element": "hex"},
         "materials": {"body": {"E": 2.1e11, "nu": 0.3, "rho": 7850.0}},
         "clamp": {"group": "clamp"},
         "modes": {"count": n_modes},
+    }
+
+
+def _contraction_per_set(grads, sigma, weights):
+    """The previous contraction of the geometric stiffness (the baseline): per load set,
+    ``∂φ_j σ`` as batched 3 × 3 products, then one product with the weighted gradients.
+    grads (ν, p, 3, 3) [i, q, m, a], sigma (m, p, 3, 3), weights (p,) → (m, ν, ν)."""
+    n_modes = grads.shape[0]
+    weighted = grads * weights[None, :, None, None]
+    result = np.empty((sigma.shape[0], n_modes, n_modes))
+    for k in range(sigma.shape[0]):
+        contracted = np.matmul(grads, sigma[k][None])
+        result[k] = weighted.reshape(n_modes, -1) @ contracted.reshape(n_modes, -1).T
+    return 0.5 * (result + result.transpose(0, 2, 1))
+
+
+def compare_contractions(n_points: int, n_modes: int, n_sets: int, repeats: int) -> dict:
+    """Seconds of the per-set baseline and of :func:`contract_at_points` (with the
+    layout changes it needs) on the same random gradients and stresses, interleaved,
+    min and median of ``repeats``; and their largest relative difference."""
+    import time
+
+    from preprocess.solid.geometric_stiffness import (
+        _STRESS_COLS,
+        _STRESS_ROWS,
+        _STRESS_WEIGHTS,
+        contract_at_points,
+    )
+
+    rng = np.random.default_rng(0)
+    grads = rng.standard_normal((n_modes, n_points, 3, 3))
+    sigma = rng.standard_normal((n_sets, n_points, 3, 3))
+    sigma = sigma + sigma.transpose(0, 1, 3, 2)
+    weights = rng.random(n_points)
+
+    def products():
+        layout = np.ascontiguousarray(grads.transpose(1, 3, 0, 2))
+        stresses = sigma[:, :, _STRESS_ROWS, _STRESS_COLS] * (
+            weights[None, :, None] * _STRESS_WEIGHTS[None, None, :]
+        )
+        out = contract_at_points(layout, stresses, n_modes)
+        return 0.5 * (out + out.transpose(0, 2, 1))
+
+    times = {"per set (before)": [], "gradient products + one GEMM (now)": []}
+    results = {}
+    for _ in range(repeats):
+        for name, run in zip(
+            times, (lambda: _contraction_per_set(grads, sigma, weights), products), strict=True
+        ):
+            start = time.perf_counter()
+            results[name] = run()
+            times[name].append(time.perf_counter() - start)
+    before, now = results.values()
+    return {
+        "times": {k: {"min": min(v), "median": float(np.median(v))} for k, v in times.items()},
+        "max_relative_difference": float(np.abs(now - before).max() / np.abs(before).max()),
+    }
+
+
+def compare_static_solves(target_dofs: int, repeats: int) -> dict:
+    """The 12 unit-load solves on one MUMPS Cholesky factorization of the cantilever's K:
+    12 single solves vs one block of 12 (dense right-hand side), interleaved, min and
+    median of ``repeats`` [s]; and how much one step of iterative refinement moves the
+    block's solution (largest relative change over the columns)."""
+    import time
+
+    from preprocess import family
+    from preprocess.solid import solver
+    from preprocess.spec import spec_from_dict
+
+    disc = family.discretize(spec_from_dict(spec_for_dofs(target_dofs, 10), REPO))
+    loads = disc.unit_loads()[:, :12]
+    factorization = solver.factorize(disc.stiffness)
+    factor = factorization.ksp.getPC().getFactorMatrix()
+    b = solver.dense_from_columns(disc.stiffness, loads)
+    x = b.duplicate()
+    rhs, out = disc.stiffness.createVecRight(), disc.stiffness.createVecRight()
+    times = {"12 single solves": [], "one block of 12": []}
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for k in range(12):
+            rhs.setArray(loads[:, k])
+            factor.solve(rhs, out)
+        times["12 single solves"].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        factor.matSolve(b, x)
+        times["one block of 12"].append(time.perf_counter() - start)
+    unrefined = solver.columns_from_dense(x)
+    refined = factorization.solve_columns(loads)
+    change = np.abs(refined - unrefined).max(axis=0) / np.abs(refined).max(axis=0)
+    return {
+        "dofs": int(disc.n_dofs),
+        "times": {k: {"min": min(v), "median": float(np.median(v))} for k, v in times.items()},
+        "refinement_change_max": float(change.max()),
     }
 
 
@@ -51,7 +167,45 @@ def main(argv=None) -> int:
     parser.add_argument("--dofs", type=int, default=50000)
     parser.add_argument("--modes", type=int, default=10)
     parser.add_argument("--json", type=Path, help="also write the numbers here")
+    parser.add_argument(
+        "--contraction",
+        action="store_true",
+        help="time only the geometric-stiffness contraction, before vs now, on random data "
+        "of --points quadrature points (no build)",
+    )
+    parser.add_argument(
+        "--solves",
+        action="store_true",
+        help="time only the 12 static solves at --dofs: single vs one block (no build)",
+    )
+    parser.add_argument("--points", type=int, default=86400, help="41k DOFs: 1350 cells × 64")
+    parser.add_argument("--sets", type=int, default=12)
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
+    if args.solves:
+        numbers = compare_static_solves(args.dofs, args.repeats)
+        print(f"{numbers['dofs']} DOFs")
+        for name, t in numbers["times"].items():
+            print(f"{name:<20s} min {t['min']:.3f} s, median {t['median']:.3f} s")
+        print(
+            "one refinement step changes the block solution by up to "
+            f"{numbers['refinement_change_max']:.1e} relative"
+        )
+        if args.json:
+            args.json.write_text(json.dumps(numbers, indent=1))
+        return 0
+    if args.contraction:
+        numbers = compare_contractions(args.points, args.modes, args.sets, args.repeats)
+        for name, t in numbers["times"].items():
+            print(f"{name:<40s} min {t['min']:.3f} s, median {t['median']:.3f} s")
+        before, now = (t["min"] for t in numbers["times"].values())
+        print(
+            f"speed-up (min/min) {before / now:.2f}; results agree to "
+            f"{numbers['max_relative_difference']:.1e} relative"
+        )
+        if args.json:
+            args.json.write_text(json.dumps(numbers, indent=1))
+        return 0
 
     from preprocess.pipeline import build_model
     from preprocess.spec import spec_from_dict
@@ -68,6 +222,8 @@ def main(argv=None) -> int:
     print(f"{'stage':<28s} {'seconds':>8s}")
     for name, seconds in report.timings.items():
         print(f"{name:<28s} {seconds:8.2f}")
+    for name, seconds in report.modes_details.items():
+        print(f"  (modes: {name:<18s} {seconds:8.2f})")
     print(f"{'total':<28s} {total:8.2f}")
     print(f"ratio whole / modal-only = {total / modal:.2f}")
     if args.json:

@@ -32,6 +32,19 @@ def _rayleigh_ritz(k_times, m_times, vectors: np.ndarray, reduce) -> tuple[np.nd
     return lam, vectors @ z
 
 
+def _return_freed_memory() -> None:
+    """Hand freed heap memory back to the OS (glibc's ``malloc_trim``; nothing elsewhere),
+    so that later allocations start from the lower resident size instead of adding to it
+    (measured at 41k DOFs: 210 MB of a released factorization returned)."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
+
+
 class SolidFamily:
     """A meshed solid body discretized with Lagrange elements.
 
@@ -71,6 +84,7 @@ class SolidFamily:
         #: Wall times of the last eigen-solve's sub-stages [s] (factorization, iterations).
         self.solver_timings: dict[str, float] = {}
         self._unit_loads: np.ndarray | None = None
+        self._scalar_mass = None  # PETSc.Mat, made by _scalar_mass_times on first use
         n_nodes = self.fe.n_nodes  # owned by this rank
         self.node_coordinates = self.fe.node_coordinates
         self.n_dofs = 3 * self._sum_int(n_nodes)  # over all ranks
@@ -138,9 +152,8 @@ class SolidFamily:
         """(n_dofs, 21): the 12 force sets ``−M X⁽ᵏ⁾`` (clamp rows zero), couple sets zero."""
         if self._unit_loads is None:
             out = np.zeros((3 * self.fe.n_nodes, N_LOAD_SETS))  # owned rows
-            fields = loads.unit_kinematic_fields(self.fe.node_coordinates)
-            out[:, : loads.N_FORCE_SETS] = loads.unit_load_vectors(
-                fem.assemble(self._m_form), fields, self.fe.clamped_nodes
+            out[:, : loads.N_FORCE_SETS] = loads.unit_load_vectors_from_scalar_mass(
+                self._scalar_mass_times, self.fe.node_coordinates, self.fe.clamped_nodes
             )
             self._unit_loads = out
         return self._unit_loads
@@ -185,6 +198,17 @@ class SolidFamily:
             self._static_solver = solver.factorize(self.stiffness)
         return loads.solve_unit_loads(self._static_solver, rhs, progress)
 
+    def release_factorization(self) -> None:
+        """Free the MUMPS factorization of K, the build's largest allocation, once no
+        solve is coming (the build calls it before the geometric stiffness, so that stage's
+        arrays do not add to the factorization's peak); a later solve factorizes again."""
+        if self._static_solver is not None:
+            # reset, not only destroy: SLEPc's spectral transformation holds this KSP too
+            self._static_solver.ksp.reset()
+            self._static_solver.ksp.destroy()
+            self._static_solver = None
+            _return_freed_memory()
+
     # --------------------------------------------------------- per-basis terms
     def motion_stiffness(
         self, static: np.ndarray, modes: np.ndarray, progress: Callable | None = None
@@ -200,16 +224,23 @@ class SolidFamily:
             projected = self._project(self.fe, static, modes, progress)
         return self.allreduce(projected)
 
+    def _scalar_mass_times(self, columns: np.ndarray) -> np.ndarray:
+        """``M_s @ columns`` with the unconstrained scalar consistent mass (assembled on
+        first use and kept: an ninth of the vector mass's entries; it serves the unit loads
+        and the invariants)."""
+        if self._scalar_mass is None:
+            us = ufl.TrialFunction(self.fe.scalar_space)
+            vs = ufl.TestFunction(self.fe.scalar_space)
+            self._scalar_mass = fem.assemble(
+                fem.compile_form(forms.mass_form(us, vs, self.fe.density, self.fe.dx))
+            )
+        return solver.matrix_times_columns(self._scalar_mass, columns)
+
     def invariants(self, modes: np.ndarray):
         """m, c, J, C, Γ, D, E, g from the scalar consistent mass (exact quadratic forms)."""
-        us = ufl.TrialFunction(self.fe.scalar_space)
-        vs = ufl.TestFunction(self.fe.scalar_space)
-        scalar_mass = fem.assemble(
-            fem.compile_form(forms.mass_form(us, vs, self.fe.density, self.fe.dx))
-        )
         shapes, _ = self.mode_shapes(modes)
         return invariants.body_invariants(
-            lambda columns: solver.matrix_times_columns(scalar_mass, columns),
+            self._scalar_mass_times,
             self.fe.node_coordinates,
             shapes,
             reduce=self.allreduce,
