@@ -13,12 +13,20 @@ VENV="${FLEXBODY_VENV:-$ROOT/.venv}"
 PY=/usr/bin/python3
 APT_PACKAGES=(python3-dolfinx-real python3-petsc4py-real python3-slepc4py-real
   python3-gmsh python3-h5py python3-meshio python3-scipy python3-matplotlib
-  python3-venv python3-pip)
+  python3-venv python3-pip libopenblas0-serial)
+OPENBLAS_PACKAGE=libopenblas0-serial
 
 have_modules() {
   [ -x "$PY" ] && "$PY" - <<'PY' >/dev/null 2>&1
 import dolfinx, petsc4py, slepc4py, gmsh, h5py, meshio, scipy, matplotlib, venv
 PY
+}
+
+# OpenBLAS (single-threaded) replaces Debian's reference BLAS/LAPACK through the
+# alternatives system for numpy, PETSc and MUMPS alike: the factorization is 4.5-5x
+# and the whole preprocess 1.5-1.7x faster (docs/performance.md, "BLAS").
+have_openblas() {
+  dpkg-query -W -f='${Status}' "$OPENBLAS_PACKAGE" 2>/dev/null | grep -q "install ok installed"
 }
 
 if ! have_modules; then
@@ -32,6 +40,18 @@ if ! have_modules; then
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${APT_PACKAGES[@]}"
   have_modules || { echo "flexbody setup: Debian packages installed but dolfinx still does not import" >&2; exit 1; }
+fi
+
+if ! have_openblas; then
+  if [ "$(id -u)" -eq 0 ]; then
+    echo "flexbody setup: installing $OPENBLAS_PACKAGE (fast BLAS/LAPACK for numpy, PETSc, MUMPS)"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get install -y -qq --no-install-recommends "$OPENBLAS_PACKAGE" \
+      || { apt-get update -qq && apt-get install -y -qq --no-install-recommends "$OPENBLAS_PACKAGE"; }
+  else
+    echo "flexbody setup: note: $OPENBLAS_PACKAGE is not installed; the reference BLAS works but" \
+      "the preprocess is 1.5-1.7x slower (as root: apt-get install $OPENBLAS_PACKAGE)" >&2
+  fi
 fi
 
 if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c "import dolfinx" >/dev/null 2>&1; then
