@@ -276,8 +276,10 @@ def confirming_refinement(runs: list[dict], setting: dict, mesh_order: list[str]
     next larger ν.  None where the benchmark has no such run.
     """
 
+    keys = ("kind", "mesh", "n_vibration_modes", "static_correction", "steps_per_period")
+    runs = [r for r in runs if all(k in r for k in keys)]  # modal runs (not full-order)
+
     def same(r, **changes):
-        keys = ("kind", "mesh", "n_vibration_modes", "static_correction", "steps_per_period")
         want = {k: setting[k] for k in keys} | changes
         return all(r[k] == want[k] for k in keys)
 
@@ -960,7 +962,13 @@ def write_markdown(
         "e(N) of the frequency error relative to the *converged* solution, and the coarsest",
         "mesh with 2 × 2e ≤ tolerance is built (response ∝ 1/ω², safety factor 2: the",
         "estimate assumes the smooth rate h^{2p}, and the convergence tables below show",
-        "slower rates at these bodies' clamped and re-entrant edges).",
+        "slower rates at these bodies' clamped and re-entrant edges). For the CAD plate the",
+        "spec's own mesh is one probe, solved with the eigenpairs the build asks for, so the",
+        "build on it reuses its discretization, factorization and eigen-solve; its partner is",
+        "the mesh at twice the size, or — where gmsh is feature-limited at the spec's size (at",
+        "0.05 the plate has 396 cells, as at 0.1) — a finer mesh of about twice the cells,",
+        "which is then the likely choice and solved the same way",
+        "(`preprocess.auto.mesh_study._own_first_pair`).",
         "",
         "**Cost criterion (issue 14 item 5).** Auto is judged against what a user must run",
         "*without* it to know that the answer is within the tolerance: the cheapest manual",
