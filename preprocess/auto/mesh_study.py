@@ -80,6 +80,11 @@ _MAX_SATURATED_STEP = 1.6  # largest refinement step where gmsh saturates (_refi
 #: Cells above this many times the volume estimate: gmsh is feature-limited at that size
 #: (:func:`_feature_limited`; the plate: 30× at size 0.05, 3.3× at 0.02, 2× at 0.012).
 _FEATURE_LIMITED_RATIO = 8.0
+#: Cells the finer partner of a feature-limited spec mesh aims at, × the spec's: above
+#: the ≥ 1.25× a partner needs, and near the N* the plate's estimate then asks for
+#: (585–614 cells from 396, docs/mesh-adequacy.md) so that the partner is the choice
+#: without the overshoot of aiming at 2× (829 cells).
+_PARTNER_CELL_RATIO = 1.5
 #: The surface algorithm tried where gmsh's default fails on a mesh of the study
 #: (MeshAdapt: slower, but meshes the surfaces on which Frontal-Delaunay leaves
 #: degenerate triangles — the solid antenna at 1.25× finer sizes, docs/mesh-adequacy.md).
@@ -568,15 +573,48 @@ def _feature_limited(family, level: MeshLevel) -> bool:
     return level.n_cells > _FEATURE_LIMITED_RATIO * max(estimate, 1)
 
 
+def _feature_limited_step(family, own: MeshLevel, target: float) -> float | None:
+    """Scale from a feature-limited spec mesh ``own`` toward ``target`` cells in one remesh.
+
+    Where gmsh is feature-limited the CAD's short curves, not the size, set most cells,
+    and a finer size adds cells only where the volume, not a feature, sets the size.  The
+    count is modelled as those fixed cells plus the volume estimate of the finer size,
+    N(s) ≈ N_own + Ñ(h/s) with Ñ(h) = 6 V / h³ (:func:`preprocess.mesh.estimate_cells`),
+    so the scale is s = ((target − N_own) / Ñ(h))^(1/3).  The plate from size 0.05
+    (N_own = 396, Ñ = 13): 1.5× the cells at s = 2.47 (size 0.0202, 679 cells: the model
+    is low there, which errs toward the ≥ 1.25× a partner needs) — one remesh where the
+    bounded steps of :func:`_refinement_step` took two and reached 829 cells.  Always
+    below F^(1/3) (F = N_own / Ñ), where the volume alone asks for N_own.  None where the
+    mesh is not feature-limited or the volume is unknown.
+    """
+    from .. import mesh as meshing
+
+    if not _feature_limited(family, own):
+        return None
+    volume = sum(getattr(family.geometry, "volumes", {}).values())
+    per_scale_cubed = meshing.estimate_cells(volume, own.size, family.spec.mesh.element)
+    return max(1.25, ((target - own.n_cells) / max(per_scale_cubed, 1)) ** (1.0 / 3.0))
+
+
 def _finer_partner(family, levels: list[MeshLevel], own: MeshLevel, cutoff) -> MeshLevel | None:
-    """A mesh with ≥ 1.25× the spec's cells (aiming at 2×), solved with vectors; None
-    where gmsh cannot make one within :data:`_MAX_REFINE_STEPS` steps (or [mesh]
-    max_cells forbids it: the partner is the study's choice, not the user's)."""
+    """A mesh with ≥ 1.25× the spec's cells, solved with vectors; None where gmsh cannot
+    make one within :data:`_MAX_REFINE_STEPS` steps (or [mesh] max_cells forbids it: the
+    partner is the study's choice, not the user's).
+
+    From a feature-limited spec mesh the first remesh aims at
+    :data:`_PARTNER_CELL_RATIO` × its cells (:func:`_feature_limited_step`); otherwise,
+    and after a first remesh short of 1.25×, the bounded steps of
+    :func:`_refinement_step` aim at 2×.
+    """
     level, scale = own, 1.0
+    first = _feature_limited_step(family, own, _PARTNER_CELL_RATIO * own.n_cells)
     for _ in range(_MAX_REFINE_STEPS):
-        scale *= _refinement_step(
-            levels, level, 2.0 * own.n_cells, family.dimension, saturated=True
-        )
+        if first is not None:
+            scale, first = first, None
+        else:
+            scale *= _refinement_step(
+                levels, level, 2.0 * own.n_cells, family.dimension, saturated=True
+            )
         try:
             level = family.level(family.mesh_spec(scale), scale)
         except InputError:  # gmsh failed, or the mesh would pass [mesh] max_cells
