@@ -803,3 +803,25 @@ def test_feature_limited_compares_cells_with_the_volume_estimate():
     assert not _feature_limited(family, MeshLevel(0.02, 679, None, 1.0))  # 202 expected
     no_volume = SimpleNamespace(geometry=None, spec=family.spec)
     assert not _feature_limited(no_volume, MeshLevel(0.05, 396, None, 1.0))
+
+
+def test_feature_limited_step_reaches_the_partner_in_one_remesh():
+    """The plate at size 0.05: 396 cells where 6 V / h³ = 13 (V = 2.723e-4 m³). Fixed cells
+    plus the volume estimate, N(s) ≈ 396 + 13 s³, reach 1.5 × 396 = 594 at
+    s = (198 / 13)^(1/3) = 2.48 (size 0.0202; gmsh makes 676–679 cells there) — one
+    remesh, below F^(1/3) = (396 / 13)^(1/3) = 3.12 where the volume alone asks for
+    396; not feature-limited (679 cells at 0.02): no such step."""
+    from types import SimpleNamespace
+
+    from preprocess.auto.mesh_study import MeshLevel, _feature_limited_step
+
+    family = SimpleNamespace(
+        geometry=SimpleNamespace(volumes={1: 2.723e-4}),
+        spec=SimpleNamespace(mesh=SimpleNamespace(element="tet")),
+    )
+    step = _feature_limited_step(family, MeshLevel(0.05, 396, None, 1.0), 594.0)
+    assert step == pytest.approx((198 / 13) ** (1 / 3), rel=1e-12)
+    assert 2.4 < step < (396 / 13) ** (1 / 3)
+    assert _feature_limited_step(family, MeshLevel(0.02, 679, None, 1.0), 1000.0) is None
+    # a target barely above the spec's cells still steps by at least ×1.25
+    assert _feature_limited_step(family, MeshLevel(0.05, 396, None, 1.0), 397.0) == 1.25
