@@ -514,8 +514,10 @@ def _own_first_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, 
     mesh: the CAD's features, not the size, set it — or the cell count is far above the
     volume estimate, :func:`_feature_limited`, which saves that remesh), a coarser
     partner would lie in another regime and the spec's mesh is likely too coarse: the
-    partner is then a finer mesh (≈ 2× the cells, :func:`_refinement_step`), solved with
-    vectors as the likeliest choice, and the spec's mesh for values only.  Without a finer
+    partner is then a finer mesh (:func:`_finer_partner`: from a feature-limited mesh one
+    remesh aimed at 1.5× the cells, :func:`_feature_limited_step`; else ≈ 2×,
+    :func:`_refinement_step`), solved with vectors as the likeliest choice, and the spec's
+    mesh for values only.  Without a finer
     mesh, sizes 4h … 16h are tried for a coarser partner; (None, None) where neither
     direction gives a mesh with another cell count.
     """
