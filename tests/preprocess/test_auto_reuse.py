@@ -141,8 +141,8 @@ def _plate_spec(size: float):
 def test_auto_on_the_cad_plate_builds_on_a_probe_and_equals_a_fresh_build(monkeypatch, size):
     """The STEP plate at size 0.02 (the spec's mesh is adequate and was the finer probe)
     and at 0.05 (gmsh saturates there, so the finer probe partner is the mesh chosen):
-    auto makes exactly two discretizations (the two probes) and one eigen-solve with
-    vectors — the build takes the chosen probe's — and its model equals a fresh build of
+    auto makes exactly two gmsh meshes and two discretizations (the two probes) and one
+    eigen-solve with vectors — the build takes the chosen probe's — and its model equals a fresh build of
     the spec it reports (own mesh, assembly, factorization and eigen-solve)."""
     pytest.importorskip("dolfinx")
     import preprocess.family
@@ -151,8 +151,14 @@ def test_auto_on_the_cad_plate_builds_on_a_probe_and_equals_a_fresh_build(monkey
     from preprocess.solid.discretization import SolidFamily
     from preprocess.spec import ModesSpec
 
-    made, solved = [], []
+    import preprocess.mesh
+
+    made, solved, meshed = [], [], []
     discretize, eigenpairs = preprocess.family.discretize, SolidFamily.eigenpairs
+    generate = preprocess.mesh.generate_mesh
+    monkeypatch.setattr(
+        preprocess.mesh, "generate_mesh", lambda *a, **k: meshed.append(1) or generate(*a, **k)
+    )
     monkeypatch.setattr(
         preprocess.family, "discretize", lambda *a, **k: made.append(1) or discretize(*a, **k)
     )
@@ -164,6 +170,9 @@ def test_auto_on_the_cad_plate_builds_on_a_probe_and_equals_a_fresh_build(monkey
     motion = SpinUp([0, 1, 0], 1.5 * omega1, 5 * period)
     choice = choose_fidelity(_plate_spec(size), motion, 8 * period, 0.03)
     assert len(made) == 2 and len(solved) == 1, (made, solved, choice.reasons)
+    # two gmsh meshes: the spec's and its partner (from 0.05 reached in one remesh,
+    # mesh_study._feature_limited_step, not crawled through the saturated sizes)
+    assert len(meshed) == 2, (meshed, choice.reasons)
     assert not any("the build has" in r for r in choice.reasons)
     monkeypatch.undo()
     below = ModesSpec(count=None, max_frequency_hz=choice.cutoff / (2 * np.pi))
