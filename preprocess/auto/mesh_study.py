@@ -514,8 +514,8 @@ def _own_first_pair(family, cutoff) -> tuple[list[MeshLevel], MeshLevel | None, 
     mesh: the CAD's features, not the size, set it — or the cell count is far above the
     volume estimate, :func:`_feature_limited`, which saves that remesh), a coarser
     partner would lie in another regime and the spec's mesh is likely too coarse: the
-    partner is then a finer mesh (:func:`_finer_partner`: from a feature-limited mesh one
-    remesh aimed at 1.5× the cells, :func:`_feature_limited_step`; else ≈ 2×,
+    partner is then a finer mesh (:func:`_finer_partner`: from a feature-limited mesh
+    remeshes aimed at 1.5× the cells, :func:`_feature_limited_step`; else ≈ 2×,
     :func:`_refinement_step`), solved with vectors as the likeliest choice, and the spec's
     mesh for values only.  Without a finer
     mesh, sizes 4h … 16h are tried for a coarser partner; (None, None) where neither
@@ -575,27 +575,36 @@ def _feature_limited(family, level: MeshLevel) -> bool:
     return level.n_cells > _FEATURE_LIMITED_RATIO * max(estimate, 1)
 
 
-def _feature_limited_step(family, own: MeshLevel, target: float) -> float | None:
-    """Scale from a feature-limited spec mesh ``own`` toward ``target`` cells in one remesh.
+def _feature_limited_step(
+    family, own: MeshLevel, target: float, last: MeshLevel | None = None
+) -> float | None:
+    """Scale (relative to the spec's mesh ``own``) toward ``target`` cells from a
+    feature-limited spec mesh, in one remesh where the model below holds.
 
     Where gmsh is feature-limited the CAD's short curves, not the size, set most cells,
     and a finer size adds cells only where the volume, not a feature, sets the size.  The
-    count is modelled as those fixed cells plus the volume estimate of the finer size,
-    N(s) ≈ N_own + Ñ(h/s) with Ñ(h) = 6 V / h³ (:func:`preprocess.mesh.estimate_cells`),
-    so the scale is s = ((target − N_own) / Ñ(h))^(1/3).  The plate from size 0.05
-    (N_own = 396, Ñ = 13): 1.5× the cells at s = 2.47 (size 0.0202, 679 cells: the model
-    is low there, which errs toward the ≥ 1.25× a partner needs) — one remesh where the
-    bounded steps of :func:`_refinement_step` took two and reached 829 cells.  Always
-    below F^(1/3) (F = N_own / Ñ), where the volume alone asks for N_own.  None where the
-    mesh is not feature-limited or the volume is unknown.
+    count is modelled as the cells already there plus those the volume estimate
+    Ñ(h) = 6 V / h³ (:func:`preprocess.mesh.estimate_cells`) adds from the last mesh's
+    scale s₀ on: N(s) ≈ N₀ + Ñ(h) (s³ − s₀³), so s = ((target − N₀) / Ñ(h) + s₀³)^(1/3).
+    Before any finer mesh (``last`` None) N₀ = N_own and s₀ = 0 — the volume's cells at
+    the finer size added to the features' —; after a finer mesh that fell short of the
+    partner's 1.25× (the features held the count further than that guess), ``last``'s
+    count and scale.  At least ×1.25 beyond ``last``.  Checked on two CAD parts
+    (docs/mesh-adequacy.md): the plate from size 0.05 (N_own = 396, Ñ = 13; 1.5× at
+    s = 2.48, size 0.0202, 676 cells — one remesh where bounded ×1.6 steps took two and
+    reached 829 cells) and the T20 fitting from 0.012 (859 cells, Ñ = 63: s = 1.90 still
+    860 cells, then s = 2.39).  None where the spec's mesh is not feature-limited or the
+    volume is unknown.
     """
     from .. import mesh as meshing
 
     if not _feature_limited(family, own):
         return None
     volume = sum(getattr(family.geometry, "volumes", {}).values())
-    per_scale_cubed = meshing.estimate_cells(volume, own.size, family.spec.mesh.element)
-    return max(1.25, ((target - own.n_cells) / max(per_scale_cubed, 1)) ** (1.0 / 3.0))
+    per_scale_cubed = max(meshing.estimate_cells(volume, own.size, family.spec.mesh.element), 1)
+    n_last, s_last = (own.n_cells, 0.0) if last is None else (last.n_cells, last.scale)
+    scale = ((target - n_last) / per_scale_cubed + s_last**3) ** (1.0 / 3.0)
+    return max(scale, 1.25 * max(s_last, 1.0))
 
 
 def _finer_partner(family, levels: list[MeshLevel], own: MeshLevel, cutoff) -> MeshLevel | None:
@@ -603,16 +612,16 @@ def _finer_partner(family, levels: list[MeshLevel], own: MeshLevel, cutoff) -> M
     make one within :data:`_MAX_REFINE_STEPS` steps (or [mesh] max_cells forbids it: the
     partner is the study's choice, not the user's).
 
-    From a feature-limited spec mesh the first remesh aims at
-    :data:`_PARTNER_CELL_RATIO` × its cells (:func:`_feature_limited_step`); otherwise,
-    and after a first remesh short of 1.25×, the bounded steps of
+    From a feature-limited spec mesh each remesh aims at :data:`_PARTNER_CELL_RATIO` ×
+    its cells (:func:`_feature_limited_step`); otherwise the bounded steps of
     :func:`_refinement_step` aim at 2×.
     """
     level, scale = own, 1.0
-    first = _feature_limited_step(family, own, _PARTNER_CELL_RATIO * own.n_cells)
+    target = _PARTNER_CELL_RATIO * own.n_cells
     for _ in range(_MAX_REFINE_STEPS):
-        if first is not None:
-            scale, first = first, None
+        modelled = _feature_limited_step(family, own, target, None if level is own else level)
+        if modelled is not None:
+            scale = modelled
         else:
             scale *= _refinement_step(
                 levels, level, 2.0 * own.n_cells, family.dimension, saturated=True

@@ -805,23 +805,38 @@ def test_feature_limited_compares_cells_with_the_volume_estimate():
     assert not _feature_limited(no_volume, MeshLevel(0.05, 396, None, 1.0))
 
 
-def test_feature_limited_step_reaches_the_partner_in_one_remesh():
-    """The plate at size 0.05: 396 cells where 6 V / h³ = 13 (V = 2.723e-4 m³). Fixed cells
-    plus the volume estimate, N(s) ≈ 396 + 13 s³, reach 1.5 × 396 = 594 at
-    s = (198 / 13)^(1/3) = 2.48 (size 0.0202; gmsh makes 676–679 cells there) — one
-    remesh, below F^(1/3) = (396 / 13)^(1/3) = 3.12 where the volume alone asks for
-    396; not feature-limited (679 cells at 0.02): no such step."""
+def test_feature_limited_step_reaches_the_partner_in_few_remeshes():
+    """The model N(s) ≈ N₀ + Ñ (s³ − s₀³), Ñ = 6 V / h³, solved for 1.5× the spec's cells.
+
+    The plate at size 0.05: 396 cells where Ñ = 13 (V = 2.723e-4 m³); before any finer
+    mesh N₀ = 396, s₀ = 0: s = (198 / 13)^(1/3) = 2.48 (size 0.0202; gmsh makes 676–679
+    cells there, one remesh), below F^(1/3) = (396 / 13)^(1/3) = 3.12 where the volume
+    alone asks for 396.  The T20 fitting at 0.012: 859 cells, Ñ = 63 (V = 1.815e-5 m³);
+    its first step s = (429.5 / 63)^(1/3) = 1.90 left 859 cells, so from there
+    s = (429.5 / 63 + 1.896³)^(1/3) = 2.39.  Not feature-limited (679 cells at 0.02): no
+    such step; a target barely above the cells still steps by ×1.25."""
     from types import SimpleNamespace
 
     from preprocess.auto.mesh_study import MeshLevel, _feature_limited_step
 
-    family = SimpleNamespace(
-        geometry=SimpleNamespace(volumes={1: 2.723e-4}),
-        spec=SimpleNamespace(mesh=SimpleNamespace(element="tet")),
-    )
-    step = _feature_limited_step(family, MeshLevel(0.05, 396, None, 1.0), 594.0)
+    def family(volume):
+        return SimpleNamespace(
+            geometry=SimpleNamespace(volumes={1: volume}),
+            spec=SimpleNamespace(mesh=SimpleNamespace(element="tet")),
+        )
+
+    plate, own = family(2.723e-4), MeshLevel(0.05, 396, None, 1.0)
+    step = _feature_limited_step(plate, own, 594.0)
     assert step == pytest.approx((198 / 13) ** (1 / 3), rel=1e-12)
     assert 2.4 < step < (396 / 13) ** (1 / 3)
-    assert _feature_limited_step(family, MeshLevel(0.02, 679, None, 1.0), 1000.0) is None
-    # a target barely above the spec's cells still steps by at least ×1.25
-    assert _feature_limited_step(family, MeshLevel(0.05, 396, None, 1.0), 397.0) == 1.25
+    assert _feature_limited_step(plate, MeshLevel(0.02, 679, None, 1.0), 1000.0) is None
+    assert _feature_limited_step(plate, own, 397.0) == 1.25
+    t20, own = family(1.815e-5), MeshLevel(0.012, 859, None, 1.0)
+    first = _feature_limited_step(t20, own, 1288.5)
+    assert first == pytest.approx((429.5 / 63) ** (1 / 3), rel=1e-12)
+    short = MeshLevel(0.012 / first, 859, None, first)
+    second = _feature_limited_step(t20, own, 1288.5, short)
+    assert second == pytest.approx((429.5 / 63 + first**3) ** (1 / 3), rel=1e-12)
+    assert second == pytest.approx(2.389, abs=2e-3)
+    # never less than ×1.25 beyond the last mesh
+    assert _feature_limited_step(t20, own, 870.0, short) == pytest.approx(1.25 * first)
