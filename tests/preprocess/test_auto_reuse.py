@@ -142,16 +142,15 @@ def test_auto_on_the_cad_plate_builds_on_a_probe_and_equals_a_fresh_build(monkey
     """The STEP plate at size 0.02 (the spec's mesh is adequate and was the finer probe)
     and at 0.05 (gmsh saturates there, so the finer probe partner is the mesh chosen):
     auto makes exactly two gmsh meshes and two discretizations (the two probes) and one
-    eigen-solve with vectors — the build takes the chosen probe's — and its model equals a fresh build of
-    the spec it reports (own mesh, assembly, factorization and eigen-solve)."""
+    eigen-solve with vectors — the build takes the chosen probe's — and its model equals
+    a fresh build of the spec it reports (own mesh, assembly, factorization and eigen-solve)."""
     pytest.importorskip("dolfinx")
     import preprocess.family
+    import preprocess.mesh
     from preprocess.auto.fidelity import choose_fidelity
     from preprocess.pipeline import build_model
     from preprocess.solid.discretization import SolidFamily
     from preprocess.spec import ModesSpec
-
-    import preprocess.mesh
 
     made, solved, meshed = [], [], []
     discretize, eigenpairs = preprocess.family.discretize, SolidFamily.eigenpairs
