@@ -22,6 +22,7 @@ again, a few minutes per scene).  Each row also gives issue 14's ratio: to the c
 manual setting plus the refinement that confirms it.
 
     .venv/bin/python benchmarks/auto_overhead.py [--truth] [--repeat 3]
+    .venv/bin/python benchmarks/auto_overhead.py --partner-steps   # gmsh counts only
 
 Writes ``auto-overhead.md`` and ``auto-overhead.json`` to ``--out-dir`` (``docs/``).
 """
@@ -343,14 +344,69 @@ def _stage_table(rows: list[dict]) -> list[str]:
     return out + [""]
 
 
+#: (label, spec file, [mesh] size, scales whose cell counts are listed) for --partner-steps:
+#: the CAD parts the project has, at sizes where gmsh is feature-limited
+PARTNER_CASES = (
+    ("plate, 0.05", "meshes/plate_with_hole.toml", 0.05, (1.6, 2.0, 2.2, 2.4, 2.5, 2.56)),
+    ("T20, 0.012", "meshes/t20_fitting.toml", 0.012, (1.6, 2.56)),
+    ("T20, 0.02", "meshes/t20_fitting.toml", 0.02, ()),
+)
+
+
+def partner_steps() -> list[str]:
+    """The mesh study's remeshes toward the finer partner of a feature-limited spec mesh
+    (``mesh_study._finer_partner``, counted by gmsh alone: its solve is not run), and the
+    cell counts at other scales of the same family, as Markdown lines."""
+    import dataclasses
+
+    from preprocess import mesh as meshing
+    from preprocess.auto import mesh_study
+    from preprocess.spec import load_spec
+
+    out = [
+        "| spec | own cells | Ñ = 6V/h³ | remeshes (scale: cells) → partner | other scales |",
+        "|---|---|---|---|---|",
+    ]
+    for label, path, size, scales in PARTNER_CASES:
+        spec = load_spec(REPO / path)
+        spec = dataclasses.replace(spec, mesh=dataclasses.replace(spec.mesh, size=size))
+        with mesh_study._MeshFamily(spec) as family:
+            family.solve = lambda level, cutoff, vectors=False: level  # counts only
+            family.current_body = lambda: None
+            own = family.level(spec.mesh, 1.0)
+            volume = sum(family.geometry.volumes.values())
+            estimate = meshing.estimate_cells(volume, size, spec.mesh.element)
+            levels = [own]
+            partner = mesh_study._finer_partner(family, levels, own, 0.0)
+            steps = ", ".join(f"{lv.scale:.3g}: {lv.n_cells}" for lv in levels[1:])
+            ratio = f" ({partner.n_cells / own.n_cells:.2f}×)" if partner is not None else ""
+            others = ", ".join(
+                f"{s:g}: {family.level(family.mesh_spec(s), s).n_cells}" for s in scales
+            )
+        out.append(f"| {label} | {own.n_cells} | {estimate} | {steps}{ratio} | {others or '—'} |")
+    return out
+
+
+def _main_partner_steps() -> int:
+    print("\n".join(partner_steps()))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--partner-steps",
+        action="store_true",
+        help="only print the mesh study's remeshes toward a feature-limited mesh's partner",
+    )
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--truth", action="store_true", help="run the full-order truth too")
     parser.add_argument("--scenes", nargs="+", default=["cantilever", "plate"])
     parser.add_argument("--accuracy-json", type=Path, default=REPO / "docs" / "accuracy-speed.json")
     parser.add_argument("--out-dir", type=Path, default=REPO / "docs")
     args = parser.parse_args(argv)
+    if args.partner_steps:
+        return _main_partner_steps()
     argv = sys.argv[1:] if argv is None else list(argv)
     records = {r["key"]: r for r in common.read_json(args.accuracy_json)["scenes"]}
     scenes = bench.scenes(False)
