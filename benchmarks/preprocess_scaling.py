@@ -321,6 +321,27 @@ def _plot(results: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
+def _whole_only(sizes: list[int], ranks_list: list[int], json_path: Path | None) -> int:
+    """One whole build per size and rank count: DOFs, process wall time, peak memory and
+    the stage split (no modal-only run: at the largest sizes the question is whether the
+    build fits and what it costs)."""
+    rows = []
+    for dofs in sizes:
+        for ranks in ranks_list:
+            run = _measure("whole", dofs, ranks) | {"ranks": ranks}
+            rows.append(run)
+            split = ", ".join(f"{s} {run['timings'][s]:.1f}" for s in STAGES if s in run["timings"])
+            print(
+                f"{run['dofs']} DOFs, {ranks} rank(s): whole {run['process_wall']:.1f} s, "
+                f"peak {run['peak_bytes'] / 1e9:.2f} GB (load {os.getloadavg()[0]:.2f}); "
+                f"{split}",
+                flush=True,
+            )
+    if json_path:
+        json_path.write_text(json.dumps(rows, indent=1))
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[2000, 14000, 41000])
@@ -344,6 +365,12 @@ def main(argv=None) -> int:
         action="store_true",
         help="no build: MUMPS's analysis-only estimate of the factorization's memory at "
         "--sizes for --orders and --shapes (one fresh process each, 1 rank)",
+    )
+    parser.add_argument(
+        "--whole-only",
+        action="store_true",
+        help="one whole build per size and rank count, no modal-only run and no ratios "
+        "(the largest sizes: does it build, in what time and memory)",
     )
     parser.add_argument("--orders", type=int, nargs="+", default=[2], choices=(1, 2))
     parser.add_argument(
@@ -384,6 +411,8 @@ def main(argv=None) -> int:
         parser.error("mpirun is not installed: give --ranks 1")
 
     _measure("whole", 2000, 1)  # warm the form JIT cache: compile time is not measured
+    if args.whole_only:
+        return _whole_only(args.sizes, args.ranks, args.json)
     results = []
     for dofs in args.sizes:
         for ranks in args.ranks:
