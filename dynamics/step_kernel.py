@@ -114,17 +114,25 @@ def generalized_alpha_steps(
         c_v = hj * (1.0 - gamma)
         lg = (1.0 - af) * gamma * hj
         lk = (1.0 - af) * beta * hj * hj
+        # G_n and K_n term by term, each basis matrix read contiguously (the same
+        # additions in the same order per entry as summing over p innermost)
         for a in range(nu):
             for b in range(nu):
-                gv = g_const[a, b]
-                for p in range(pg):
-                    gv += g_coef[j, p] * g_basis[p, a, b]
-                kv = k_const[a, b]
-                for p in range(pk):
-                    kv += k_coef[j, p] * k_basis[p, a, b]
-                gmat[a, b] = gv
-                kmat[a, b] = kv
-                lhs[a, b] = lg * gv + lk * kv
+                gmat[a, b] = g_const[a, b]
+                kmat[a, b] = k_const[a, b]
+        for p in range(pg):
+            cg = g_coef[j, p]
+            for a in range(nu):
+                for b in range(nu):
+                    gmat[a, b] += cg * g_basis[p, a, b]
+        for p in range(pk):
+            ck = k_coef[j, p]
+            for a in range(nu):
+                for b in range(nu):
+                    kmat[a, b] += ck * k_basis[p, a, b]
+        for a in range(nu):
+            for b in range(nu):
+                lhs[a, b] = lg * gmat[a, b] + lk * kmat[a, b]
             lhs[a, a] += 1.0 - am
         for i in range(nu):
             qi = x[i]
