@@ -3,18 +3,21 @@
 #   1. installs the Debian FEniCSx stack when a module is missing (as root;
 #      otherwise prints the exact apt-get line and stops),
 #   2. creates .venv from Debian's python with --system-site-packages,
-#   3. installs the project editable with its test extras, never upgrading
-#      Debian's numpy (its compiled modules are built against numpy 1.24).
+#   2b. installs OpenBLAS (libopenblas0-serial) as the BLAS/LAPACK when missing
+#      (as root; otherwise prints a note: the reference BLAS works, only slower),
+#   3. installs the project editable with its test tools, never upgrading
+#      Debian's numpy (its compiled modules are built against numpy 1.24), and
+#      numba where pip finds a wheel (optional: the step loop falls back to numpy).
 # Used by the Makefile, .ci/run and docker/Dockerfile alike.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${FLEXBODY_VENV:-$ROOT/.venv}"
 PY=/usr/bin/python3
+OPENBLAS_PACKAGE=libopenblas0-serial
 APT_PACKAGES=(python3-dolfinx-real python3-petsc4py-real python3-slepc4py-real
   python3-gmsh python3-h5py python3-meshio python3-scipy python3-matplotlib
-  python3-venv python3-pip libopenblas0-serial)
-OPENBLAS_PACKAGE=libopenblas0-serial
+  python3-venv python3-pip "$OPENBLAS_PACKAGE")
 
 have_modules() {
   [ -x "$PY" ] && "$PY" - <<'PY' >/dev/null 2>&1
