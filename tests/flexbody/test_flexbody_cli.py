@@ -162,3 +162,18 @@ def test_run_output_options(tmp_path: Path) -> None:
     names = sorted(p.name for p in (tmp_path / "o").iterdir())
     assert not [n for n in names if n.endswith(".png")]
     assert "body.xdmf" in names and "results.h5" in names
+
+
+def test_bad_output_path_is_refused_before_any_work(tmp_path: Path) -> None:
+    """`flexbody run -o` naming a file, or a folder below a file: one line, exit 2, and
+    nothing written (the check comes before the build and the simulation)."""
+    scene = make_scene(tmp_path / "case")
+    a_file = tmp_path / "a_file"
+    a_file.write_text("keep")
+    for output, said in ((a_file, "is an existing file"), (a_file / "sub", "is a file")):
+        proc = flexbody("run", scene, "-o", output, cwd=tmp_path)
+        assert proc.returncode == 2, proc.stderr
+        assert "Traceback" not in proc.stderr
+        assert said in proc.stderr and "fix:" in proc.stderr
+    assert a_file.read_text() == "keep"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file", "case"]
