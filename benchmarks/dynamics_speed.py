@@ -178,6 +178,12 @@ def integration(repeats: int, ref_repeats: int, n_steps: int) -> dict:
             totals.setdefault(key, []).append(res.info["wall_time_s"])
             tip = res.q @ model.phi[-1].T
             peaks[key] = float(np.max(np.abs(tip)))
+    for key, peak in peaks.items():  # a speed-up of a wrong answer is no speed-up
+        ref_peak = peaks[f"reference/{key.split('/')[1]}"]
+        if abs(peak - ref_peak) > 1e-8 * abs(ref_peak):
+            raise AssertionError(
+                f"{key}: tip peak {peak!r} differs from the reference's {ref_peak!r}"
+            )
     out = {
         k: {"integration_s": _stats(v), "with_outputs_s": _stats(totals[k])}
         for k, v in runs.items()
