@@ -148,8 +148,11 @@ def build_timed(spec) -> tuple[FlexibleBodyModel, float, int]:
 
 
 def nearest_node(nodes: np.ndarray, point) -> int:
-    """Index of the node nearest to ``point`` (lowest index on ties)."""
-    return int(np.argmin(np.linalg.norm(nodes - np.asarray(point, dtype=float), axis=1)))
+    """Index of the node nearest to ``point`` (lowest index on ties):
+    :func:`dynamics.scene.nearest_node`, the scene's own output-point rule."""
+    from dynamics.scene import nearest_node as scene_nearest_node
+
+    return scene_nearest_node(nodes, point)[0]
 
 
 # ----------------------------------------------------------------------------- metric

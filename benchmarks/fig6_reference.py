@@ -64,6 +64,7 @@ def modal_tip_histories(
     """
     import dataclasses
 
+    from dynamics.scene import nearest_node
     from dynamics.scene_file import load_scene_file
     from dynamics.simulate import simulate_prescribed
     from preprocess.pipeline import build_model
@@ -79,7 +80,7 @@ def modal_tip_histories(
     print(f"model built in {build_s:.1f} s; ω = {np.round(model.omega, 4)} rad/s")
     motion = scene.motion
     tip_position = scene.points[0].position
-    tip = int(np.argmin(np.linalg.norm(model.nodes - tip_position, axis=1)))
+    tip = nearest_node(model.nodes, tip_position)[0]
     integrator = scene.integrator
     out = {}
     for name, present in (("present", True), ("conventional", False)):
