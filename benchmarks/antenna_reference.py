@@ -45,6 +45,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     from dynamics.motion import SpinUp
+    from dynamics.scene import nearest_node
     from dynamics.simulate import simulate_prescribed
     from preprocess.pipeline import build_model
     from preprocess.reference import run_reference
@@ -62,7 +63,7 @@ def main(argv=None) -> int:
     report = build_model(spec, quiet=True)
     t_pre = time.perf_counter() - t0
     model = report.model
-    node = int(np.argmin(np.linalg.norm(model.nodes - NODE, axis=1)))
+    node = nearest_node(model.nodes, NODE)[0]
     runs = {}
     for theory, ms in (("present", True), ("conventional", False)):
         t0 = time.perf_counter()
