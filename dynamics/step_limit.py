@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from .integrators import generalized_alpha_parameters
+from .kinematics import frame_history
 from .model import FlexibleBodyModel
 from .motion import SpinUp
 
@@ -84,7 +85,8 @@ def peak_spin_rate(motion, duration: float, n_samples: int = 2001) -> float:
     if table_times is not None:
         inside = table_times[(table_times >= 0) & (table_times <= duration)]
         times = np.concatenate([times, inside])
-    return max(float(np.linalg.norm(motion.state(float(t)).angular_velocity)) for t in times)
+    rates = np.asarray(frame_history(motion, times).angular_velocity, dtype=float)
+    return float(np.max(np.linalg.norm(rates, axis=1)))
 
 
 def time_step_limit(

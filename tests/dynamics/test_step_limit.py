@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from dynamics.integrators import generalized_alpha_linear
-from dynamics.step_limit import MIN_STEPS_PER_PERIOD, period_error
+from dynamics.motion import ConstantRates, SpinUp
+from dynamics.step_limit import MIN_STEPS_PER_PERIOD, peak_spin_rate, period_error
 
 
 @pytest.mark.parametrize("steps", [5, 10, 17.5, 40])
@@ -47,3 +48,19 @@ def test_matches_the_integrators_period(rho_inf) -> None:
     # measured 0.032081 / 0.032471 / 0.046744 against 0.032075 / 0.032472 / 0.046715:
     # the linearly interpolated crossings are good to a few 1e-5 of the period
     assert measured == pytest.approx(period_error(omega * h, rho_inf), abs=2e-4)
+
+
+def test_peak_spin_rate_against_the_profiles() -> None:
+    # Eq. 1: ω(t) = (Ω/T)(t − T/2π sin 2πt/T) rises monotonically to Ω at t = T
+    spin = SpinUp(axis=np.array([0.0, 0.0, 2.0]), final_rate=3.0, rise_time=1.0)
+    assert peak_spin_rate(spin, 2.0) == pytest.approx(3.0, rel=1e-12)
+    half = 3.0 / 1.0 * (0.5 - 1.0 / (2 * math.pi) * math.sin(math.pi))  # ω(T/2) = Ω/2
+    assert peak_spin_rate(spin, 0.5) == pytest.approx(half, rel=1e-12)
+    steady = ConstantRates(np.zeros(3), np.array([3.0, 4.0, 0.0]))
+    assert peak_spin_rate(steady, 1.0) == pytest.approx(5.0, rel=1e-12)
+
+    class StateOnly:  # a user motion with state(t) only (no vectorized states)
+        def state(self, t):
+            return spin.state(t)
+
+    assert peak_spin_rate(StateOnly(), 2.0, n_samples=11) == pytest.approx(3.0, rel=1e-12)
