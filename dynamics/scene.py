@@ -219,8 +219,12 @@ def _truncate(scene: SceneFile, model: FlexibleBodyModel) -> FlexibleBodyModel:
         ) from exc
 
 
-def body_size(nodes: np.ndarray) -> float:
-    """Diagonal of the bounding box of ``nodes`` (n, 3) [length]."""
+def _bounding_box_diagonal(nodes: np.ndarray) -> float:
+    """Diagonal of the bounding box of ``nodes`` (n, 3) [length].
+
+    The point-snapping scale only: :func:`dynamics.validity.body_size` (distance
+    from the clamp) is the body size L of the validity checks.
+    """
     nodes = np.asarray(nodes, dtype=float).reshape(-1, 3)
     if nodes.shape[0] == 0:
         return 0.0
@@ -228,7 +232,7 @@ def body_size(nodes: np.ndarray) -> float:
 
 
 def _snap_points(scene: SceneFile, model: FlexibleBodyModel) -> tuple[OutputPoint, ...]:
-    size = body_size(model.nodes)
+    size = _bounding_box_diagonal(model.nodes)
     units = model.units.length
     points = []
     for i, request in enumerate(scene.points, start=1):
