@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import errno
+import glob
 import os
 import re
 import secrets
@@ -100,7 +101,7 @@ def remove_stale_temporaries(final: str | os.PathLike, *, quiet: bool = False) -
     removed: list[Path] = []
     now = time.time()
     for prefix in (final.name, f".{final.name}"):
-        for candidate in folder.glob(f"{_glob_escape(prefix)}.*.tmp"):
+        for candidate in folder.glob(f"{glob.escape(prefix)}.*.tmp"):
             rest = candidate.name[len(prefix) :]
             own = _OWN.fullmatch(rest)
             try:
@@ -122,11 +123,6 @@ def remove_stale_temporaries(final: str | os.PathLike, *, quiet: bool = False) -
                 file=sys.stderr,
             )
     return removed
-
-
-def _glob_escape(text: str) -> str:
-    """``text`` with glob metacharacters escaped (``[*?`` as ``[[]``, ``[*]``, ``[?]``)."""
-    return re.sub(r"([*?\[])", r"[\1]", text)
 
 
 class AtomicFileSet:

@@ -105,3 +105,14 @@ def test_bad_stale_legacy_temporary_only_when_old(tmp_path: Path) -> None:
     removed = remove_stale_temporaries(tmp_path / "model.h5", quiet=True)
     assert removed == [old]
     assert fresh.exists()
+
+
+def test_bad_stale_temporary_of_a_name_with_glob_characters(tmp_path: Path) -> None:
+    # a model named with glob metacharacters: only its own leftovers match
+    stale = tmp_path / f"run[1]*.h5.{dead_pid()}-deadbeef.tmp"
+    other = tmp_path / f"run1x.h5.{dead_pid()}-deadbeef.tmp"  # would match an unescaped glob
+    for path in (stale, other):
+        path.write_text("x")
+    removed = remove_stale_temporaries(tmp_path / "run[1]*.h5", quiet=True)
+    assert removed == [stale]
+    assert other.exists()
