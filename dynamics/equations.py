@@ -631,13 +631,17 @@ def prescribed_modal_system_batch(
 def modal_system_matrices(
     system: ModalSystemTerms,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(G, K, r)`` of shapes (n, ν, ν), (n, ν, ν), (n, ν) from :class:`ModalSystemTerms`."""
+    """``(G, K, r)`` of shapes (n, ν, ν), (n, ν, ν), (n, ν) from :class:`ModalSystemTerms`.
+
+    The whole constant parts are added (as the step kernel does), not only their
+    diagonals: :func:`prescribed_modal_system_terms` makes them diagonal, other
+    callers need not.
+    """
     n, nu = system.r.shape
-    diag = np.arange(nu)
     g = (system.g_coef @ system.g_basis.reshape(-1, nu * nu)).reshape(n, nu, nu)
-    g[:, diag, diag] += np.diagonal(system.g_const)
+    g += system.g_const
     k = (system.k_coef @ system.k_basis.reshape(-1, nu * nu)).reshape(n, nu, nu)
-    k[:, diag, diag] += np.diagonal(system.k_const)
+    k += system.k_const
     return g, k, system.r
 
 

@@ -142,6 +142,28 @@ def test_modal_system_terms_rebuild_the_batch_matrices():
         np.testing.assert_allclose(r[i], r1, rtol=1e-12, atol=1e-12)
 
 
+def test_modal_system_matrices_add_full_constant_parts():
+    # non-diagonal G₀, K₀ (the kernel reads them whole): G_n = G₀ + Σ_p c[n, p] B[p], by loops
+    rng = np.random.default_rng(3)
+    n, nu, pg, pk = 4, 3, 2, 5
+    system = eqs.ModalSystemTerms(
+        g_const=rng.standard_normal((nu, nu)),
+        g_coef=rng.standard_normal((n, pg)),
+        g_basis=rng.standard_normal((pg, nu, nu)),
+        k_const=rng.standard_normal((nu, nu)),
+        k_coef=rng.standard_normal((n, pk)),
+        k_basis=rng.standard_normal((pk, nu, nu)),
+        r=rng.standard_normal((n, nu)),
+    )
+    g, k, r = eqs.modal_system_matrices(system)
+    for i in range(n):
+        g1 = system.g_const + sum(system.g_coef[i, p] * system.g_basis[p] for p in range(pg))
+        k1 = system.k_const + sum(system.k_coef[i, p] * system.k_basis[p] for p in range(pk))
+        np.testing.assert_allclose(g[i], g1, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(k[i], k1, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(r, system.r)
+
+
 def _singular_terms(h: float):
     # ρ∞ = 1 (α_m = α_f = γ = ½, β = ¼) and h = ½: K = −16 U makes
     # L = (1−α_m) U + (1−α_f) β h² K = ½ U − ½ U vanish exactly, from t_f > 1.1 on
