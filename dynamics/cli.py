@@ -34,6 +34,7 @@ __all__ = [
     "EXIT_DIVERGED",
     "EXIT_INTERRUPTED",
     "EXIT_USER_ERROR",
+    "PARAVIEW_FILES",
     "RESULT_FILES",
     "add_campbell",
     "add_example",
@@ -54,6 +55,8 @@ EXIT_DIVERGED = 3
 _PROG = "flexbody-dynamics"
 #: Files ``run`` always writes into its output folder (plots come next to them).
 RESULT_FILES = ("results.h5", "results.csv")
+#: Files ``run --paraview`` also writes there.
+PARAVIEW_FILES = ("body.xdmf", "body.h5")
 
 
 def _finite_float(text: str) -> float:
@@ -114,7 +117,8 @@ def run_scene_command(
 
     scene_file = override_integrator(load_scene_file(scene_path), dt=dt)
     inputs = [scene_file.path, scene_file.model_path, scene_file.motion_file, scene_file.spec_path]
-    check_output_folder(output, inputs=inputs, names=RESULT_FILES)
+    names = RESULT_FILES + (PARAVIEW_FILES if paraview_frames is not None else ())
+    check_output_folder(output, inputs=inputs, names=names)
     scene = bind_scene(scene_file, force=force)
     if scene.time_step_note:
         print(f"warning: {scene.time_step_note} (--force)", file=sys.stderr)

@@ -75,6 +75,23 @@ def test_bad_output_folder_would_overwrite_an_input(files, capsys) -> None:
     assert digest(model) == before
 
 
+def test_bad_paraview_output_would_overwrite_the_model(files, capsys) -> None:
+    # a model named body.h5 in the output folder: --paraview writes body.h5 there
+    model = files["root"] / "out" / "body.h5"
+    model.parent.mkdir()
+    model.write_bytes(files["model"].read_bytes())
+    scene = helpers.write_scene(
+        files["root"] / "scenes",
+        SCENE.replace("../models/one_mode.h5", "../out/body.h5"),
+        name="reads_body.toml",
+    )
+    before = digest(model)
+    code, err = run(capsys, "run", scene, "-o", model.parent, "--paraview", "--no-plots")
+    assert code == 2
+    assert "writing body.h5 there would overwrite the input" in err
+    assert digest(model) == before
+
+
 def test_bad_output_folder_is_an_existing_file(files, capsys) -> None:
     target = files["root"] / "taken.txt"
     target.write_text("keep me\n")
