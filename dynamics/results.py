@@ -165,9 +165,10 @@ def _warn_beyond_second_order(scene: Scene, linear: np.ndarray, second: np.ndarr
     quadratic = np.max(np.linalg.norm(second, axis=2), axis=0)
     for point, a, b in zip(scene.points, first, quadratic, strict=True):
         if b > SECOND_ORDER_LIMIT * a and b > 0:
+            share = f"{b / a:.0%} of" if a > 0 else "not small against"  # a = 0: no ratio
             warnings.warn(
                 f"scene file {scene.path}: output point {point.name}: the second-order "
-                f"displacement ({b:.3g}) is {b / a:.0%} of the linear one ({a:.3g}): the "
+                f"displacement ({b:.3g}) is {share} the linear one ({a:.3g}): the "
                 "deflection is too large against the body for the small-deflection theory "
                 f"(limit {SECOND_ORDER_LIMIT:.0%}); the result is outside its range",
                 stacklevel=3,

@@ -219,3 +219,19 @@ def test_inspect_lists_the_second_order_nodes() -> None:
     assert "node 2 at" in text and "node 1 at" in text
     plain = format_model_summary(helpers.one_mode_model(), "p.h5")
     assert "matrices: 0 output node(s)" in plain and "--output-points" in plain
+
+
+def test_second_order_without_linear_motion_is_flagged_without_a_ratio() -> None:
+    # a point whose linear modal sum is zero but whose u₂ is not: flagged, no 1/0
+    from types import SimpleNamespace
+
+    from dynamics.results import _warn_beyond_second_order
+
+    scene = SimpleNamespace(path="s.toml", points=[SimpleNamespace(name="hub")])
+    linear = np.zeros((3, 1, 3))
+    second = np.full((3, 1, 3), 1e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # no division by zero
+        with pytest.warns(UserWarning, match="is not small against the linear one") as record:
+            _warn_beyond_second_order(scene, linear, second)
+    assert "inf" not in str(record[0].message)
