@@ -43,6 +43,7 @@ __all__ = [
     "quaternion_rate",
     "FrameHistory",
     "frame_history",
+    "motion_sample_times",
 ]
 
 #: Number of inertia-force load sets (k = 1..12).
@@ -369,3 +370,17 @@ def frame_history(motion, times) -> FrameHistory:
         for f in fields
     ]
     return FrameHistory(*columns)
+
+
+def motion_sample_times(motion, t_end: float, n_samples: int) -> np.ndarray:
+    """``n_samples`` even times in [0, t_end] plus a table's own sample times there, sorted.
+
+    A :class:`~dynamics.motion.TabulatedMotion` (any motion with a ``time``
+    array) adds its knots, where a peak of the table lies.
+    """
+    times = np.linspace(0.0, float(t_end), int(n_samples))
+    table_times = getattr(motion, "time", None)
+    if table_times is not None:
+        inside = table_times[(table_times >= 0) & (table_times <= t_end)]
+        times = np.unique(np.concatenate([times, inside]))
+    return times

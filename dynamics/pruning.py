@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import frame_history, load_coefficients
+from .kinematics import frame_history, load_coefficients, motion_sample_times
 from .model import (
     LOAD_SET_NAMES,
     N_LOAD_SETS,
@@ -39,11 +39,7 @@ def load_coefficient_history(
     times : (m,)
     coefficients : (m, 21)
     """
-    times = np.linspace(0.0, float(t_end), int(n_samples))
-    table_times = getattr(motion, "time", None)
-    if table_times is not None:
-        inside = table_times[(table_times >= 0) & (table_times <= t_end)]
-        times = np.unique(np.concatenate([times, inside]))
+    times = motion_sample_times(motion, t_end, n_samples)
     hist = frame_history(motion, times)  # vectorized for the built-in motions
     return times, load_coefficients(
         hist.angular_velocity, hist.angular_acceleration, hist.origin_acceleration

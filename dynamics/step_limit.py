@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from .integrators import generalized_alpha_parameters
-from .kinematics import frame_history
+from .kinematics import frame_history, motion_sample_times
 from .model import FlexibleBodyModel
 from .motion import SpinUp
 
@@ -80,11 +80,7 @@ def vibration_modes(model: FlexibleBodyModel) -> np.ndarray:
 
 def peak_spin_rate(motion, duration: float, n_samples: int = 2001) -> float:
     """max |ω(t)| of B over [0, duration] (a table's own sample times included) [rad/time]."""
-    times = np.linspace(0.0, float(duration), int(n_samples))
-    table_times = getattr(motion, "time", None)
-    if table_times is not None:
-        inside = table_times[(table_times >= 0) & (table_times <= duration)]
-        times = np.concatenate([times, inside])
+    times = motion_sample_times(motion, duration, n_samples)
     rates = np.asarray(frame_history(motion, times).angular_velocity, dtype=float)
     return float(np.max(np.linalg.norm(rates, axis=1)))
 

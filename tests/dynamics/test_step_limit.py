@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from dynamics.integrators import generalized_alpha_linear
-from dynamics.motion import ConstantRates, SpinUp
+from dynamics.motion import ConstantRates, SpinUp, TabulatedMotion
 from dynamics.step_limit import MIN_STEPS_PER_PERIOD, peak_spin_rate, period_error
 
 
@@ -64,3 +64,11 @@ def test_peak_spin_rate_against_the_profiles() -> None:
             return spin.state(t)
 
     assert peak_spin_rate(StateOnly(), 2.0, n_samples=11) == pytest.approx(3.0, rel=1e-12)
+
+
+def test_peak_spin_rate_includes_the_table_knots() -> None:
+    # a table whose peak 5 lies at a knot between the even samples 0, 0.5, 1
+    time = np.array([0.0, 0.3337, 1.0])
+    spin = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 5.0], [0.0, 0.0, 0.0]])
+    table = TabulatedMotion(time, np.zeros((3, 3)), spin)
+    assert peak_spin_rate(table, 1.0, n_samples=3) >= 5.0 - 1e-12
