@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from dynamics.atomic import check_output_folder
-from dynamics.cli import RESULT_FILES, run_scene_command
+from dynamics.cli import PARAVIEW_FILES, RESULT_FILES, run_scene_command
 from dynamics.errors import SceneError
 from dynamics.scene_file import SceneFile, load_scene_file
 
@@ -115,7 +115,8 @@ def run_pipeline(
     scene = load_scene_file(resolve_scene(scene_name))
     output = Path(output) if output is not None else default_output(scene)
     inputs = [scene.path, scene.model_path, scene.motion_file, scene.spec_path]
-    check_output_folder(output, inputs=inputs, names=RESULT_FILES)
+    names = RESULT_FILES + (PARAVIEW_FILES if paraview_frames is not None else ())
+    check_output_folder(output, inputs=inputs, names=names)
     auto_dt = None
     if scene.spec_path is not None:  # preprocess only where there is something to build
         from preprocess.cli import auto_build_command, build_command

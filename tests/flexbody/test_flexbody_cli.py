@@ -177,3 +177,19 @@ def test_bad_output_path_is_refused_before_any_work(tmp_path: Path) -> None:
         assert said in proc.stderr and "fix:" in proc.stderr
     assert a_file.read_text() == "keep"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file", "case"]
+
+
+def test_bad_paraview_output_over_the_model_is_refused(tmp_path: Path) -> None:
+    """`flexbody run --paraview` into the model's own folder, where the model is called
+    body.h5 (the ParaView data file's name): refused before any work, model untouched."""
+    case = tmp_path / "case"
+    case.mkdir()
+    write_model(case / "body.h5", helpers.one_mode_model())
+    scene = case / "spin.toml"
+    scene.write_text(textwrap.dedent(SCENE).replace('"model.h5"', '"body.h5"'))
+    before = (case / "body.h5").read_bytes()
+    proc = flexbody("run", scene, "-o", case, "--paraview", cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr and "body.h5" in proc.stderr
+    assert (case / "body.h5").read_bytes() == before
+    assert sorted(p.name for p in case.iterdir()) == ["body.h5", "spin.toml"]
