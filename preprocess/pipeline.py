@@ -233,7 +233,9 @@ def build_discretization(
     correction_sets = set(modes_spec.static_correction)
     if static_correction_tolerance is not None:
         force_sets = [k for k in np.nonzero(wanted)[0] if k < 12]
-        errs = truncation.static_truncation_errors(disc, vectors, static[:, force_sets])
+        errs = truncation.static_truncation_errors(
+            disc, vectors, static[:, force_sets], loads=unit_loads[:, force_sets]
+        )
         correction_sets |= {
             int(k) for k, e in zip(force_sets, errs, strict=True) if e > static_correction_tolerance
         }
@@ -264,7 +266,11 @@ def build_discretization(
         )
     with timer.stage("truncation errors"):
         errors = truncation.static_truncation_errors(
-            disc, vectors, static[:, solve_sets], reduce=lambda a: reduce_over_ranks(disc, a)
+            disc,
+            vectors,
+            static[:, solve_sets],
+            reduce=lambda a: reduce_over_ranks(disc, a),
+            loads=unit_loads[:, solve_sets],
         )
     truncation_errors = {
         LOAD_SET_NAMES[k]: float(e) for k, e in zip(solve_sets, errors, strict=True)

@@ -20,7 +20,11 @@ __all__ = ["static_truncation_errors"]
 
 
 def static_truncation_errors(
-    disc: Discretization, modes: np.ndarray, static_responses: np.ndarray, reduce=None
+    disc: Discretization,
+    modes: np.ndarray,
+    static_responses: np.ndarray,
+    reduce=None,
+    loads: np.ndarray | None = None,
 ) -> np.ndarray:
     """``e_k`` for every column of ``static_responses``.
 
@@ -33,6 +37,9 @@ def static_truncation_errors(
     static_responses : (N, m)
     reduce : callable, optional
         Sum over MPI ranks of a product over distributed DOFs (identity by default).
+    loads : (N, m), optional
+        The loads ``f⁽ᵏ⁾`` the responses solve ``K d⁽ᵏ⁾ = f⁽ᵏ⁾`` for: when given,
+        ``‖d⁽ᵏ⁾‖²_K = d⁽ᵏ⁾ᵀ f⁽ᵏ⁾`` without a second product with K.
 
     Returns
     -------
@@ -43,7 +50,7 @@ def static_truncation_errors(
     projected = modes @ reduce(disc.mass_times(modes).T @ static_responses)
     residual = static_responses - projected
     k_res = disc.stiffness_times(residual)
-    k_full = disc.stiffness_times(static_responses)
+    k_full = disc.stiffness_times(static_responses) if loads is None else loads
     num = reduce(np.einsum("ij,ij->j", residual, k_res))
     den = reduce(np.einsum("ij,ij->j", static_responses, k_full))
     with np.errstate(invalid="ignore", divide="ignore"):
