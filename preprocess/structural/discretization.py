@@ -261,7 +261,7 @@ class StructuralFamily(modes.FactorizedOperators):
 
     def momentum_rows(self) -> np.ndarray:
         """(3, n_free): ``Σ dm N`` so that ``rows @ φ = ∫ φ dm``."""
-        return -loads.unit_load_vectors(self.system)[self.system.free_dofs, :3].T
+        return -self.unit_loads()[:, :3].T  # the 3 uniform-acceleration sets, cached
 
     # --------------------------------------------------------- per-basis terms
     def motion_stiffness(
