@@ -262,6 +262,13 @@ def _check_stiffened_truncation(
             )
             return spec, report
         diff = quasi_static_difference(report.model, larger.model, motion, duration)
+        if not np.isfinite(diff):
+            reasons.append(
+                "modes: WARNING — the stiffened modal stiffness is singular at an instant of "
+                "the scene (a stability boundary of motion stiffness), so the stiffened "
+                "truncation could not be checked; the tolerance is not guaranteed"
+            )
+            return spec, report
         n_larger = larger.model.n_vibration_modes
         if diff <= 0.5 * tolerance or n_larger <= nu:
             reasons.append(

@@ -76,15 +76,19 @@ def quasi_static_difference(
     Returns
     -------
     float
-        The relative difference (0 where the larger model's field is zero throughout).
+        The relative difference (0 where the larger model's field is zero throughout);
+        NaN where either model's stiffened ``K(t)`` is singular at some instant (a
+        stability boundary of the scene: no quasi-static response to compare).
     """
     if model.nodes.shape != larger.nodes.shape:
         raise ValueError("quasi-static fields compare models of the same mesh only")
     times = np.linspace(0.0, duration, N_INSTANTS + 1)[1:]
     a = quasi_static_fields(model, motion, times)
     b = quasi_static_fields(larger, motion, times)
-    scale = np.nanmax(np.linalg.norm(b.reshape(times.size, -1), axis=1))
-    if not np.isfinite(scale) or scale == 0:
+    if not (np.isfinite(a).all() and np.isfinite(b).all()):
+        return float("nan")
+    scale = np.linalg.norm(b.reshape(times.size, -1), axis=1).max()
+    if scale == 0:
         return 0.0
     diff = np.linalg.norm((a - b).reshape(times.size, -1), axis=1)
-    return float(np.nanmax(diff) / scale)
+    return float(diff.max() / scale)
