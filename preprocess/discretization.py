@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+import scipy.linalg
 
 from dynamics.model import INVARIANT_FIELDS, cross_moment_from_second_moment
 
@@ -33,6 +34,7 @@ __all__ = [
     "family_traits",
     "gather_rows",
     "rank_count",
+    "rayleigh_ritz",
     "reduce_over_ranks",
     "uses_mixed_body",
     "uses_structural_families",
@@ -279,3 +281,23 @@ def gather_rows(disc, array: np.ndarray) -> np.ndarray:
     if rank_count(disc) == 1:
         return np.asarray(array)
     return disc.gather_rows(array)
+
+
+def rayleigh_ritz(
+    k_times: Callable[[np.ndarray], np.ndarray],
+    m_times: Callable[[np.ndarray], np.ndarray],
+    vectors: np.ndarray,
+    reduce: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ritz values (ascending) and M-orthonormal Ritz vectors of K, M on span(vectors).
+
+    ``k_times``/``m_times`` apply K and M to columns; ``reduce`` sums the small
+    projected matrices over ranks when ``vectors``' rows are distributed (identity by
+    default).  The projections are symmetrized before the dense solve (their asymmetry
+    is round-off).
+    """
+    reduce = reduce or (lambda a: a)
+    k_small = reduce(vectors.T @ k_times(vectors))
+    m_small = reduce(vectors.T @ m_times(vectors))
+    lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
+    return lam, vectors @ z

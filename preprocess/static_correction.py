@@ -15,9 +15,8 @@ frequencies are untouched; only the added vectors are mixed among themselves.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 
-from .discretization import Discretization
+from .discretization import Discretization, rayleigh_ritz
 
 __all__ = ["augment_with_static_responses"]
 
@@ -70,10 +69,7 @@ def augment_with_static_responses(
     if not keep.any():
         return omega, modes, np.zeros(omega.size, dtype=bool)
     orthonormal = residual @ (evecs[:, keep] / np.sqrt(evals[keep]))
-    k_small = orthonormal.T @ disc.stiffness_times(orthonormal)
-    m_small = orthonormal.T @ disc.mass_times(orthonormal)
-    lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
-    added = orthonormal @ z
+    lam, added = rayleigh_ritz(disc.stiffness_times, disc.mass_times, orthonormal)
     all_omega = np.concatenate([omega, np.sqrt(np.clip(lam, 0.0, None))])
     all_vectors = np.hstack([modes, added])
     flags = np.concatenate([np.zeros(omega.size, bool), np.ones(lam.size, bool)])

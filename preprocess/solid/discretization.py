@@ -12,24 +12,15 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-import scipy.linalg
 import ufl
 
 from dynamics.model import N_LOAD_SETS, STATUS_NO_ROTARY
 
+from ..discretization import rayleigh_ritz
 from ..spec import PreprocessSpec
 from . import fem, forms, geometric_stiffness, invariants, loads, solver
 
 __all__ = ["SolidFamily"]
-
-
-def _rayleigh_ritz(k_times, m_times, vectors: np.ndarray, reduce) -> tuple[np.ndarray, np.ndarray]:
-    """Ritz values and M-orthonormal Ritz vectors of K, M on span(vectors) (rows of
-    ``vectors`` distributed over ranks; ``reduce`` sums the small matrices)."""
-    k_small = reduce(vectors.T @ k_times(vectors))
-    m_small = reduce(vectors.T @ m_times(vectors))
-    lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
-    return lam, vectors @ z
 
 
 def _return_freed_memory() -> None:
@@ -182,7 +173,7 @@ class SolidFamily:
         )
         self._static_solver = sol.static_solver
         self.solver_timings = dict(sol.timings)
-        return _rayleigh_ritz(self.stiffness_times, self.mass_times, sol.vectors, self.allreduce)
+        return rayleigh_ritz(self.stiffness_times, self.mass_times, sol.vectors, self.allreduce)
 
     def frequency_probe(self, count: int) -> np.ndarray:
         """The ``count`` lowest ω [rad/time], values only (relative tolerance 1e-8); the

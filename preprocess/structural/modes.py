@@ -18,6 +18,8 @@ import scipy.sparse.linalg as spla
 
 from dynamics.errors import InputError
 
+from ..discretization import rayleigh_ritz
+
 __all__ = [
     "DENSE_LIMIT",
     "FactorizedOperators",
@@ -154,10 +156,7 @@ def sparse_eigenpairs(
         mu, z = mu[has_mass], z[:, has_mass]
         return 1.0 / mu, z / np.sqrt(mu)  # zᵀKz = 1 → φᵀMφ = μ zᵀKz / μ = 1
     _, vecs = shift_invert(factor, mass, count, 1e-12, True)
-    k_small = vecs.T @ (k_mat @ vecs)
-    m_small = vecs.T @ (mass @ vecs)
-    lam, z = scipy.linalg.eigh(0.5 * (k_small + k_small.T), 0.5 * (m_small + m_small.T))
-    return lam, vecs @ z
+    return rayleigh_ritz(lambda x: k_mat @ x, lambda x: mass @ x, vecs)
 
 
 class FactorizedOperators:
