@@ -71,7 +71,7 @@ def _peak_memory_bytes(comm) -> int:
     return int(comm.allreduce(own))
 
 
-def _worker(kind: str, dofs: int, out: Path) -> int:
+def _worker(kind: str, dofs: int, shape: str, out: Path) -> int:
     """One measured run in this (fresh) process; rank 0 writes the numbers to ``out``."""
     from mpi4py import MPI
 
@@ -80,7 +80,7 @@ def _worker(kind: str, dofs: int, out: Path) -> int:
     from preprocess.progress import StageTimer
     from preprocess.spec import ModesSpec, spec_from_dict
 
-    spec = spec_from_dict(spec_for_dofs(dofs, N_MODES), REPO)
+    spec = spec_from_dict(spec_for_dofs(dofs, N_MODES, shape=shape), REPO)
     start = time.perf_counter()
     if kind == "whole":
         report = build_model(spec, quiet=True)
@@ -101,7 +101,15 @@ def _worker(kind: str, dofs: int, out: Path) -> int:
     peak = _peak_memory_bytes(MPI.COMM_WORLD)
     if MPI.COMM_WORLD.rank == 0:
         out.write_text(
-            json.dumps({"dofs": n_dofs, "timings": timings, "wall": wall, "peak_bytes": peak})
+            json.dumps(
+                {
+                    "dofs": n_dofs,
+                    "shape": shape,
+                    "timings": timings,
+                    "wall": wall,
+                    "peak_bytes": peak,
+                }
+            )
         )
     return 0
 
@@ -190,13 +198,13 @@ def _mpi_environment() -> dict:
     return env
 
 
-def _measure(kind: str, dofs: int, ranks: int) -> dict:
+def _measure(kind: str, dofs: int, ranks: int, shape: str = "cantilever") -> dict:
     """Run one worker process (under mpirun for ranks > 1); its numbers plus the
     process's wall time as the parent saw it (start-up and imports included)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "numbers.json"
         cmd = [sys.executable, str(Path(__file__)), "--worker", kind, "--dofs", str(dofs)]
-        cmd += ["--out", str(out)]
+        cmd += ["--shape", shape, "--out", str(out)]
         if ranks > 1:
             cmd = [shutil.which("mpirun") or "mpirun", "-n", str(ranks), "--oversubscribe", *cmd]
         start = time.perf_counter()
@@ -256,13 +264,15 @@ def _summary(ranks: int, whole_runs: list[dict], modal_runs: list[dict]) -> dict
 
 def _table(results: list[dict]) -> list[str]:
     lines = []
-    header = f"{'DOFs':>8s} {'ranks':>5s} " + " ".join(f"{s[:12]:>12s}" for s in STAGES)
+    header = f"{'shape':>10s} {'DOFs':>8s} {'ranks':>5s} "
+    header += " ".join(f"{s[:12]:>12s}" for s in STAGES)
     lines.append(header + f" {'whole [s]':>9s} {'peak GB':>8s} {'/modal t':>8s} {'/modal m':>8s}")
     for r in results:
         w, m = r["whole"], r["modal"]
         cells = " ".join(f"{w['timings'].get(s, float('nan')):12.2f}" for s in STAGES)
         lines.append(
-            f"{w['dofs']:8d} {r['ranks']:5d} {cells} {w['process_wall']:9.1f} "
+            f"{r.get('shape', 'cantilever'):>10s} {w['dofs']:8d} {r['ranks']:5d} {cells} "
+            f"{w['process_wall']:9.1f} "
             f"{w['peak_bytes'] / 1e9:8.2f} {w['process_wall'] / m['process_wall']:8.2f} "
             f"{w['peak_bytes'] / m['peak_bytes']:8.2f}"
         )
@@ -270,73 +280,87 @@ def _table(results: list[dict]) -> list[str]:
 
 
 def _plot(results: list[dict], path: Path) -> None:
+    """Wall time (whole build per rank count, and the 1-rank stages) and peak memory
+    against the DOF count; one colour per shape."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax_t, ax_m) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for ranks, style in ((1, "-o"), (2, "--s")):
-        rows = [r for r in results if r["ranks"] == ranks]
-        if not rows:
-            continue
-        n = [r["whole"]["dofs"] for r in rows]
-        ax_t.loglog(
-            n, [r["whole"]["process_wall"] for r in rows], style, label=f"whole, {ranks} rank(s)"
-        )
-        if ranks == 1:
-            for stage in (
-                "factorize K",
-                "Krylov-Schur iterations",
-                "static solves",
-                "geometric stiffness",
-                "assemble K, M",
-            ):
-                ax_t.loglog(
-                    n, [r["whole"]["timings"].get(stage, np.nan) for r in rows], ":.", label=stage
-                )
-        ax_m.loglog(
-            n,
-            [r["whole"]["peak_bytes"] / 1e9 for r in rows],
-            style,
-            label=f"whole, {ranks} rank(s)",
-        )
-        ax_m.loglog(
-            n,
-            [r["modal"]["peak_bytes"] / 1e9 for r in rows],
-            style,
-            alpha=0.4,
-            label=f"modal analysis alone, {ranks} rank(s)",
-        )
+    fig, (ax_t, ax_m) = plt.subplots(1, 2, figsize=(11, 4.6))
+    shapes = sorted({r.get("shape", "cantilever") for r in results})
+    for colour, shape in zip(("C0", "C3", "C2"), shapes, strict=False):
+        of_shape = [r for r in results if r.get("shape", "cantilever") == shape]
+        for ranks, style in ((1, "-o"), (2, "--s")):
+            rows = [r for r in of_shape if r["ranks"] == ranks]
+            if not rows:
+                continue
+            n = [r["whole"]["dofs"] for r in rows]
+            label = f"{shape}, whole, {ranks} rank(s)"
+            ax_t.loglog(
+                n, [r["whole"]["process_wall"] for r in rows], style, color=colour, label=label
+            )
+            if ranks == 1:
+                for stage, marker in (
+                    ("factorize K", "v"),
+                    ("Krylov-Schur iterations", "^"),
+                    ("static solves", "x"),
+                    ("geometric stiffness", "d"),
+                    ("assemble K, M", "+"),
+                ):
+                    ax_t.loglog(
+                        n,
+                        [r["whole"]["timings"].get(stage, np.nan) for r in rows],
+                        ":" + marker,
+                        color=colour,
+                        alpha=0.6,
+                        label=f"{shape}, {stage}",
+                    )
+            ax_m.loglog(
+                n, [r["whole"]["peak_bytes"] / 1e9 for r in rows], style, color=colour, label=label
+            )
+            ax_m.loglog(
+                n,
+                [r["modal"]["peak_bytes"] / 1e9 for r in rows],
+                style,
+                color=colour,
+                alpha=0.35,
+                label=f"{shape}, modal analysis alone, {ranks} rank(s)",
+            )
     ax_t.set_xlabel("DOFs")
     ax_t.set_ylabel("wall time [s]")
-    ax_t.legend(fontsize=7)
+    ax_t.legend(fontsize=6, ncol=2)
     ax_t.grid(True, which="both", alpha=0.3)
     ax_m.set_xlabel("DOFs")
     ax_m.set_ylabel("peak memory, all ranks [GB]")
-    ax_m.legend(fontsize=7)
+    ax_m.legend(fontsize=6)
     ax_m.grid(True, which="both", alpha=0.3)
-    fig.suptitle("preprocess of the solid cantilever (P2 hex, 10 modes)")
+    fig.suptitle("preprocess cost: solid cantilever (P2 hex) and STEP fitting (P2 tet), 10 modes")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
 
-def _whole_only(sizes: list[int], ranks_list: list[int], json_path: Path | None) -> int:
+def _whole_only(
+    sizes: list[int], ranks_list: list[int], shapes: list[str], json_path: Path | None
+) -> int:
     """One whole build per size and rank count: DOFs, process wall time, peak memory and
     the stage split (no modal-only run: at the largest sizes the question is whether the
     build fits and what it costs)."""
     rows = []
-    for dofs in sizes:
-        for ranks in ranks_list:
-            run = _measure("whole", dofs, ranks) | {"ranks": ranks}
-            rows.append(run)
-            split = ", ".join(f"{s} {run['timings'][s]:.1f}" for s in STAGES if s in run["timings"])
-            print(
-                f"{run['dofs']} DOFs, {ranks} rank(s): whole {run['process_wall']:.1f} s, "
-                f"peak {run['peak_bytes'] / 1e9:.2f} GB (load {os.getloadavg()[0]:.2f}); "
-                f"{split}",
-                flush=True,
-            )
+    for shape in shapes:
+        for dofs in sizes:
+            for ranks in ranks_list:
+                run = _measure("whole", dofs, ranks, shape) | {"ranks": ranks}
+                rows.append(run)
+                split = ", ".join(
+                    f"{s} {run['timings'][s]:.1f}" for s in STAGES if s in run["timings"]
+                )
+                print(
+                    f"{shape}, {run['dofs']} DOFs, {ranks} rank(s): whole "
+                    f"{run['process_wall']:.1f} s, peak {run['peak_bytes'] / 1e9:.2f} GB (load "
+                    f"{os.getloadavg()[0]:.2f}); {split}",
+                    flush=True,
+                )
     if json_path:
         json_path.write_text(json.dumps(rows, indent=1))
     return 0
@@ -374,7 +398,13 @@ def main(argv=None) -> int:
     )
     parser.add_argument("--orders", type=int, nargs="+", default=[2], choices=(1, 2))
     parser.add_argument(
-        "--shapes", nargs="+", default=["cantilever"], choices=("cantilever", "cube")
+        "--shapes",
+        nargs="+",
+        default=["cantilever"],
+        choices=("cantilever", "cube", "fitting"),
+        help="the solids measured: the slender P2 hex cantilever, a P2 hex cube, or the real "
+        "STEP fitting of meshes/t20_fitting.toml (P2 tets; not with --estimate-memory's "
+        "--orders 1)",
     )
     parser.add_argument("--worker", choices=("whole", "modal", "estimate"), help=argparse.SUPPRESS)
     parser.add_argument("--order", type=int, default=2, help=argparse.SUPPRESS)
@@ -385,7 +415,7 @@ def main(argv=None) -> int:
     if args.worker == "estimate":
         return _estimate_worker(args.dofs, args.order, args.shape, args.out)
     if args.worker:
-        return _worker(args.worker, args.dofs, args.out)
+        return _worker(args.worker, args.dofs, args.shape, args.out)
     if args.estimate_memory and args.replot:
         for line in _estimate_table([r for p in args.replot for r in json.loads(p.read_text())]):
             print(line)
@@ -410,24 +440,27 @@ def main(argv=None) -> int:
     if any(r > 1 for r in args.ranks) and shutil.which("mpirun") is None:
         parser.error("mpirun is not installed: give --ranks 1")
 
-    _measure("whole", 2000, 1)  # warm the form JIT cache: compile time is not measured
+    for shape in args.shapes:  # warm the form JIT cache: compile time is not measured
+        _measure("whole", 2000, 1, shape)
     if args.whole_only:
-        return _whole_only(args.sizes, args.ranks, args.json)
+        return _whole_only(args.sizes, args.ranks, args.shapes, args.json)
     results = []
-    for dofs in args.sizes:
-        for ranks in args.ranks:
-            # interleaved: the modal-only and whole runs of one size follow each other
-            modal_runs, whole_runs = [], []
-            for _ in range(args.repeats):
-                modal_runs.append(_measure("modal", dofs, ranks))
-                whole_runs.append(_measure("whole", dofs, ranks))
-                print(
-                    f"  {whole_runs[-1]['dofs']} DOFs, {ranks} rank(s): whole "
-                    f"{whole_runs[-1]['process_wall']:.1f} s, modal alone "
-                    f"{modal_runs[-1]['process_wall']:.1f} s (load {os.getloadavg()[0]:.2f})",
-                    flush=True,
-                )
-            results.append(_summary(ranks, whole_runs, modal_runs))
+    for shape in args.shapes:
+        for dofs in args.sizes:
+            for ranks in args.ranks:
+                # interleaved: the modal-only and whole runs of one size follow each other
+                modal_runs, whole_runs = [], []
+                for _ in range(args.repeats):
+                    modal_runs.append(_measure("modal", dofs, ranks, shape))
+                    whole_runs.append(_measure("whole", dofs, ranks, shape))
+                    print(
+                        f"  {shape}, {whole_runs[-1]['dofs']} DOFs, {ranks} rank(s): whole "
+                        f"{whole_runs[-1]['process_wall']:.1f} s, modal alone "
+                        f"{modal_runs[-1]['process_wall']:.1f} s (load "
+                        f"{os.getloadavg()[0]:.2f})",
+                        flush=True,
+                    )
+                results.append(_summary(ranks, whole_runs, modal_runs) | {"shape": shape})
     load = os.getloadavg()
     print(
         f"machine: {platform.machine()}, {os.cpu_count()} cores (shared; load average "
@@ -435,33 +468,37 @@ def main(argv=None) -> int:
     )
     for line in _table(results):
         print(line)
-    one = [r for r in results if r["ranks"] == 1]
-    if len(one) >= 2:
-        n = [r["whole"]["dofs"] for r in one]
-        fits = {
-            stage: fit_exponent(n, [r["whole"]["timings"][stage] for r in one])
-            for stage in STAGES
-            if all(r["whole"]["timings"].get(stage, 0) > 0 for r in one)
+    for shape in args.shapes:
+        one = [r for r in results if r["ranks"] == 1 and r["shape"] == shape]
+        if len(one) >= 2:
+            n = [r["whole"]["dofs"] for r in one]
+            fits = {
+                stage: fit_exponent(n, [r["whole"]["timings"][stage] for r in one])
+                for stage in STAGES
+                if all(r["whole"]["timings"].get(stage, 0) > 0 for r in one)
+            }
+            fits["whole (process)"] = fit_exponent(n, [r["whole"]["process_wall"] for r in one])
+            fits["peak memory"] = fit_exponent(n, [r["whole"]["peak_bytes"] for r in one])
+            print(
+                f"{shape}: fitted exponents p (t ∝ N^p, 1 rank): "
+                + ", ".join(f"{k} {v:.2f}" for k, v in fits.items())
+            )
+    for shape, dofs in sorted({(r["shape"], r["whole"]["dofs"]) for r in results}):
+        by_ranks = {
+            r["ranks"]: r for r in results if (r["shape"], r["whole"]["dofs"]) == (shape, dofs)
         }
-        fits["whole (process)"] = fit_exponent(n, [r["whole"]["process_wall"] for r in one])
-        fits["peak memory"] = fit_exponent(n, [r["whole"]["peak_bytes"] for r in one])
-        print(
-            "fitted exponents p (t ∝ N^p, 1 rank): "
-            + ", ".join(f"{k} {v:.2f}" for k, v in fits.items())
-        )
-    for dofs in sorted({r["whole"]["dofs"] for r in results}):
-        by_ranks = {r["ranks"]: r for r in results if r["whole"]["dofs"] == dofs}
         if 1 in by_ranks and 2 in by_ranks:
             w1, w2 = by_ranks[1]["whole"], by_ranks[2]["whole"]
             print(
-                f"{dofs} DOFs: 2-rank speed-up {w1['process_wall'] / w2['process_wall']:.2f} "
-                f"(process), "
+                f"{shape}, {dofs} DOFs: 2-rank speed-up "
+                f"{w1['process_wall'] / w2['process_wall']:.2f} (process), "
                 f"{_stage_total(w1['timings']) / _stage_total(w2['timings']):.2f} (stages)"
             )
     for r in results:
         w, m = r["whole"], r["modal"]
         line = (
-            f"{w['dofs']} DOFs, {r['ranks']} rank(s): whole / modal alone = "
+            f"{r.get('shape', 'cantilever')}, {w['dofs']} DOFs, {r['ranks']} rank(s): "
+            "whole / modal alone = "
             f"{w['process_wall'] / m['process_wall']:.2f} (process), "
             f"{_stage_total(w['timings']) / _stage_total(m['timings']):.2f} (stages), "
             f"{w['peak_bytes'] / m['peak_bytes']:.2f} (peak memory)"

@@ -19,6 +19,7 @@ import argparse
 import json
 import platform
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -29,16 +30,31 @@ sys.path.insert(0, str(REPO))
 MODAL_STAGES = ("mesh", "assemble K, M", "modes")
 
 
+FITTING_SPEC = REPO / "meshes" / "t20_fitting.toml"
+# The fitting's P2 tetrahedral DOF count against gmsh's element size: 9 948, 22 491,
+# 56 901 and 127 590 DOFs at 4.47, 3.08, 2.13 and 1.52 mm (this benchmark's run 12,
+# docs/performance.md).  Its curved faces keep a finer size of their own, so the count
+# grows slower than size⁻³: about as size^-2.6 at the fine end, fitted there and used to
+# choose the size for a target count (the benchmark prints the count it got).
+FITTING_SIZE_FIT = (1.516e-3, 127_590, 2.6)  # (size [m], DOFs, exponent)
+
+
 def spec_for_dofs(
     target_dofs: int, n_modes: int, *, order: int = 2, shape: str = "cantilever"
 ) -> dict:
-    """The solid nearest ``target_dofs`` DOFs, hexahedra of ``order`` (1 or 2).
+    """The solid nearest ``target_dofs`` DOFs.
 
-    ``shape``: ``"cantilever"`` (1 m × 0.02 × 0.04, n × m × 2m cells, n = 25 m: slender)
-    or ``"cube"`` (1 m cube, n × n × n cells: compact, the fill a chunky CAD part has).
+    ``shape``: ``"cantilever"`` (1 m × 0.02 × 0.04, n × m × 2m hexahedra of ``order``
+    (1 or 2), n = 25 m: slender), ``"cube"`` (1 m cube, n × n × n hexahedra: compact,
+    the fill a chunky CAD part has), or ``"fitting"``: the real STEP part of
+    ``meshes/t20_fitting.toml`` (gmsh's tutorial fitting, P2 tetrahedra from gmsh,
+    placed and clamped as there) with the element size that gives about
+    ``target_dofs``.
     """
+    if shape == "fitting":
+        return _fitting_spec(target_dofs, n_modes, order)
     if shape not in ("cantilever", "cube"):
-        raise ValueError(f"shape must be 'cantilever' or 'cube', not {shape!r}")
+        raise ValueError(f"shape must be 'cantilever', 'cube' or 'fitting', not {shape!r}")
     counts = (lambda n: (25 * n, n, 2 * n)) if shape == "cantilever" else (lambda n: (n, n, n))
 
     def dofs(n: int) -> int:
@@ -66,6 +82,19 @@ def spec_for_dofs(
         "clamp": {"group": "clamp"},
         "modes": {"count": n_modes},
     }
+
+
+def _fitting_spec(target_dofs: int, n_modes: int, order: int) -> dict:
+    """``meshes/t20_fitting.toml`` with the element size for about ``target_dofs`` DOFs
+    (:data:`FITTING_SIZE_FIT`; P1 has about 1/7.5 of P2's DOFs at one size)."""
+    spec = tomllib.loads(FITTING_SPEC.read_text())
+    size_0, dofs_0, exponent = FITTING_SIZE_FIT
+    per_size = dofs_0 if order == 2 else dofs_0 / 7.5
+    size = size_0 * (per_size / target_dofs) ** (1.0 / exponent)
+    spec["geometry"]["source"] = str(FITTING_SPEC.parent / spec["geometry"]["source"])
+    spec["mesh"] |= {"order": order, "size": size, "max_cells": 10_000_000}
+    spec["modes"] = {"count": n_modes}
+    return spec
 
 
 def _contraction_per_set(grads, sigma, weights):
@@ -127,21 +156,27 @@ def compare_contractions(n_points: int, n_modes: int, n_sets: int, repeats: int)
 def compare_static_solves(target_dofs: int, repeats: int) -> dict:
     """The 12 unit-load solves on one MUMPS Cholesky factorization of the cantilever's K:
     12 single solves vs one block of 12 (dense right-hand side), interleaved, min and
-    median of ``repeats`` [s]; and how much one step of iterative refinement moves the
-    block's solution (largest relative change over the columns)."""
+    median of ``repeats`` [s]; and what iterative refinement in working precision would
+    do: each column's normwise backward error ``‖r‖∞ / (‖K‖∞ ‖x‖∞ + ‖b‖∞)`` before and
+    after one and two steps ``x ← x + K⁻¹(b − K x)``, and how far each step moves the
+    solution (largest relative change over the columns).  Two steps that move it alike
+    mean the steps wander at the floor cond(K)·ε instead of converging."""
     import time
+
+    from petsc4py import PETSc
 
     from preprocess import family
     from preprocess.solid import solver
     from preprocess.spec import spec_from_dict
 
     disc = family.discretize(spec_from_dict(spec_for_dofs(target_dofs, 10), REPO))
+    stiffness = disc.stiffness
     loads = disc.unit_loads()[:, :12]
-    factorization = solver.factorize(disc.stiffness)
+    factorization = solver.factorize(stiffness)
     factor = factorization.ksp.getPC().getFactorMatrix()
-    b = solver.dense_from_columns(disc.stiffness, loads)
+    b = solver.dense_from_columns(stiffness, loads)
     x = b.duplicate()
-    rhs, out = disc.stiffness.createVecRight(), disc.stiffness.createVecRight()
+    rhs, out = stiffness.createVecRight(), stiffness.createVecRight()
     times = {"12 single solves": [], "one block of 12": []}
     for _ in range(repeats):
         start = time.perf_counter()
@@ -152,13 +187,36 @@ def compare_static_solves(target_dofs: int, repeats: int) -> dict:
         start = time.perf_counter()
         factor.matSolve(b, x)
         times["one block of 12"].append(time.perf_counter() - start)
-    unrefined = solver.columns_from_dense(x)
-    refined = factorization.solve_columns(loads)
-    change = np.abs(refined - unrefined).max(axis=0) / np.abs(refined).max(axis=0)
+    k_norm = stiffness.norm(PETSc.NormType.INFINITY)
+
+    def residual_and_backward_error(x):
+        residual = stiffness.matMult(x)
+        residual.aypx(-1.0, b)  # b − K x
+        r, sol = solver.columns_from_dense(residual), solver.columns_from_dense(x)
+        error = np.abs(r).max(0) / (k_norm * np.abs(sol).max(0) + np.abs(loads).max(0))
+        return residual, sol, float(error.max())
+
+    solutions, backward = [], []
+    for step in range(3):
+        residual, sol, error = residual_and_backward_error(x)
+        solutions.append(sol)
+        backward.append(error)
+        if step < 2:
+            correction = b.duplicate()
+            factor.matSolve(residual, correction)
+            x.axpy(1.0, correction)
+
+    def change(new, old):
+        return float((np.abs(new - old).max(0) / np.abs(new).max(0)).max())
+
     return {
         "dofs": int(disc.n_dofs),
         "times": {k: {"min": min(v), "median": float(np.median(v))} for k, v in times.items()},
-        "refinement_change_max": float(change.max()),
+        "backward_error": {"solve": backward[0], "one step": backward[1], "two steps": backward[2]},
+        "refinement_change_max": {
+            "step 1": change(solutions[1], solutions[0]),
+            "step 2": change(solutions[2], solutions[1]),
+        },
     }
 
 
@@ -187,9 +245,15 @@ def main(argv=None) -> int:
         print(f"{numbers['dofs']} DOFs")
         for name, t in numbers["times"].items():
             print(f"{name:<20s} min {t['min']:.3f} s, median {t['median']:.3f} s")
+        errors = numbers["backward_error"]
         print(
-            "one refinement step changes the block solution by up to "
-            f"{numbers['refinement_change_max']:.1e} relative"
+            f"backward error {errors['solve']:.1e} (block solve), {errors['one step']:.1e} "
+            f"after one refinement step, {errors['two steps']:.1e} after two"
+        )
+        changes = numbers["refinement_change_max"]
+        print(
+            f"refinement moves the solution by up to {changes['step 1']:.1e} (step 1) and "
+            f"{changes['step 2']:.1e} (step 2) relative"
         )
         if args.json:
             args.json.write_text(json.dumps(numbers, indent=1))

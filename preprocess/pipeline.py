@@ -205,7 +205,7 @@ def build_discretization(
     """
     timer = timer or StageTimer(quiet=True)
     t0 = time.perf_counter() if started is None else started
-    _refuse_serial_only_options(disc, modes_spec, static_correction_tolerance, output_points)
+    _refuse_serial_only_options(disc, output_points)
     timer.note(f"{disc.n_cells} elements, {disc.n_free} free DOFs: {disc.clamp_summary}")
     unit_loads = disc.unit_loads()  # (N, 21)
     with timer.stage("modes"):
@@ -234,7 +234,11 @@ def build_discretization(
     if static_correction_tolerance is not None:
         force_sets = [k for k in np.nonzero(wanted)[0] if k < 12]
         errs = truncation.static_truncation_errors(
-            disc, vectors, static[:, force_sets], loads=unit_loads[:, force_sets]
+            disc,
+            vectors,
+            static[:, force_sets],
+            reduce=lambda a: reduce_over_ranks(disc, a),
+            loads=unit_loads[:, force_sets],
         )
         correction_sets |= {
             int(k) for k, e in zip(force_sets, errs, strict=True) if e > static_correction_tolerance
@@ -244,7 +248,7 @@ def build_discretization(
         with timer.stage("static correction"):
             sets = sorted(correction_sets)
             omega, vectors, flags = static_correction.augment_with_static_responses(
-                disc, vectors, omega, static[:, sets]
+                disc, vectors, omega, static[:, sets], reduce=lambda a: reduce_over_ranks(disc, a)
             )
             correction_modes = np.flatnonzero(flags)
     nu = omega.size
@@ -340,22 +344,15 @@ def build_discretization(
     )
 
 
-def _refuse_serial_only_options(
-    disc: Discretization, modes_spec: ModesSpec, tolerance, output_points
-) -> None:
-    """Stages that gather dense fields run on one rank only: refuse them on several."""
+def _refuse_serial_only_options(disc: Discretization, output_points) -> None:
+    """Second-order output points gather dense fields on one rank: refuse them on several
+    (static correction and auto's tolerance run distributed, their products reduced)."""
     ranks = rank_count(disc)
-    if ranks == 1:
-        return
-    wanted = []
-    if modes_spec.static_correction or tolerance is not None:
-        wanted.append("static correction ([modes] static_correction, auto's tolerance)")
-    if any(p is not None and np.size(p) for p in output_points):
-        wanted.append("second-order output points ([output] points, a scene's points)")
-    if wanted:
+    if ranks > 1 and any(p is not None and np.size(p) for p in output_points):
         raise InputError(
-            f"this build runs on {ranks} MPI ranks, and {' and '.join(wanted)} run on one "
-            "rank only for now; build without mpirun, or drop them from the spec/scene"
+            f"this build runs on {ranks} MPI ranks, and second-order output points ([output] "
+            "points, a scene's points) run on one rank only for now; build without mpirun, "
+            "or drop them from the spec/scene"
         )
 
 

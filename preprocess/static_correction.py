@@ -14,6 +14,8 @@ frequencies are untouched; only the added vectors are mixed among themselves.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .discretization import Discretization, rayleigh_ritz
@@ -28,6 +30,7 @@ def augment_with_static_responses(
     static_responses: np.ndarray,
     *,
     drop_tolerance: float = 1e-8,
+    reduce: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Add M-orthonormalized static responses to a modal basis.
 
@@ -43,6 +46,9 @@ def augment_with_static_responses(
     drop_tolerance : float
         Directions whose M-norm after projection is below this fraction of the
         largest are already represented and are dropped.
+    reduce : callable, optional
+        Sum over MPI ranks of a product over distributed DOFs (each rank holds its
+        owned rows of ``modes`` and ``static_responses``; identity by default).
 
     Returns
     -------
@@ -51,25 +57,26 @@ def augment_with_static_responses(
     vectors : (N, ν + r)
     is_static_correction : (ν + r,) bool
     """
+    reduce = reduce or (lambda a: a)
     m_modes = disc.mass_times(modes)
-    residual = static_responses - modes @ (m_modes.T @ static_responses)
+    residual = static_responses - modes @ reduce(m_modes.T @ static_responses)
     # second pass for round-off (classical Gram–Schmidt twice is enough)
-    residual -= modes @ (m_modes.T @ residual)
+    residual -= modes @ reduce(m_modes.T @ residual)
     # normalize each direction first, so a small but independent response (a load
     # set that barely loads this body) is not mistaken for a dependent one
     m_res = disc.mass_times(residual)
-    norms = np.sqrt(np.clip(np.einsum("ij,ij->j", residual, m_res), 0.0, None))
+    norms = np.sqrt(np.clip(reduce(np.einsum("ij,ij->j", residual, m_res)), 0.0, None))
     scale = np.where(norms > 1e-14 * max(norms.max(), 1e-300), norms, np.inf)
     residual = residual / scale
     m_res = m_res / scale
-    gram = residual.T @ m_res
+    gram = reduce(residual.T @ m_res)
     gram = 0.5 * (gram + gram.T)
     evals, evecs = np.linalg.eigh(gram)
     keep = evals > drop_tolerance * max(evals.max(), 1e-300)
     if not keep.any():
         return omega, modes, np.zeros(omega.size, dtype=bool)
     orthonormal = residual @ (evecs[:, keep] / np.sqrt(evals[keep]))
-    lam, added = rayleigh_ritz(disc.stiffness_times, disc.mass_times, orthonormal)
+    lam, added = rayleigh_ritz(disc.stiffness_times, disc.mass_times, orthonormal, reduce)
     all_omega = np.concatenate([omega, np.sqrt(np.clip(lam, 0.0, None))])
     all_vectors = np.hstack([modes, added])
     flags = np.concatenate([np.zeros(omega.size, bool), np.ones(lam.size, bool)])

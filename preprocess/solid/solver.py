@@ -112,18 +112,21 @@ class StaticSolver:
         return self.solve_columns(np.asarray(rhs)[:, None], what=what)[:, 0]
 
     def solve_columns(self, rhs: np.ndarray, *, what: str = "static load") -> np.ndarray:
-        """Solve ``K X = B`` for all columns of ``B`` (N_local, m) at once, refine once and
-        check every column's error.
+        """Solve ``K X = B`` for all columns of ``B`` (N_local, m) at once and check every
+        column's error.
 
         The columns go to MUMPS together as one dense right-hand side (MatMatSolve): one
         pass over the factor serves all m columns with matrix-matrix BLAS, where m single
         solves read it m times with matrix-vector BLAS (measured at 41k DOFs, 12 columns:
         1.6× faster on Debian's reference BLAS, 9× with OpenBLAS; docs/performance.md).
-        Then one step of iterative refinement, ``X ← X + K⁻¹ (B − K X)``, also as one
-        block.  The check is on each column's normwise backward error
+        The check is on each column's normwise backward error
         ``‖r‖∞ / (‖K‖∞ ‖x‖∞ + ‖b‖∞)``, which is ~1e-16 for a backward-stable factorization
         whatever the conditioning (slender bodies have cond(K) ~ 1e10); a singular K gives
-        O(1) or NaN.
+        O(1) or NaN.  No iterative refinement: the Cholesky solution's backward error is
+        already 3–5e-16 (41k DOFs), and a refinement step in the same precision moves the
+        solution by ~cond(K)·ε (1e-10–4e-9 relative there) — and a second step as much
+        again, so it is not converging towards anything more accurate (measured in
+        docs/performance.md); it cost one more block solve.
 
         Raises
         ------
@@ -139,13 +142,8 @@ class StaticSolver:
             factor = self.ksp.getPC().getFactorMatrix()
             x = b.duplicate()
             factor.matSolve(b, x)
-            residual = self.stiffness.matMult(x)
-            residual.aypx(-1.0, b)  # B − K X
-            correction = b.duplicate()
-            factor.matSolve(residual, correction)
-            x.axpy(1.0, correction)
             final = self.stiffness.matMult(x)
-            final.aypx(-1.0, b)
+            final.aypx(-1.0, b)  # B − K X
         except PETSc.Error as exc:
             raise InputError(
                 f"the static solve for {what} failed in MUMPS ({exc}): the stiffness matrix is "
@@ -153,7 +151,7 @@ class StaticSolver:
             ) from exc
         solution = columns_from_dense(x)
         r = columns_from_dense(final)
-        for mat in (b, x, residual, correction, final):
+        for mat in (b, x, final):
             mat.destroy()
         comm = self.stiffness.getComm().tompi4py()
         local = np.vstack(
@@ -257,6 +255,12 @@ def _shift_invert_solve(
     eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
     eps.setTarget(0.0)
     eps.setTolerances(tolerance, max_iterations)
+    # No eigenvector purification (SLEPc's default for a singular M: one more K⁻¹M
+    # product, a single triangular solve, per converged vector).  The clamped DOFs, M's
+    # null space, are zero in every Ritz vector without it (tested), the Ritz values are
+    # the same and the residuals no worse; at 41k DOFs it took 0.8 s of a 3.2 s
+    # eigen-solve (docs/performance.md), at 951k DOFs some 30 s.
+    eps.setPurify(False)
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
     st.setShift(0.0)

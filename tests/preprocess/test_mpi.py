@@ -5,7 +5,9 @@ relative on the frequencies, S⁽ᵏ⁾, the modal forcing and the invariants (t
 bar; the two runs differ only in MUMPS's pivot order and the summation order of the
 reductions, which moves results by ~1e-13 here), and the same on the mode shapes after
 matching nodes by their coordinates and each mode's sign (the box's section is 1:2, so
-no frequency is repeated and no cluster rotation is free).
+no frequency is repeated and no cluster rotation is free).  With ``static_correction``
+the added vectors are Rayleigh–Ritz combinations of static responses, reduced over the
+ranks like the modes' products: the same bar holds for them.
 """
 
 from __future__ import annotations
@@ -71,14 +73,19 @@ def _mpi_environment() -> dict:
 
 
 @pytest.mark.skipif(MPIRUN is None, reason="mpirun (Debian's openmpi-bin) is not installed")
-def test_two_rank_model_equals_one_rank_model(tmp_path):
+@pytest.mark.parametrize("static_correction", [[], ["D_11", "D_22"]], ids=["modes", "corrected"])
+def test_two_rank_model_equals_one_rank_model(tmp_path, static_correction):
     from preprocess.pipeline import build_model
     from preprocess.spec import load_spec
 
     spec_path = tmp_path / "box.toml"
-    spec_path.write_text(BOX.format(source=REPO / "meshes" / "cantilever.py"))
+    text = BOX.format(source=REPO / "meshes" / "cantilever.py")
+    if static_correction:
+        text += f"static_correction = {static_correction!r}\n".replace("'", '"')
+    spec_path.write_text(text)
     one = build_model(load_spec(spec_path), tmp_path / "one.h5", quiet=True).model
     assert one.nodes.shape[0] * 3 == 2625  # (25 · 5 · 7) P2 hex nodes
+    assert one.static_correction_modes.size == len(static_correction)
     run = subprocess.run(
         [MPIRUN, "-n", "2", "--oversubscribe", sys.executable, "-m", "preprocess"]
         + [str(spec_path), "-o", str(tmp_path / "two.h5"), "-q"],
@@ -109,6 +116,19 @@ def test_two_rank_model_equals_one_rank_model(tmp_path):
     for name in ("mass", "first_moment", "inertia"):
         assert _relative(getattr(one, name), getattr(two, name)) < 1e-10, name
     assert one.load_set_status == two.load_set_status
+    assert np.array_equal(one.static_correction_modes, two.static_correction_modes)
+
+
+def test_second_order_points_refuse_several_ranks():
+    """Second-order output points gather dense fields on one rank: refused, by name."""
+    from types import SimpleNamespace
+
+    from preprocess.pipeline import _refuse_serial_only_options
+
+    two_ranks = SimpleNamespace(n_ranks=2)
+    _refuse_serial_only_options(two_ranks, [None])  # no points: nothing to refuse
+    with pytest.raises(InputError, match="2 MPI ranks, and second-order output points"):
+        _refuse_serial_only_options(two_ranks, [np.zeros((1, 3))])
 
 
 def test_structural_specs_refuse_several_ranks(monkeypatch):

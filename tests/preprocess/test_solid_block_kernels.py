@@ -11,7 +11,13 @@
 - the contraction of the geometric stiffness at the quadrature points against the plain
   sum ``Σ_q w_q Σ_m Σ_ab σ_ab ∂φ_i,m/∂x_a ∂φ_j,m/∂x_b`` on random data (1e-12 relative:
   two summation orders of the same products);
-- a released factorization: the next static solve factorizes again and agrees.
+- a released factorization: the next static solve factorizes again and agrees;
+- the eigen-solve without SLEPc's eigenvector purification against SciPy's dense
+  generalized symmetric eigensolver (LAPACK) on the free block of the same K and M: an
+  independent method; eigenvalues to 1e-10 relative (the Krylov–Schur tolerance 1e-10
+  of the build; measured 1.7e-11), mode shapes (up to sign) to 1e-9 relative (residual
+  1e-10 over the relative gaps of the box's well-separated modes; measured 3e-13), and
+  the clamped DOFs exactly zero — what purification would otherwise guarantee.
 """
 
 from __future__ import annotations
@@ -99,3 +105,33 @@ def test_released_factorization_is_made_again_for_a_later_solve(box):
     assert box._static_solver is None
     again = box.static_solve(loads)
     assert _relative(again, first) < 1e-12
+
+
+def test_eigenpairs_without_purification_match_dense_lapack(box_spec_dict, tmp_path):
+    import scipy.linalg
+
+    from preprocess import family
+    from preprocess.solid import solver
+    from preprocess.solid.invariants import petsc_to_scipy
+    from preprocess.spec import spec_from_dict
+
+    box_spec_dict["mesh"]["order"] = 2  # 585 DOFs: dense is cheap
+    disc = family.discretize(spec_from_dict(box_spec_dict, tmp_path))
+    stiffness, mass = petsc_to_scipy(disc.stiffness), petsc_to_scipy(disc.mass)
+    clamped = np.flatnonzero(mass.diagonal() == 0.0)
+    free = np.setdiff1d(np.arange(stiffness.shape[0]), clamped)
+    assert clamped.size > 0 and free.size < 1500, "a small clamped box, solved densely"
+    n = 6
+    solution = solver.solve_generalized_eigenproblem(disc.stiffness, disc.mass, n)
+    values, vectors = scipy.linalg.eigh(
+        stiffness[free][:, free].toarray(),
+        mass[free][:, free].toarray(),
+        subset_by_index=(0, n - 1),
+    )
+    assert np.abs(solution.eigenvalues[:n] / values - 1).max() < 1e-10
+    assert np.abs(solution.vectors[clamped]).max() == 0.0
+    for i in range(n):
+        ours = solution.vectors[free, i]
+        ours = ours / np.sqrt(ours @ (mass[free][:, free] @ ours))
+        ours *= np.sign(ours @ vectors[:, i])
+        assert _relative(ours, vectors[:, i]) < 1e-9
