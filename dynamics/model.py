@@ -710,7 +710,7 @@ def read_model(path: str | os.PathLike) -> FlexibleBodyModel:
     if not path.is_file():
         raise ModelFileError(
             f"model file {str(path)!r} does not exist; build it with "
-            f"`python -m preprocess SPEC.toml -o {path}`"
+            f"`flexbody build SPEC.toml -o {path}`"
         )
     try:
         f = h5py.File(path, "r")

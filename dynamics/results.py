@@ -198,7 +198,7 @@ def run_scene(scene: Scene) -> SceneRun:
             raise SceneError(
                 f"scene file {scene.path}: the motion excites load sets the model "
                 f"{scene.model_path} does not hold: {', '.join(missing)}; fix: rebuild the model "
-                f"for this scene (`python -m preprocess SPEC.toml -o MODEL --scene {scene.path}`) "
+                f"for this scene (`flexbody build SPEC.toml -o MODEL --scene {scene.path}`) "
                 "or without --scene to compute all sets"
             )
     if scene.second_order and scene.points and THEORY_PRESENT in scene.theories:

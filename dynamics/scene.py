@@ -191,7 +191,7 @@ def _read_bound_model(scene: SceneFile) -> FlexibleBodyModel:
             "[scene] model",
             f"model file {path} does not exist (path is relative to the scene file's folder "
             f"{scene.path.parent})",
-            f"build it with `python -m preprocess {spec} -o {path}` (or run the scene through "
+            f"build it with `flexbody build {spec} -o {path}` (or run the scene through "
             f"`flexbody run {scene.path}`, which builds it from [scene] spec), or correct the "
             "path",
         )

@@ -21,8 +21,8 @@ __all__ = ["second_order_rows", "second_order_displacements", "MISSING_SECOND_OR
 
 #: What to do when an output point has no second-order matrices.
 MISSING_SECOND_ORDER_HINT = (
-    "rebuild the model for the scene's points (`python -m preprocess SPEC.toml -o MODEL "
-    "--output-points SCENE.toml`, or --scene; `scripts/pipeline.py SCENE` does it) so that "
+    "rebuild the model for the scene's points (`flexbody build SPEC.toml -o MODEL "
+    "--output-points SCENE.toml`, or --scene; `flexbody run SCENE.toml` does it) so that "
     "they get second-order matrices, or set [output] second_order = false"
 )
 

@@ -466,7 +466,7 @@ def range_check(t: np.ndarray, deflection: np.ndarray, size: float, theory: str)
     text = (
         f"peak deflection {peak:.4g} = {ratio:.3g} L at t = {values['peak_time']:.6g} exceeds the "
         f"first-order theory's range {RANGE_FRACTION:g} L (error against the full-order FE "
-        f"{error}; docs/validity.md): check with `python -m preprocess reference`"
+        f"{error}; docs/validity.md): check with `flexbody reference SCENE.toml -o OUTDIR`"
     )
     return Check("deflection_range", theory, STATUS_WARNING, text, values)
 

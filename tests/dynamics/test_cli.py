@@ -83,7 +83,7 @@ def test_inspect_flags_asymmetric_motion_stiffness(tmp_path: Path, capsys) -> No
 def test_inspect_missing_model_exits_2(tmp_path: Path, capsys) -> None:
     code, out, err = run_cli(capsys, "inspect", str(tmp_path / "none.h5"))
     assert code == 2 and out == ""
-    assert "does not exist" in err and "python -m preprocess SPEC.toml -o" in err
+    assert "does not exist" in err and "flexbody build SPEC.toml -o" in err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1
 
 
@@ -138,7 +138,7 @@ def test_subprocess_bad_scene_no_traceback(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert "absent.h5 does not exist" in proc.stderr
-    assert "python -m preprocess SPEC.toml -o" in proc.stderr
+    assert "flexbody build SPEC.toml -o" in proc.stderr
 
 
 # ---------------------------------------------------------------------- run

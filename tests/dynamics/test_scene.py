@@ -259,7 +259,7 @@ BAD_SCENES = [
         "model-file-absent",
         {"three_mode.h5": "nowhere.h5"},
         "",
-        ["[scene] model", "nowhere.h5", "does not exist", "python -m preprocess SPEC.toml -o"],
+        ["[scene] model", "nowhere.h5", "does not exist", "flexbody build SPEC.toml -o"],
     ),
     (
         "unknown-motion-type",
