@@ -42,6 +42,20 @@ def dead_pid() -> int:
     return proc.pid
 
 
+def wait_for_cpu_seconds(pid: int, seconds: float, timeout: float = 120.0) -> None:
+    """Wait until process ``pid`` has used ``seconds`` of CPU time (user + system, from
+    /proc): a point in its work that a loaded machine reaches later in wall time but not
+    earlier in the program (a fixed sleep could land in the imports under load)."""
+    ticks = os.sysconf("SC_CLK_TCK")
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        if (int(fields[11]) + int(fields[12])) / ticks >= seconds:  # utime, stime
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"process {pid} did not use {seconds} s of CPU in {timeout} s")
+
+
 def test_bad_interrupt_exits_130_with_one_line(tmp_path: Path) -> None:
     helpers.write_models(tmp_path / "models")
     scene = helpers.write_scene(tmp_path / "scenes", LONG_SCENE)
@@ -55,7 +69,8 @@ def test_bad_interrupt_exits_130_with_one_line(tmp_path: Path) -> None:
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(4.0)  # 2e7 steps: far from done, well past the imports
+    # 2e7 steps: far from done after 3 s of CPU, and well past the imports (about 1 s)
+    wait_for_cpu_seconds(proc.pid, 3.0)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
