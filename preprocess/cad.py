@@ -22,6 +22,7 @@ __all__ = [
     "ClampRegion",
     "Placement",
     "declared_length_unit",
+    "declared_length_units",
     "model_length_unit",
     "tet_volumes",
     "tet_centroids",
@@ -85,39 +86,73 @@ def model_length_unit(unit_system: str) -> str:
 
 
 def declared_length_unit(path: str | Path) -> str | None:
-    """The length unit a STEP or IGES file declares (a key of :data:`LENGTH_UNITS`).
+    """The one length unit a STEP or IGES file declares (a key of :data:`LENGTH_UNITS`).
 
-    STEP: the ``LENGTH_UNIT`` entity (``SI_UNIT(prefix, .METRE.)`` or a
-    ``CONVERSION_BASED_UNIT('INCH', …)``). IGES: global parameters 14 (units flag)
-    and 15 (units name). None where the file declares none (BREP) or it cannot be
-    recognised.
+    None where it declares none (BREP), it cannot be recognised, or a STEP file's
+    representation contexts declare different ones (:func:`declared_length_units`).
+    """
+    units = declared_length_units(path)
+    return units[0] if len(units) == 1 else None
+
+
+def declared_length_units(path: str | Path) -> tuple[str, ...]:
+    """The distinct length units a STEP or IGES file declares, in file order.
+
+    STEP: the length unit of each ``GLOBAL_UNIT_ASSIGNED_CONTEXT`` (a representation
+    context: a part of an assembly may carry its own), an ``SI_UNIT(prefix, .METRE.)``
+    or a ``CONVERSION_BASED_UNIT('INCH', …)``; the SI unit an inch is defined by is not a
+    declaration of its own.  Files without such a context: the first ``LENGTH_UNIT``
+    entity.  IGES: global parameters 14 (units flag) and 15 (units name), one unit.
+    Empty where the file declares none (BREP) or it cannot be recognised (an unknown
+    unit name counts as unrecognised, so a mixture with it is not reported as one unit).
     """
     path = Path(path)
     suffix = path.suffix.lower()
     try:
         text = path.read_text(errors="replace")
     except OSError:
-        return None
+        return ()
     if suffix in (".step", ".stp"):
-        return _step_unit(text)
+        return _step_units(text)
     if suffix in (".iges", ".igs"):
-        return _iges_unit(text)
-    return None
+        unit = _iges_unit(text)
+        return (unit,) if unit else ()
+    return ()
 
 
-def _step_unit(text: str) -> str | None:
+def _step_entities(text: str) -> dict[str, str]:
+    """``#id`` → the entity's text without whitespace, upper case (DATA section)."""
     data = text.split("DATA;", 1)[-1]
-    for entity in re.finditer(r"#\d+\s*=\s*(\(.*?\))\s*;", data, flags=re.S):
-        body = re.sub(r"\s+", "", entity.group(1)).upper()
-        if "LENGTH_UNIT(" not in body:
-            continue
-        named = re.search(r"CONVERSION_BASED_UNIT\('([^']*)'", body)
-        if named:
-            return _STEP_NAMED.get(named.group(1).strip().upper())
-        si = re.search(r"SI_UNIT\((\$|\.\w+\.),\.METRE\.\)", body)
-        if si:
-            return _STEP_PREFIX.get(si.group(1))
-    return None
+    return {
+        m.group(1): re.sub(r"\s+", "", m.group(2)).upper()
+        for m in re.finditer(r"(#\d+)\s*=\s*(.*?)\s*;", data, flags=re.S)
+    }
+
+
+def _step_length_unit(body: str) -> str | None:
+    """The unit of one ``LENGTH_UNIT`` entity's text; None if unrecognised."""
+    named = re.search(r"CONVERSION_BASED_UNIT\('([^']*)'", body)
+    if named:
+        return _STEP_NAMED.get(named.group(1).strip().upper())
+    si = re.search(r"SI_UNIT\((\$|\.\w+\.),\.METRE\.\)", body)
+    return _STEP_PREFIX.get(si.group(1)) if si else None
+
+
+def _step_units(text: str) -> tuple[str, ...]:
+    entities = _step_entities(text)
+    units: list[str | None] = []
+    for body in entities.values():
+        for refs in re.findall(r"GLOBAL_UNIT_ASSIGNED_CONTEXT\(\(([^)]*)\)\)", body):
+            for ref in refs.split(","):
+                unit_body = entities.get(ref, "")
+                if "LENGTH_UNIT(" in unit_body:
+                    units.append(_step_length_unit(unit_body))
+    if not units:  # no representation context: the first length unit in the file
+        first = next((b for b in entities.values() if "LENGTH_UNIT(" in b), None)
+        units = [_step_length_unit(first)] if first else []
+    if None in units:
+        return ()
+    return tuple(dict.fromkeys(units))
 
 
 def _iges_unit(text: str) -> str | None:

@@ -79,7 +79,9 @@ def import_cad(spec: MeshSpec) -> str:
     suffix = source.suffix.lower()
     kind = suffix[1:].upper()
     target = spec.length_unit
-    declared = None if suffix == ".brep" else cad.declared_length_unit(source)
+    declared_units = () if suffix == ".brep" else cad.declared_length_units(source)
+    declared = declared_units[0] if len(declared_units) == 1 else None
+    several = ", ".join(declared_units) if len(declared_units) > 1 else None
     # OpenCASCADE keeps this setting process-wide: always set it
     gmsh.option.setString("Geometry.OCCTargetUnit", cad.OCC_UNIT_NAMES[target])
     gmsh.model.add(source.stem)
@@ -114,12 +116,23 @@ def import_cad(spec: MeshSpec) -> str:
             )
     elif spec.unit is None and spec.scale is None:
         factor = 1.0
-        note = (
-            f"{declared} (declared in the {kind} header)"
-            if declared
-            else f"as OpenCASCADE converted it (the {kind} header's unit was not recognised)"
-        )
+        if declared:
+            note = f"{declared} (declared in the {kind} header)"
+        elif several:
+            note = (
+                f"the units of its parts ({several}: the {kind} file's representation "
+                "contexts declare different length units; OpenCASCADE converts each)"
+            )
+        else:
+            note = f"as OpenCASCADE converted it (the {kind} header's unit was not recognised)"
     else:
+        if several:
+            raise InputError(
+                f"{source}: the {kind} file's parts declare different length units "
+                f"({several}), so [geometry] unit or scale cannot say what its numbers are; "
+                "drop it (OpenCASCADE converts each part by its own unit), or re-export the "
+                "part in one unit"
+            )
         if declared is None:
             raise InputError(
                 f"{source}: the {kind} header's length unit is not recognised, so [geometry] "

@@ -67,6 +67,66 @@ def test_declared_units_of_real_files(tmp_path):
         assert declared_length_unit(iges) == unit
 
 
+_INCH_CONTEXT = """#9001=( LENGTH_UNIT() NAMED_UNIT(*) SI_UNIT(.MILLI.,.METRE.) );
+#9002=LENGTH_MEASURE_WITH_UNIT(LENGTH_MEASURE(25.4),#9001);
+#9003=DIMENSIONAL_EXPONENTS(1.,0.,0.,0.,0.,0.,0.);
+#9004=( CONVERSION_BASED_UNIT('{name}',#9002) LENGTH_UNIT() NAMED_UNIT(#9003) );
+#9005=( GEOMETRIC_REPRESENTATION_CONTEXT(3) GLOBAL_UNIT_ASSIGNED_CONTEXT((#9004))
+REPRESENTATION_CONTEXT('inch part','3D') );
+"""
+
+
+def _step_text(data: str) -> str:
+    return f"ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n{data}ENDSEC;\nEND-ISO-10303-21;\n"
+
+
+def test_declared_units_of_representation_contexts(tmp_path):
+    """STEP declares a length unit per representation context (an assembly's parts may
+    each carry one).  An inch context is defined through a millimetre SI unit: that is
+    not a second declaration.  Two contexts in different units are reported as such,
+    and an unknown unit name makes the file's unit unrecognised, not the other one."""
+    from preprocess.cad import declared_length_unit, declared_length_units
+
+    inch = tmp_path / "inch.step"
+    inch.write_text(_step_text(_INCH_CONTEXT.format(name="INCH")))
+    assert declared_length_units(inch) == ("in",)
+    assert declared_length_unit(inch) == "in"
+    mixed = tmp_path / "mixed.step"
+    mm_context = FITTING.read_text().split("DATA;", 1)[1].rsplit("ENDSEC;", 1)[0]
+    mixed.write_text(_step_text(mm_context + _INCH_CONTEXT.format(name="INCH")))
+    assert declared_length_units(mixed) == ("mm", "in")
+    assert declared_length_unit(mixed) is None
+    odd = tmp_path / "odd.step"
+    odd.write_text(_step_text(mm_context + _INCH_CONTEXT.format(name="FURLONG")))
+    assert declared_length_units(odd) == ()
+
+
+def test_step_with_parts_in_different_units(tmp_path):
+    """A box written by OpenCASCADE (mm context) with a second context in inches: read as
+    OpenCASCADE converts each part (the box as it is, 1 × 2 × 3 m, the note naming both
+    units); [geometry] unit or scale, which would apply one factor to numbers in two
+    units, is refused naming the units."""
+    import gmsh
+
+    from preprocess.mesh import GmshSession, load_geometry_source
+    from preprocess.spec import MeshSpec
+
+    from ._cad_parts import write_part
+
+    box = write_part(tmp_path / "box.step", lambda occ: occ.addBox(0, 0, 0, 1, 2, 3))
+    text = box.read_text()
+    head, tail = text.rsplit("ENDSEC;\nEND-ISO", 1)
+    box.write_text(head + _INCH_CONTEXT.format(name="INCH") + "ENDSEC;\nEND-ISO" + tail)
+    with GmshSession():
+        note = load_geometry_source(MeshSpec(box))
+        bounds = np.array(gmsh.model.getBoundingBox(-1, -1))
+    assert bounds[3:] - bounds[:3] == pytest.approx([1, 2, 3], rel=1e-6)
+    assert "mm, in" in note and "OpenCASCADE converts each" in note
+    for override in ({"unit": "mm"}, {"scale": 0.001}):
+        with GmshSession(), pytest.raises(InputError, match=r"different length units \(mm, in\)"):
+            load_geometry_source(MeshSpec(box, **override))
+
+
 def test_iges_read_in_its_declared_unit_and_overridden(tmp_path):
     """An IGES point at (10, 20, 30) in a file declaring mm is at (0.01, 0.02, 0.03) m —
     also as the first IGES of a process (gmsh 4.8 otherwise fails to set the target
