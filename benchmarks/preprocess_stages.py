@@ -32,10 +32,12 @@ MODAL_STAGES = ("mesh", "assemble K, M", "modes")
 
 FITTING_SPEC = REPO / "meshes" / "t20_fitting.toml"
 # The fitting's P2 tetrahedral DOF count against gmsh's element size: 9 948, 22 491,
-# 56 901 and 127 590 DOFs at 4.47, 3.08, 2.13 and 1.52 mm (this benchmark's run 12,
-# docs/performance.md).  Its curved faces keep a finer size of their own, so the count
-# grows slower than size⁻³: about as size^-2.6 at the fine end, fitted there and used to
-# choose the size for a target count (the benchmark prints the count it got).
+# 56 901 and 127 590 DOFs at 4.47, 3.08, 2.13 and 1.52 mm (a first, stopped attempt at
+# run 12 of docs/performance.md).  Its curved faces keep a finer size of their own, so
+# the count grows slower than size⁻³: about as size^-2.6 at the fine end, fitted there
+# and used to choose the size for a target count.  It overshoots at both ends (targets
+# 10k, 450k, 850k gave 13 869, 494 271, 977 691 DOFs); the benchmark prints the count
+# it got.
 FITTING_SIZE_FIT = (1.516e-3, 127_590, 2.6)  # (size [m], DOFs, exponent)
 
 
