@@ -27,6 +27,7 @@ All functions are pure: they take callables and arrays and return arrays.
 from __future__ import annotations
 
 from collections.abc import Callable
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +38,7 @@ from .step_kernel import (
     compiled_is_warm,
     compiled_steps,
     disable_compiled,
+    interrupts_held,
     mark_warm,
 )
 
@@ -427,7 +429,9 @@ def _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep):
             )
         ]
         try:
-            failed = kernel(*arrays, params, x, slot[start + 1 : stop + 1], out)
+            # the first call compiles (or loads the cache): Ctrl-C is held until it returns
+            with interrupts_held() if start == 0 and not compiled_is_warm() else nullcontext():
+                failed = kernel(*arrays, params, x, slot[start + 1 : stop + 1], out)
         except Exception as exc:  # noqa: BLE001 - only the kernel call: numba's own failures
             raise _KernelFailure(f"{type(exc).__name__}: {exc}") from exc
         if failed >= 0:

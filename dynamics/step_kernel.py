@@ -29,7 +29,10 @@ is the fallback, same scheme, same answers to round-off).
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import threading
 import warnings
 
 import numpy as np
@@ -40,6 +43,7 @@ __all__ = [
     "compiled_is_warm",
     "mark_warm",
     "disable_compiled",
+    "interrupts_held",
     "DISABLE_ENV",
 ]
 
@@ -241,3 +245,34 @@ def disable_compiled(reason: str) -> None:
     )
     _COMPILED[:] = [None]
     _WARM.clear()
+
+
+@contextlib.contextmanager
+def interrupts_held():
+    """Hold Ctrl-C (SIGINT) while the kernel may be compiling, and raise it after.
+
+    numba compiles on the first call, and a KeyboardInterrupt raised inside its ctypes
+    callbacks is swallowed ("Exception ignored on calling ctypes callback function"):
+    the compilation then fails, the integrator falls back to numpy and the run goes on
+    as if no one had pressed Ctrl-C.  Here the signal is only recorded, and
+    KeyboardInterrupt is raised once the call returns or fails.  The compiled loop
+    itself cannot be interrupted mid-call anyway (Python handles signals between the
+    calls), so holding costs nothing in response time.  Outside the main thread, or
+    where SIGINT is not handled by Python, nothing is changed.
+    """
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or not callable(previous):
+        yield
+        return
+    received: list[int] = []
+    signal.signal(signal.SIGINT, lambda signum, _frame: received.append(signum))
+    try:
+        yield
+    except Exception:
+        if received:
+            raise KeyboardInterrupt from None
+        raise
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if received:
+        raise KeyboardInterrupt

@@ -102,7 +102,7 @@ def test_refuses_missing_dataset_naming_it(tmp_path, name):
 
 
 def test_missing_file_says_how_to_build(tmp_path):
-    with pytest.raises(ModelFileError, match="python -m preprocess"):
+    with pytest.raises(ModelFileError, match="flexbody build SPEC.toml -o"):
         read_model(tmp_path / "nope.h5")
 
 

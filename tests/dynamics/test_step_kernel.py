@@ -293,6 +293,43 @@ def test_failing_compiled_kernel_falls_back_to_numpy(monkeypatch):
     _compare(res, simulate_prescribed(model, motion, 1.0, dt=0.01, path="reference"))
 
 
+def _kernel_interrupted_in_a_ctypes_callback(*args):
+    """What numba's first call did when Ctrl-C came during compilation (seen in CI): the
+    KeyboardInterrupt is raised inside a ctypes callback (its object-cache notifier),
+    where Python prints "Exception ignored" and drops it; the compilation then fails."""
+    import ctypes
+    import os
+    import signal
+
+    def notify():
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(10_000):  # Python runs the handler here, inside the callback
+            pass
+
+    ctypes.CFUNCTYPE(None)(notify)()
+    raise RuntimeError("numba: compilation failed")
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_ctypes_callback_drops_an_interrupt():
+    # the mechanism itself, unheld: the interrupt is lost, only the failure comes out
+    with pytest.raises(RuntimeError, match="compilation failed"):
+        _kernel_interrupted_in_a_ctypes_callback()
+
+
+def test_interrupt_while_numba_compiles_is_not_lost(monkeypatch):
+    # held during the first (compiling) call, the interrupt is raised after it, instead of
+    # the run falling back to numpy as if no one had pressed Ctrl-C
+    monkeypatch.setattr(step_kernel, "_COMPILED", [_kernel_interrupted_in_a_ctypes_callback])
+    monkeypatch.setattr(step_kernel, "_WARM", [])
+    monkeypatch.setattr(integrators, "COMPILED_MIN_WORK", 0)
+    model = _beam()
+    motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
+    with pytest.raises(KeyboardInterrupt):
+        simulate_prescribed(model, motion, 1.0, dt=0.01)
+    assert step_kernel.compiled_steps() is _kernel_interrupted_in_a_ctypes_callback  # kept
+
+
 def test_errors_of_the_inputs_are_not_taken_for_numba_failures(monkeypatch):
     # a modal force of the wrong size raises its own SceneError on the compiled path
     # (the kernel here: its source, uncompiled); numba stays in use
