@@ -124,7 +124,7 @@ class StaticSolver:
         whatever the conditioning (slender bodies have cond(K) ~ 1e10); a singular K gives
         O(1) or NaN.  No iterative refinement: the Cholesky solution's backward error is
         already 3–5e-16 (41k DOFs), and a refinement step in the same precision moves the
-        solution by ~cond(K)·ε (1e-10–4e-9 relative there) — and a second step as much
+        solution by ~cond(K)·ε (up to 5e-9 relative there) — and a second step as much
         again, so it is not converging towards anything more accurate (measured in
         docs/performance.md); it cost one more block solve.
 
@@ -258,8 +258,8 @@ def _shift_invert_solve(
     # No eigenvector purification (SLEPc's default for a singular M: one more K⁻¹M
     # product, a single triangular solve, per converged vector).  The clamped DOFs, M's
     # null space, are zero in every Ritz vector without it (tested), the Ritz values are
-    # the same and the residuals no worse; at 41k DOFs it took 0.8 s of a 3.2 s
-    # eigen-solve (docs/performance.md), at 951k DOFs some 30 s.
+    # the same and the residuals no worse; it took 0.8 s at 41k DOFs and 7.6 s of a 44 s
+    # eigen-solve at 293k (docs/performance.md, third pass).
     eps.setPurify(False)
     st = eps.getST()
     st.setType(SLEPc.ST.Type.SINVERT)
