@@ -120,17 +120,9 @@ def declared_length_units(path: str | Path) -> tuple[str, ...]:
     return ()
 
 
-def _step_entities(text: str) -> dict[str, str]:
-    """``#id`` → the entity's text without whitespace, upper case (DATA section)."""
-    data = text.split("DATA;", 1)[-1]
-    return {
-        m.group(1): re.sub(r"\s+", "", m.group(2)).upper()
-        for m in re.finditer(r"(#\d+)\s*=\s*(.*?)\s*;", data, flags=re.S)
-    }
-
-
 def _step_length_unit(body: str) -> str | None:
-    """The unit of one ``LENGTH_UNIT`` entity's text; None if unrecognised."""
+    """The unit of one ``LENGTH_UNIT`` entity's text (no whitespace, upper case); None if
+    unrecognised."""
     named = re.search(r"CONVERSION_BASED_UNIT\('([^']*)'", body)
     if named:
         return _STEP_NAMED.get(named.group(1).strip().upper())
@@ -138,18 +130,31 @@ def _step_length_unit(body: str) -> str | None:
     return _STEP_PREFIX.get(si.group(1)) if si else None
 
 
+def _step_entity(data: str, ref: str) -> str:
+    """The text of entity ``ref`` (``#12``) of a STEP DATA section, without whitespace,
+    upper case; "" if absent.  Searched for by name, so a large file is not split into
+    all of its entities."""
+    m = re.search(rf"{re.escape(ref)}(?!\d)\s*=\s*(.*?)\s*;", data, flags=re.S)
+    return re.sub(r"\s+", "", m.group(1)).upper() if m else ""
+
+
 def _step_units(text: str) -> tuple[str, ...]:
-    entities = _step_entities(text)
+    data = text.split("DATA;", 1)[-1]
+    contexts = re.finditer(
+        r"GLOBAL_UNIT_ASSIGNED_CONTEXT\s*\(\s*\(([^)]*)\)", data, flags=re.IGNORECASE
+    )
+    refs = dict.fromkeys(ref.strip() for m in contexts for ref in m.group(1).split(","))
     units: list[str | None] = []
-    for body in entities.values():
-        for refs in re.findall(r"GLOBAL_UNIT_ASSIGNED_CONTEXT\(\(([^)]*)\)\)", body):
-            for ref in refs.split(","):
-                unit_body = entities.get(ref, "")
-                if "LENGTH_UNIT(" in unit_body:
-                    units.append(_step_length_unit(unit_body))
-    if not units:  # no representation context: the first length unit in the file
-        first = next((b for b in entities.values() if "LENGTH_UNIT(" in b), None)
-        units = [_step_length_unit(first)] if first else []
+    for ref in refs:
+        body = _step_entity(data, ref)
+        if "LENGTH_UNIT(" in body:
+            units.append(_step_length_unit(body))
+    if not refs:  # no representation context: the first length unit in the file
+        for entity in re.finditer(r"#\d+\s*=\s*(\(.*?\))\s*;", data, flags=re.S):
+            body = re.sub(r"\s+", "", entity.group(1)).upper()
+            if "LENGTH_UNIT(" in body:
+                units.append(_step_length_unit(body))
+                break
     if None in units:
         return ()
     return tuple(dict.fromkeys(units))
