@@ -206,6 +206,10 @@ def build_discretization(
     timer = timer or StageTimer(quiet=True)
     t0 = time.perf_counter() if started is None else started
     _refuse_serial_only_options(disc, output_points)
+
+    def reduce(array: np.ndarray) -> np.ndarray:  # a product over DOFs, summed over ranks
+        return reduce_over_ranks(disc, array)
+
     timer.note(f"{disc.n_cells} elements, {disc.n_free} free DOFs: {disc.clamp_summary}")
     unit_loads = disc.unit_loads()  # (N, 21)
     with timer.stage("modes"):
@@ -237,7 +241,7 @@ def build_discretization(
             disc,
             vectors,
             static[:, force_sets],
-            reduce=lambda a: reduce_over_ranks(disc, a),
+            reduce=reduce,
             loads=unit_loads[:, force_sets],
         )
         correction_sets |= {
@@ -248,7 +252,7 @@ def build_discretization(
         with timer.stage("static correction"):
             sets = sorted(correction_sets)
             omega, vectors, flags = static_correction.augment_with_static_responses(
-                disc, vectors, omega, static[:, sets], reduce=lambda a: reduce_over_ranks(disc, a)
+                disc, vectors, omega, static[:, sets], reduce=reduce
             )
             correction_modes = np.flatnonzero(flags)
     nu = omega.size
@@ -273,7 +277,7 @@ def build_discretization(
             disc,
             vectors,
             static[:, solve_sets],
-            reduce=lambda a: reduce_over_ranks(disc, a),
+            reduce=reduce,
             loads=unit_loads[:, solve_sets],
         )
     truncation_errors = {
@@ -282,8 +286,8 @@ def build_discretization(
     with timer.stage("invariants"):
         inv = disc.invariants(vectors)
         phi, psi = (gather_rows(disc, shapes) for shapes in disc.mode_shapes(vectors))
-        modal_forcing = reduce_over_ranks(disc, vectors.T @ unit_loads)  # Φᵀ f⁽ᵏ⁾, (ν, 21)
-        gram = reduce_over_ranks(disc, vectors.T @ disc.mass_times(vectors))
+        modal_forcing = reduce(vectors.T @ unit_loads)  # Φᵀ f⁽ᵏ⁾, (ν, 21)
+        gram = reduce(vectors.T @ disc.mass_times(vectors))
     checks = {
         "orthonormality_error": float(np.abs(gram - np.eye(nu)).max()),
         "rotary_modal_mass_max": float(disc.rotary_inertia_share(basis.vectors)),
@@ -346,7 +350,8 @@ def build_discretization(
 
 def _refuse_serial_only_options(disc: Discretization, output_points) -> None:
     """Second-order output points gather dense fields on one rank: refuse them on several
-    (static correction and auto's tolerance run distributed, their products reduced)."""
+    (static correction runs distributed, its products reduced; ``fidelity = "auto"``
+    refuses several ranks itself, :func:`preprocess.auto.fidelity.choose_fidelity`)."""
     ranks = rank_count(disc)
     if ranks > 1 and any(p is not None and np.size(p) for p in output_points):
         raise InputError(

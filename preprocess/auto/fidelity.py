@@ -333,9 +333,16 @@ def choose_fidelity(
     """
     from dynamics.errors import InputError
 
-    from ..family import discretize
+    from ..family import discretize, mpi_world_size
     from ..pipeline import build_model
 
+    ranks = mpi_world_size()
+    if ranks > 1:
+        raise InputError(
+            f'fidelity = "auto" runs on one rank only (this run has {ranks}): its mesh study '
+            "and probe builds are serial; run it without mpirun, or build a fixed spec "
+            "(modes, static_correction) under mpirun"
+        )
     reasons: list[str] = []
     samples = sample_motion(motion, duration)
     load_sets = active_from_coefficients(samples[1])

@@ -138,3 +138,19 @@ def test_structural_specs_refuse_several_ranks(monkeypatch):
     monkeypatch.setenv("OMPI_COMM_WORLD_SIZE", "2")
     with pytest.raises(InputError, match="one rank only .this run has 2.: run it without mpirun"):
         build_model(load_spec(REPO / "meshes" / "fig6_beam.toml"), quiet=True)
+
+
+def test_auto_fidelity_refuses_several_ranks(monkeypatch):
+    """fidelity = "auto" (mesh study, probe builds) is serial: refused under mpirun with
+    the rank count and what to do, before any meshing."""
+    from dynamics.motion import SpinUp
+    from preprocess.auto.fidelity import choose_fidelity
+    from preprocess.spec import load_spec
+
+    monkeypatch.setenv("OMPI_COMM_WORLD_SIZE", "2")
+    spec = load_spec(REPO / "meshes" / "cantilever.toml")
+    motion = SpinUp(axis=[0, 0, 1], final_rate=10.0, rise_time=1.0)
+    with pytest.raises(
+        InputError, match='fidelity = "auto" runs on one rank only .this run has 2.'
+    ):
+        choose_fidelity(spec, motion, 1.0, 0.03)
