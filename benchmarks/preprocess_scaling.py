@@ -335,7 +335,11 @@ def _plot(results: list[dict], path: Path) -> None:
     ax_m.set_ylabel("peak memory, all ranks [GB]")
     ax_m.legend(fontsize=6)
     ax_m.grid(True, which="both", alpha=0.3)
-    fig.suptitle("preprocess cost: solid cantilever (P2 hex) and STEP fitting (P2 tet), 10 modes")
+    described = {"cantilever": "solid cantilever (P2 hex)", "cube": "cube (P2 hex)"}
+    described["fitting"] = "STEP fitting (P2 tet)"
+    fig.suptitle(
+        f"preprocess cost: {' and '.join(described.get(s, s) for s in shapes)}, {N_MODES} modes"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
