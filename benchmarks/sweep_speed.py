@@ -14,8 +14,9 @@ of the repeats, with the 1-minute load average of each section:
    timed and scaled to 400), and the sampled runs' peaks against sweep.csv;
 3. ``scaling``: ``run_sweep`` in-process against the number of points (ν = 8) and
    against ν = 2 … 64 (32 points), µs per run-step;
-4. ``startup``: a whole ``flexbody run --no-rebuild --no-plots`` process of the spin-up
-   (present theory) against Exudyn's whole process of one run, wall and CPU.
+4. ``startup``: whole ``flexbody run --no-rebuild`` processes of the spin-up (present
+   theory), with ``--no-plots`` and with its plots, against Exudyn's whole process of one
+   run, wall and CPU, and a process that only imports numpy and h5py (the floor).
 
 Writes ``<out-dir>/sweep-speed.json`` (default ``benchmarks/results/``).
 
@@ -103,7 +104,10 @@ def _scene(folder: Path, nu: int, duration: float, compare: bool, name: str) -> 
 
 def _process(argv: list[str]) -> tuple[float, float, subprocess.CompletedProcess]:
     """Wall and CPU (user + system of the child) of one process."""
+    # as users meet it: byte-code caches written and read (a shell that sets
+    # PYTHONDONTWRITEBYTECODE would charge every process the compile of every module)
     env = dict(os.environ, PYTHONPATH=str(REPO))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.run(argv, capture_output=True, text=True, env=env, cwd=REPO)
@@ -238,30 +242,43 @@ def map20(repeats: int, processes: int, folder: Path) -> dict:
 
 
 def startup(repeats: int, folder: Path, venv: Path) -> dict:
-    """A whole ``flexbody run --no-rebuild --no-plots`` process of the spin-up (present
-    theory, 20 000 steps) against Exudyn's whole process of one run of it (import, build,
-    ``SolveDynamic``), interleaved: wall and CPU (user + system) of each process."""
+    """Whole ``flexbody run --no-rebuild`` processes of the spin-up (present theory,
+    20 000 steps), with ``--no-plots`` and with its two PNGs, against Exudyn's whole
+    process of one run of it (import, build, ``SolveDynamic``), interleaved: wall and CPU
+    (user + system) of each process.  Also the floor no run can go below: a process that
+    only imports numpy and h5py (the model file's reader)."""
     scene = _scene(folder, 8, ds.RISE_TIME, False, "startup.toml")
-    argv = [sys.executable, "-m", "flexbody", "run", str(scene), "--no-rebuild", "--no-plots"]
-    argv += ["-o", str(folder / "startup_run")]
-    run_wall, run_cpu, exu_wall, exu_cpu = [], [], [], []
+    base = [sys.executable, "-m", "flexbody", "run", str(scene), "--no-rebuild"]
+    cases = {
+        "run": base + ["--no-plots", "-o", str(folder / "startup_run")],
+        "run_plots": base + ["-o", str(folder / "startup_plots")],
+        "floor": [sys.executable, "-c", "import numpy, h5py"],
+    }
+    for argv in cases.values():  # byte-code caches and the page cache, once
+        _process(argv)
+    times: dict[str, tuple[list, list]] = {name: ([], []) for name in (*cases, "exudyn")}
     for _ in range(repeats):
-        w, c, _ = _process(argv)
-        run_wall.append(w)
-        run_cpu.append(c)
+        for name, argv in cases.items():
+            w, c, _ = _process(argv)
+            times[name][0].append(w)
+            times[name][1].append(c)
         e = _exudyn(1, folder, venv)
         if e is not None:
-            exu_wall.append(e["process_wall_s"])
-            exu_cpu.append(e["process_cpu_s"])
-    out = {"run_process_wall_s": _stats(run_wall), "run_process_cpu_s": _stats(run_cpu)}
-    if exu_wall:
-        out["exudyn_process_wall_s"] = _stats(exu_wall)
-        out["exudyn_process_cpu_s"] = _stats(exu_cpu)
-        for kind, ours, theirs in (("wall", run_wall, exu_wall), ("cpu", run_cpu, exu_cpu)):
-            out[f"run_over_exudyn_{kind}_min"] = min(ours) / min(theirs)
-            out[f"run_over_exudyn_{kind}_median"] = statistics.median(ours) / statistics.median(
-                theirs
-            )
+            times["exudyn"][0].append(e["process_wall_s"])
+            times["exudyn"][1].append(e["process_cpu_s"])
+    out: dict = {}
+    for name, (wall, cpu) in times.items():
+        if wall:
+            out[f"{name}_process_wall_s"] = _stats(wall)
+            out[f"{name}_process_cpu_s"] = _stats(cpu)
+    if times["exudyn"][0]:
+        for name in cases:
+            for kind, i in (("wall", 0), ("cpu", 1)):
+                ours, theirs = times[name][i], times["exudyn"][i]
+                out[f"{name}_over_exudyn_{kind}_min"] = min(ours) / min(theirs)
+                out[f"{name}_over_exudyn_{kind}_median"] = statistics.median(
+                    ours
+                ) / statistics.median(theirs)
     return out
 
 

@@ -44,7 +44,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from flexbody.core.errors import SceneError
 from flexbody.core.model import FlexibleBodyModel
@@ -268,6 +267,8 @@ def campbell_modes(
     continuity = np.ones((n, nu))
     vectors = np.empty((n, nu, nu), dtype=complex)
     previous = None
+    if n > 1:  # scipy's import (0.07 s) is paid only where modes are tracked
+        from scipy.optimize import linear_sum_assignment
     for row, spin in enumerate(omegas):
         lam, x = _representatives(*_modal_system(terms, axis, spin))
         if previous is None:
@@ -315,8 +316,17 @@ def campbell_frequencies(
         Frequencies [rad/time], ascending per row, NaN (sorted last) for a
         divergent mode.  Use :func:`campbell_modes` for the modes' identity.
     """
-    result = campbell_modes(model, spin_axis, speeds, motion_stiffness=motion_stiffness)
-    return np.sort(result.frequency, axis=1)
+    # The sorted frequencies do not depend on which mode is which, so the tracking of
+    # campbell_modes (eigenvector continuity, energy fractions) is left out: the same
+    # eigenvalues, the same zero threshold, the same NaN for a divergent mode.
+    axis = _axis(spin_axis)
+    omegas = _speeds(speeds)
+    terms = eqs.body_terms(model, motion_stiffness=motion_stiffness)
+    lam_all = np.array([_representatives(*_modal_system(terms, axis, s))[0] for s in omegas])
+    lam_all = lam_all.reshape(omegas.size, model.n_modes)
+    scale = max(np.abs(lam_all).max(), 1e-300) if lam_all.size else 1e-300
+    stable = lam_all.real <= _ZERO * scale
+    return np.sort(np.where(~stable & (lam_all.imag == 0.0), np.nan, lam_all.imag), axis=1)
 
 
 def coriolis_truncation_bound(model: FlexibleBodyModel, spin_axis, result: CampbellModes):

@@ -70,16 +70,15 @@ class FarPoints:
 def far_snapped_points(points, nodes: np.ndarray) -> FarPoints:
     """The points of ``points`` (:class:`flexbody.dynamics.scene.OutputPoint`) farther from
     their node than both the node spacing there and :data:`SNAP_SHARE` of the diagonal."""
-    from scipy.spatial import cKDTree
-
     nodes = np.asarray(nodes, dtype=float)
     diagonal = float(np.linalg.norm(np.ptp(nodes, axis=0))) if nodes.size else 0.0
     far = []
     if len(points) and nodes.shape[0] > 1:
-        tree = cKDTree(nodes)
         for p in points:
-            gaps, _ = tree.query(nodes[p.node_index], k=2)
-            spacing = float(gaps[1])
+            # the node's distance to its nearest other node (the second smallest of its
+            # distances to all nodes, itself at 0 the smallest): O(n) a point, no tree
+            gaps = np.sqrt(np.sum((nodes - nodes[p.node_index]) ** 2, axis=1))
+            spacing = float(np.partition(gaps, 1)[1])
             allowance = max(spacing, SNAP_SHARE * diagonal)
             if p.distance > allowance:
                 far.append((p.name, float(p.distance), spacing, allowance))

@@ -194,11 +194,25 @@ def body_size(
     extent = float(np.max(np.ptp(nodes, axis=0))) if nodes.size else 0.0
     if not np.any(clamped) or np.all(clamped):
         return extent, "bounding box"
-    from scipy.spatial import cKDTree
-
-    distance, _ = cKDTree(nodes[clamped]).query(nodes[~clamped])
-    size = float(np.max(distance))
+    size = _largest_nearest_distance(nodes[~clamped], nodes[clamped])
     return (size, "distance from the clamp") if size > 0 else (extent, "bounding box")
+
+
+#: Pairs of points up to which :func:`_largest_nearest_distance` compares every pair
+#: directly (a few ms) rather than importing scipy for a k-d tree (0.03-0.07 s).
+_DIRECT_PAIRS = 4_000_000
+
+
+def _largest_nearest_distance(points: np.ndarray, targets: np.ndarray) -> float:
+    """max over ``points`` (n, 3) of the distance to the nearest of ``targets`` (m, 3)."""
+    if points.shape[0] * targets.shape[0] > _DIRECT_PAIRS:
+        from scipy.spatial import cKDTree
+
+        return float(np.max(cKDTree(targets).query(points)[0]))
+    squared = np.zeros((points.shape[0], targets.shape[0]))
+    for c in range(points.shape[1]):
+        squared += np.subtract.outer(points[:, c], targets[:, c]) ** 2
+    return float(np.sqrt(np.max(np.min(squared, axis=1))))
 
 
 # ----------------------------------------------------------------- Campbell

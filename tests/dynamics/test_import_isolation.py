@@ -139,3 +139,29 @@ def test_simulate_only_run_without_fe_stack(tmp_path: Path) -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "out" / "results.h5").is_file()
+
+
+def test_run_without_plots_imports_only_what_it_uses(tmp_path: Path) -> None:
+    """A prescribed-motion `flexbody run --no-plots` loads neither scipy (0.07 s), nor
+    matplotlib (0.27 s), nor numba (0.3-0.4 s): its start-up is what a short run costs
+    (issue 32; docs/performance.md, "Start-up")."""
+    from flexbody.core.model import write_model
+
+    from .. import helpers
+
+    write_model(tmp_path / "model.h5", helpers.one_mode_model())
+    scene = tmp_path / "spin.toml"
+    scene.write_text(helpers.SPIN_SCENE)
+    proc = _run(
+        f"""
+        from flexbody.cli import main
+        code = main(["run", {str(scene)!r}, "-o", {str(tmp_path / "out")!r}, "--no-plots",
+                     "--no-rebuild"])
+        heavy = sorted({{m.split(".")[0] for m in sys.modules}}
+                       & {{"scipy", "matplotlib", "numba", "llvmlite"}})
+        assert not heavy, heavy
+        sys.exit(code)
+        """
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "out" / "results.csv").is_file()

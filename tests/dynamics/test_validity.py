@@ -222,3 +222,37 @@ def test_truncation_error_for_fewer_modes_matches_the_direct_solution() -> None:
     assert check.status == validity.STATUS_WARNING and "a0_1" in check.message
     ok = validity.truncation_check(["a0_1"], direct(30)[:1], 0.01, 30, 30)
     assert ok.status == validity.STATUS_OK
+
+
+@pytest.mark.parametrize("n_points, n_targets", [(1, 1), (37, 5), (300, 40)])
+def test_nearest_distances_without_a_tree_match_scipy(n_points: int, n_targets: int) -> None:
+    """The body size's direct pair search (below 4e6 pairs) and the output points' node
+    spacing (one point against all nodes) against scipy's k-d tree, the independent
+    answer they replaced: equal to round-off (1e-14 relative: the same distances, summed
+    coordinate by coordinate instead of in the tree's order)."""
+    from scipy.spatial import cKDTree
+
+    from flexbody.dynamics.point_snap import SNAP_SHARE, far_snapped_points
+    from flexbody.dynamics.scene import OutputPoint
+
+    rng = np.random.default_rng(n_points + n_targets)
+    points = rng.uniform(-2.0, 3.0, (n_points, 3))
+    targets = rng.uniform(-1.0, 1.0, (n_targets, 3))
+    expected = float(np.max(cKDTree(targets).query(points)[0]))
+    got = validity._largest_nearest_distance(points, targets)
+    assert got == pytest.approx(expected, rel=1e-14)
+    # above the pair limit the tree itself answers
+    assert validity._DIRECT_PAIRS < 5_000 * 1_000
+    nodes = np.vstack([points, targets])
+    spacing = cKDTree(nodes).query(nodes, k=2)[0][:, 1]
+    for i in range(0, nodes.shape[0], max(1, nodes.shape[0] // 7)):
+        # a point whose snap distance lies just above (just below) its node's spacing is
+        # (is not) reported far: the spacing is the tree's second-nearest distance
+        allowance_floor = SNAP_SHARE * float(np.linalg.norm(np.ptp(nodes, axis=0)))
+        allowance = max(float(spacing[i]), allowance_floor)
+        for factor, far in ((1.0 + 1e-9, True), (1.0 - 1e-9, False)):
+            point = OutputPoint(f"p{i}", nodes[i], i, nodes[i], allowance * factor)
+            result = far_snapped_points([point], nodes)
+            assert (result.names == (f"p{i}",)) is far, (i, factor)
+            if far:
+                assert result.spacings[0] == pytest.approx(spacing[i], rel=1e-14)
