@@ -858,7 +858,9 @@ def _finish(job: _Job, plan: SweepPlan, caches: _Caches) -> SweepRun:
     if all(c.status != v.STATUS_DIVERGED for c in checks):
         rows = _range_rows(displacement, second, None if second is not None else norms)
         part = None if second is None else second[rows]
-        checks += v.point_checks(scene, job.theory, displacement[rows], part, scene.motion)
+        checks += v.point_checks(
+            scene, job.theory, displacement[rows], part, scene.motion, spin=job.spin
+        )
     checks += caches.snap_checks(scene)
     peak_stress, stress_checks = _stress(job, nodes)
     checks += stress_checks

@@ -684,13 +684,14 @@ def snap_checks(scene) -> list[Check]:
     return [Check("point_snap", "all", status, far.message(model.units.length), far.values())]
 
 
-def point_checks(scene, theory: str, displacement, second, motion) -> list[Check]:
+def point_checks(scene, theory: str, displacement, second, motion, *, spin=None) -> list[Check]:
     """The range at each output point against the arm that bends there
     (:mod:`flexbody.dynamics.point_range`) and, for the present theory, the growth of the
     centrifugal prestress by spin softening (:mod:`flexbody.dynamics.stiffening_limit`).
 
     ``displacement`` (nt, p, 3) is the points' total displacement (the second-order part
-    ``second`` included where it is not None); ``motion`` the motion of B the run had."""
+    ``second`` included where it is not None); ``motion`` the motion of B the run had, and
+    ``spin`` its :func:`peak_spin` ``(rate, axis)`` where the caller has it already."""
     model = scene.model
     out = []
     if scene.points:
@@ -709,7 +710,7 @@ def point_checks(scene, theory: str, displacement, second, motion) -> list[Check
         status = STATUS_WARNING if ranges.exceeded else STATUS_OK
         message = ranges.message(model.units.length)
         out.append(Check("point_range", theory, status, message, ranges.values()))
-    peak, axis = peak_spin(motion, scene.duration)
+    peak, axis = peak_spin(motion, scene.duration) if spin is None else spin
     if theory == THEORY_PRESENT and peak > 0:
         growth = prestress_growth(model, axis, peak)
         ok = np.isfinite(growth.growth) and growth.growth <= scene.tolerance
