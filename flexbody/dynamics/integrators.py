@@ -5,10 +5,13 @@
   matrices given as combinations of constant matrices,
   :class:`~flexbody.dynamics.equations.ModalSystemTerms`): second-order accurate,
   high frequencies damped to the spectral radius ``rho_inf``.  ``path="fast"``
-  (default) runs the step loop compiled with numba where it is installed and pays
-  (:mod:`flexbody.dynamics.step_kernel`), else on numpy with every step's matrices
-  built in batch and the step written as an affine map of ``(q, q̇, q̈)``
-  (stacked LAPACK solves, then a tight loop); ``kernel=`` chooses between them.
+  (default) runs the whole step loop compiled (:mod:`flexbody.dynamics.step_kernel`):
+  in C where the extension ``flexbody.dynamics._compiled_loops`` was built at install
+  time — always, since it loads in about a millisecond — else with numba where it is
+  installed and pays its 0.4 s start-up (:data:`COMPILED_MIN_WORK`), else on numpy with
+  every step's matrices built in batch and the step written as an affine map of
+  ``(q, q̇, q̈)`` (stacked LAPACK solves, then a tight loop); ``kernel=`` chooses
+  between them.
   ``path="reference"`` builds and solves one step at a time.
 * :func:`implicit_midpoint` — the fixed-step implicit midpoint rule for a
   nonlinear first-order system ``ẏ = f(t, y)`` (the free-motion equations),
@@ -35,20 +38,25 @@ from functools import partial
 
 import numpy as np
 
+from flexbody.core.errors import SceneError
+
 from .equations import ModalSystemTerms, modal_system_matrices
 from .step_kernel import (
+    DISABLE_COMPILED_ENV,
     DISABLE_ENV,
+    c_steps,
     compiled_is_warm,
-    compiled_steps,
     disable_compiled,
     interrupts_held,
     mark_warm,
+    numba_steps,
 )
 
 __all__ = [
     "SCIPY_METHODS",
     "PATHS",
     "KERNELS",
+    "KernelUnavailableError",
     "GeneralizedAlphaParameters",
     "generalized_alpha_parameters",
     "generalized_alpha",
@@ -65,8 +73,17 @@ __all__ = [
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 #: Code paths of the fixed-step schemes: ``fast`` (default) and ``reference`` (step by step).
 PATHS = ("fast", "reference")
-#: Step loops of the fast generalized-α path: ``auto`` (numba where it pays), ``numba``, ``numpy``.
-KERNELS = ("auto", "numba", "numpy")
+#: Step loops of the fast generalized-α path: ``auto`` (C where built, else numba where it
+#: pays, else numpy), ``c``, ``numba``, ``numpy``.
+KERNELS = ("auto", "c", "numba", "numpy")
+
+
+class KernelUnavailableError(SceneError, RuntimeError):
+    """A step loop was required (``kernel="c"`` or ``"numba"``) that is not available here.
+
+    A :class:`~flexbody.core.errors.SceneError` (the command prints its message) and a
+    RuntimeError (what :func:`generalized_alpha` documents).
+    """
 
 
 @dataclass(frozen=True)
@@ -142,15 +159,17 @@ def generalized_alpha(
         ``"reference"``: one step at a time (``system_terms`` at each balance time,
         one ν × ν solve).  Same scheme, same answers to round-off (tested).
     kernel : str
-        Step loop of the fast path: ``"auto"`` — the compiled kernel when numba is
-        available and either warm in this process already or the run is long
-        enough to pay its start-up (``n_steps · max(ν, 8)² ≥``
-        :data:`COMPILED_MIN_WORK`), else numpy; ``"numba"`` (RuntimeError if numba
-        is missing); ``"numpy"`` — the affine step maps up to
+        Step loop of the fast path: ``"auto"`` — the C loop where it was built (always:
+        it costs nothing to load), else the numba kernel when numba is available and
+        either warm in this process already or the run is long enough to pay its
+        start-up (``n_steps · max(ν, 8)² ≥`` :data:`COMPILED_MIN_WORK`), else numpy;
+        ``"c"`` (RuntimeError if the C module is missing); ``"numba"`` (RuntimeError if
+        numba is missing); ``"numpy"`` — the affine step maps up to
         :data:`AFFINE_MAX_MODES` modes, above that one solve per step with the
         batch-built matrices.
     report : dict or None
-        Receives ``"kernel"`` (``"numba"`` or ``"numpy"``: what ran) on the fast path.
+        Receives ``"kernel"`` (``"c"``, ``"numba"`` or ``"numpy"``: what ran) on the fast
+        path.
 
     Returns
     -------
@@ -161,8 +180,9 @@ def generalized_alpha(
     ------
     ValueError
         Unknown ``path`` or ``kernel``.
-    RuntimeError
-        ``kernel="numba"`` without numba.
+    KernelUnavailableError
+        (a RuntimeError) ``kernel="c"`` without the C module, ``kernel="numba"`` without
+        numba.
     numpy.linalg.LinAlgError
         A singular step matrix (naming its time).
     """
@@ -176,9 +196,8 @@ def generalized_alpha(
         if keep is None:
             return q, v, a
         return q[keep], v[keep], a[keep]
-    compiled = {"auto": None, "numba": True, "numpy": False}[kernel]
     return _generalized_alpha_combined(
-        system_terms, times, q0, qdot0, rho_inf, keep=keep, compiled=compiled, report=report
+        system_terms, times, q0, qdot0, rho_inf, keep=keep, kernel=kernel, report=report
     )
 
 
@@ -381,11 +400,27 @@ def _generalized_alpha_affine(
 
 #: Steps per call of the compiled kernel (its coefficient tables: ~(pg + pk + ν) · 8 B a step).
 _KERNEL_CHUNK = 2**16
-#: ``n_steps · max(ν, 8)²`` from which :func:`generalized_alpha` (kernel "auto") uses the compiled
-#: kernel by default although numba is not warm in the process: numba's one-time cost
-#: (~0.4 s a process, :mod:`flexbody.dynamics.step_kernel`) is about what the numpy path spends on
-#: 65 000 steps of 8 modes (~6 µs a step, benchmarks/dynamics_speed.py).
+#: ``n_steps · max(ν, 8)²`` from which :func:`generalized_alpha` (kernel "auto") uses the numba
+#: kernel by default although numba is not warm in the process (and the C loop is not built:
+#: that one always runs): numba's one-time cost (~0.4 s a process,
+#: :mod:`flexbody.dynamics.step_kernel`) is about what the numpy path spends on 65 000 steps of
+#: 8 modes (~6 µs a step, benchmarks/dynamics_speed.py).
 COMPILED_MIN_WORK = 2**22
+
+
+def _unavailable(kernel: str) -> KernelUnavailableError:
+    if kernel == "c":
+        fix = (
+            "the extension flexbody.dynamics._compiled_loops is not built or "
+            f"{DISABLE_COMPILED_ENV} is set: `pip install -e .` with a C compiler (gcc) "
+            "builds it"
+        )
+    else:
+        fix = f"numba is not available here or {DISABLE_ENV} is set: pip install numba and unset it"
+    return KernelUnavailableError(
+        f"generalized_alpha(kernel={kernel!r}): the {kernel} kernel is not available ({fix})"
+        " - or pass kernel='auto', which falls back to what is there"
+    )
 
 
 def _generalized_alpha_combined(
@@ -396,15 +431,16 @@ def _generalized_alpha_combined(
     rho_inf: float = 0.9,
     *,
     keep: np.ndarray | None = None,
-    compiled: bool | None = None,
+    kernel: str = "auto",
     report: dict | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The fast path of :func:`generalized_alpha`: the compiled kernel or the numpy loop.
+    """The fast path of :func:`generalized_alpha`: a compiled loop or the numpy loop.
 
-    With numba the whole step loop runs compiled (:mod:`flexbody.dynamics.step_kernel`:
-    per step ``G_n``, ``K_n``, ``L_n`` formed from the coefficients and one ν × ν
-    elimination with partial pivoting); without it, :func:`_generalized_alpha_affine`
-    on the matrices built in batch.  Same answers to round-off (tested to 1e-10).
+    With the C module or numba the whole step loop runs compiled
+    (:mod:`flexbody.dynamics.step_kernel`: per step ``G_n``, ``K_n``, ``L_n`` formed from
+    the coefficients and one ν × ν elimination with partial pivoting); without them,
+    :func:`_generalized_alpha_affine` on the matrices built in batch.  Same answers to
+    round-off (tested to 1e-10).
 
     Parameters
     ----------
@@ -416,13 +452,14 @@ def _generalized_alpha_combined(
     rho_inf : float
     keep : (m,) int array or None
         Indices of ``times`` whose states are returned (default all).
-    compiled : bool or None
-        None: the compiled kernel when numba is available and either warm in
-        this process already or the run is long enough to pay its start-up
-        (``n_steps · max(ν, 8)² ≥`` :data:`COMPILED_MIN_WORK`), else numpy;
-        True: require it (RuntimeError if numba is missing); False: numpy.
+    kernel : str
+        One of :data:`KERNELS`.  ``"auto"``: the C loop where it is built; else the numba
+        kernel when numba is available and either warm in this process already or the run
+        is long enough to pay its start-up (``n_steps · max(ν, 8)² ≥``
+        :data:`COMPILED_MIN_WORK`); else numpy.  ``"c"``, ``"numba"``: require that loop
+        (:class:`KernelUnavailableError` if it is missing); ``"numpy"``: numpy.
     report : dict or None
-        Receives ``"kernel"``: ``"numba"`` or ``"numpy"`` (what ran).
+        Receives ``"kernel"``: ``"c"``, ``"numba"`` or ``"numpy"`` (what ran).
 
     Returns
     -------
@@ -430,30 +467,35 @@ def _generalized_alpha_combined(
         At ``times[keep]``.
     """
     times = np.asarray(times, dtype=float)
-    work = (times.shape[0] - 1) * max(q0.shape[0], 8) ** 2
-    wanted = compiled is True or (
-        compiled is None and (compiled_is_warm() or work >= COMPILED_MIN_WORK)
-    )
-    kernel = compiled_steps() if wanted else None
-    if compiled is True and kernel is None:
-        raise RuntimeError(
-            "generalized_alpha(kernel='numba'): the numba kernel is not available "
-            f"(install numba, unset {DISABLE_ENV}) - or pass kernel='auto' to fall back to numpy"
-        )
-    if kernel is not None:
+    loop, function = None, None
+    if kernel in ("auto", "c"):
+        function = c_steps()
+        loop = "c" if function is not None else None
+        if kernel == "c" and function is None:
+            raise _unavailable("c")
+    if loop is None and kernel in ("auto", "numba"):
+        work = (times.shape[0] - 1) * max(q0.shape[0], 8) ** 2
+        if kernel == "numba" or compiled_is_warm() or work >= COMPILED_MIN_WORK:
+            function = numba_steps()
+            loop = "numba" if function is not None else None
+        if kernel == "numba" and function is None:
+            raise _unavailable("numba")
+    if loop == "c":  # its errors are errors (bad arguments, memory): no fallback
+        out = _combined_compiled(function, system_terms, times, q0, qdot0, rho_inf, keep, loop="c")
+    elif loop == "numba":
         try:
-            out = _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep)
+            out = _combined_compiled(function, system_terms, times, q0, qdot0, rho_inf, keep)
             mark_warm()
         except _KernelFailure as failure:  # numba could not compile or load: numpy path
-            if compiled is True:
+            if kernel == "numba":
                 raise failure.__cause__ from None
             disable_compiled(str(failure))
-            kernel = None
-    if kernel is None:
+            loop = None
+    if loop is None:
         system_batch = partial(_matrices_of, system_terms)
         out = _generalized_alpha_affine(system_batch, times, q0, qdot0, rho_inf, keep=keep)
     if report is not None:
-        report["kernel"] = "numpy" if kernel is None else "numba"
+        report["kernel"] = "numpy" if loop is None else loop
     return out
 
 
@@ -466,7 +508,14 @@ class _KernelFailure(Exception):
     """The compiled kernel itself failed (numba could not compile or load it)."""
 
 
-def _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep):
+def _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep, *, loop="numba"):
+    """Run ``kernel`` (:func:`~flexbody.dynamics.step_kernel.generalized_alpha_steps` or a
+    compiled version) over ``times`` in chunks of :data:`_KERNEL_CHUNK` steps.
+
+    ``loop="numba"``: the first call, which may compile, holds Ctrl-C, and any exception of
+    the call is a :class:`_KernelFailure`; ``loop="c"``: the call's exceptions pass as they
+    are (the C loop loads nothing and compiles nothing).
+    """
     par = generalized_alpha_parameters(rho_inf)
     params = np.array([par.alpha_m, par.alpha_f, par.gamma, par.beta])
     nt = times.shape[0]
@@ -497,12 +546,17 @@ def _combined_compiled(kernel, system_terms, times, q0, qdot0, rho_inf, keep):
                 steps[start:stop],
             )
         ]
-        try:
-            # the first call compiles (or loads the cache): Ctrl-C is held until it returns
-            with interrupts_held() if start == 0 and not compiled_is_warm() else nullcontext():
-                failed = kernel(*arrays, params, x, slot[start + 1 : stop + 1], out)
-        except Exception as exc:  # noqa: BLE001 - only the kernel call: numba's own failures
-            raise _KernelFailure(f"{type(exc).__name__}: {exc}") from exc
+        rows = slot[start + 1 : stop + 1]
+        if loop == "c":
+            failed = kernel(*arrays, params, x, rows, out)
+        else:
+            try:
+                # the first call compiles (or loads the cache): Ctrl-C is held until it returns
+                first = start == 0 and not compiled_is_warm()
+                with interrupts_held() if first else nullcontext():
+                    failed = kernel(*arrays, params, x, rows, out)
+            except Exception as exc:  # noqa: BLE001 - only the kernel call: numba's failures
+                raise _KernelFailure(f"{type(exc).__name__}: {exc}") from exc
         if failed >= 0:
             raise np.linalg.LinAlgError(
                 f"generalized-α: singular step matrix at t = {times[start + failed]:.6g}"

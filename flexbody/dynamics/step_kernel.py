@@ -1,4 +1,4 @@
-"""Optional compiled generalized-α step loop for the prescribed-motion modal system.
+"""The compiled generalized-α step loop of the prescribed-motion modal system.
 
 The modal system of a prescribed motion, ``q̈ + G(t) q̇ + K(t) q = r(t)``, has
 time-dependent matrices that are fixed linear combinations of a few constant
@@ -11,18 +11,29 @@ time-dependent matrices that are fixed linear combinations of a few constant
 these coefficients: per step it forms ``G_n``, ``K_n`` and
 ``L_n = (1−α_m) U + (1−α_f)(γ h G_n + β h² K_n)``, solves
 ``L_n a_{n+1} = r_n − K_n q_f − G_n v_f − α_m a_n`` by Gaussian elimination with
-partial pivoting and applies the Newmark updates.  Written in the subset of
-Python that numba compiles; :func:`compiled_steps` returns the numba-compiled
-version (``cache=True``: compiled once per machine, then loaded from the cache)
-or None when numba is not installed, cannot compile, or ``FLEXBODY_NO_NUMBA``
-is set.  numba costs about 0.4 s once per process (its import, 0.2 s, and
-the first call, which loads the cached machine code and initializes numba's
-CPU target, 0.2 s), so the integrator uses it by default only where that pays
-(:data:`flexbody.dynamics.integrators.COMPILED_MIN_WORK`) or once it is warm.  The
-plain-Python function is the same code and is what the tests run
-against the numpy path when numba is absent (slowly, on a few steps).
+partial pivoting and applies the Newmark updates.  It is written in the subset of
+Python that numba compiles, and it is the specification of two compiled versions:
 
-numba is optional: ``import flexbody.dynamics`` and every path work without it (the
+* **C** (``flexbody/dynamics/_compiled_loops.c``, the extension module
+  ``flexbody.dynamics._compiled_loops``): the same operations in the same order,
+  compiled ahead of time by ``pip install`` where a C compiler is present (``setup.py``;
+  optional: the install goes on without it).  It imports in about a millisecond, so the
+  integrator uses it for every run, however short.  ``FLEXBODY_NO_COMPILED`` disables it.
+* **numba** (``cache=True``: compiled once per machine, then loaded from the cache), where
+  numba is installed.  numba costs about 0.4 s once per process (its import, 0.2 s, and
+  the first call, which loads the cached machine code and initializes numba's CPU target,
+  0.2 s), so without the C module the integrator uses it only where that pays
+  (:data:`flexbody.dynamics.integrators.COMPILED_MIN_WORK`) or once it is warm.
+  ``FLEXBODY_NO_NUMBA`` disables it.
+
+:func:`compiled_steps` returns the C function where the module imports, else the numba
+one, else None; :func:`compiled_loop` says which (``"c"``, ``"numba"`` or None);
+:func:`c_steps` and :func:`numba_steps` each resolve one.  Both compiled versions equal the
+plain-Python function bit for bit on this hardware (tested to 1e-13 relative), and the
+plain-Python function is what the tests run against the numpy path on machines with
+neither (slowly, on a few steps).
+
+Both are optional: ``import flexbody.dynamics`` and every path work without them (the
 numpy affine-map loop behind :func:`flexbody.dynamics.integrators.generalized_alpha` is
 the fallback, same scheme, same answers to round-off).
 """
@@ -40,17 +51,25 @@ import numpy as np
 __all__ = [
     "generalized_alpha_steps",
     "compiled_steps",
+    "compiled_loop",
+    "c_loops",
+    "c_steps",
+    "numba_steps",
     "compiled_is_warm",
     "mark_warm",
     "disable_compiled",
     "interrupts_held",
     "DISABLE_ENV",
+    "DISABLE_COMPILED_ENV",
 ]
 
 #: Set this environment variable (to anything but "" or "0") to never use numba.
 DISABLE_ENV = "FLEXBODY_NO_NUMBA"
+#: Set this one (likewise) to never use the C loops (``flexbody.dynamics._compiled_loops``).
+DISABLE_COMPILED_ENV = "FLEXBODY_NO_COMPILED"
 
-_COMPILED: list = []  # [dispatcher or None] once resolved
+_COMPILED: list = []  # [numba dispatcher or None] once resolved
+_C_LOOPS: list = []  # [the C extension module or None] once resolved
 _WARM: list = []  # [True] once the compiled kernel has run in this process
 
 
@@ -197,14 +216,42 @@ def generalized_alpha_steps(
     return -1
 
 
-def compiled_steps():
+def _disabled(env: str) -> bool:
+    return os.environ.get(env, "") not in ("", "0")
+
+
+def c_loops():
+    """The C extension ``flexbody.dynamics._compiled_loops``, or None.
+
+    None when ``FLEXBODY_NO_COMPILED`` is set or the module was not built (no C compiler
+    at install time).  The import is attempted once per process (about 1 ms).
+    """
+    if _disabled(DISABLE_COMPILED_ENV):
+        return None
+    if not _C_LOOPS:
+        try:
+            from . import _compiled_loops
+        except ImportError:
+            _C_LOOPS.append(None)
+        else:
+            _C_LOOPS.append(_compiled_loops)
+    return _C_LOOPS[0]
+
+
+def c_steps():
+    """The C :func:`generalized_alpha_steps` (same arguments, same numbers), or None."""
+    module = c_loops()
+    return None if module is None else module.generalized_alpha_steps
+
+
+def numba_steps():
     """The numba-compiled :func:`generalized_alpha_steps`, or None.
 
     None when ``FLEXBODY_NO_NUMBA`` is set, numba does not import, or it
     fails to compile the kernel (then the numpy path runs: same answers).
     Resolved once per process; numba is imported only here.
     """
-    if os.environ.get(DISABLE_ENV, "") not in ("", "0"):
+    if _disabled(DISABLE_ENV):
         return None
     if not _COMPILED:
         try:
@@ -221,22 +268,39 @@ def compiled_steps():
     return _COMPILED[0]
 
 
+def compiled_steps():
+    """The compiled :func:`generalized_alpha_steps`: C where built, else numba, else None.
+
+    Resolving it may import numba (0.2 s) where the C module is missing; which one it is
+    says :func:`compiled_loop`.
+    """
+    kernel = c_steps()
+    return kernel if kernel is not None else numba_steps()
+
+
+def compiled_loop() -> str | None:
+    """Which compiled loop :func:`compiled_steps` gives: ``"c"``, ``"numba"`` or None."""
+    if c_steps() is not None:
+        return "c"
+    return "numba" if numba_steps() is not None else None
+
+
 def compiled_is_warm() -> bool:
-    """True once the compiled kernel has run in this process (numba's start-up is paid).
+    """True once the numba kernel has run in this process (numba's start-up is paid).
 
     Never imports numba.
     """
-    return bool(_WARM) and os.environ.get(DISABLE_ENV, "") in ("", "0")
+    return bool(_WARM) and not _disabled(DISABLE_ENV)
 
 
 def mark_warm() -> None:
-    """Record that the compiled kernel ran (called by the integrator after a run)."""
+    """Record that the numba kernel ran (called by the integrator after a run)."""
     if not _WARM:
         _WARM.append(True)
 
 
 def disable_compiled(reason: str) -> None:
-    """Stop using the compiled kernel in this process (it failed: ``reason``), with a warning."""
+    """Stop using the numba kernel in this process (it failed: ``reason``), with a warning."""
     warnings.warn(
         f"flexbody: the numba step kernel failed ({reason}); using the numpy loop "
         f"(same answers, slower). Set {DISABLE_ENV}=1 to skip numba.",

@@ -103,7 +103,7 @@ class SweepRun:
     checks : tuple of Check
         Those verdicts.
     kernel : str
-        Which loop ran it: ``"batched"``, ``"numba"``, ``"numpy"`` or the adaptive method.
+        Which loop ran it: ``"batched"``, ``"c"``, ``"numba"``, ``"numpy"`` or the adaptive method.
     t, q, displacement : ndarray or None
         With ``keep_histories``: output times (nt,), modal coordinates (nt, ν) and point
         displacements (nt, n_points, 3) [length].
@@ -682,6 +682,9 @@ def _run_batch(kernel, batch: list[_Job], caches: _Caches) -> list[_Job]:
         out[:, slot[0]] = x[:nu].T
         known[:, slot[0]] = sample_bounds(limits, x[:nu].T)
     flags = np.zeros(nb, dtype=np.int64)
+    # the C loop reads C-contiguous float64 / int64 buffers only (numba takes any layout)
+    reach = np.ascontiguousarray(limits.reach, dtype=float)
+    star = np.ascontiguousarray(limits.star, dtype=float)
     chunk = max(256, _CHUNK_BYTES // (8 * nb * 9))
     motions = [job.scene.motion for job in batch]
     spin_ups = all(type(motion) is SpinUp for motion in motions)
@@ -720,9 +723,9 @@ def _run_batch(kernel, batch: list[_Job], caches: _Caches) -> list[_Job]:
             slot[first + 1 : last + 1],
             out,
             flags,
-            limits.reach,
-            limits.star,
-            limits.norm,
+            reach,
+            star,
+            float(limits.norm),
             known,
         )
     flagged = []

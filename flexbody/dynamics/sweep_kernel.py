@@ -30,9 +30,15 @@ falls below :data:`PIVOT_FLOOR` × (1 − α_m) is flagged, and the caller runs 
 the pivoting kernel.  G, K and r are those of the single-run path regrouped (the same
 sums in another order), so answers equal the single-scene loops to round-off (tested).
 
-Plain Python in numba's subset; :func:`compiled_batched_steps` returns the compiled
-version (``cache=True``) or None (numba missing, ``FLEXBODY_NO_NUMBA`` set, or a
-compile failure), exactly as :func:`flexbody.dynamics.step_kernel.compiled_steps`.
+:func:`batched_frame_steps` is plain Python in numba's subset and the specification of
+two compiled versions, resolved as the single-scene loop's
+(:mod:`flexbody.dynamics.step_kernel`): :func:`compiled_batched_steps` returns the C one
+of the extension ``flexbody.dynamics._compiled_loops`` (``_compiled_loops.c``: the same
+operations in the same order, built ahead of time by ``pip install`` where a C compiler is
+present; it loads in about a millisecond; ``FLEXBODY_NO_COMPILED`` disables it), else the
+numba one (``cache=True``; ``FLEXBODY_NO_NUMBA`` disables it), else None (the sweep then
+runs each scene on the single-scene loops).  Both equal the plain-Python function bit for
+bit on this hardware (tested to 1e-13 relative).
 """
 
 from __future__ import annotations
@@ -42,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .step_kernel import DISABLE_ENV
+from .step_kernel import DISABLE_ENV, c_loops
 
 __all__ = [
     "PIVOT_FLOOR",
@@ -57,6 +63,8 @@ __all__ = [
     "fill_pattern",
     "batched_frame_steps",
     "compiled_batched_steps",
+    "numba_batched_steps",
+    "compiled_batched_loop",
 ]
 
 #: A pivot below this fraction of ``1 − α_m`` (the identity part of L) flags the scene.
@@ -494,11 +502,11 @@ def batched_frame_steps(
                 bounds[s, row, 2] = finite
 
 
-def compiled_batched_steps():
+def numba_batched_steps():
     """The numba-compiled :func:`batched_frame_steps`, or None.
 
     None when ``FLEXBODY_NO_NUMBA`` is set, numba does not import, or it fails to
-    compile the kernel (the sweep then runs each scene on the single-scene loops).
+    compile the kernel.
     """
     if os.environ.get(DISABLE_ENV, "") not in ("", "0"):
         return None
@@ -515,3 +523,23 @@ def compiled_batched_steps():
             except Exception:  # noqa: BLE001 - any numba failure means: no batched kernel
                 _COMPILED.append(None)
     return _COMPILED[0]
+
+
+def compiled_batched_steps():
+    """The compiled :func:`batched_frame_steps`: C where built, else numba, else None.
+
+    None means the sweep runs each scene on the single-scene loops.  A sweep is long
+    enough that numba's start-up (~0.4 s) pays, so numba is taken wherever it is the one
+    there.
+    """
+    module = c_loops()
+    if module is not None:
+        return module.batched_frame_steps
+    return numba_batched_steps()
+
+
+def compiled_batched_loop() -> str | None:
+    """Which loop :func:`compiled_batched_steps` gives: ``"c"``, ``"numba"`` or None."""
+    if c_loops() is not None:
+        return "c"
+    return "numba" if numba_batched_steps() is not None else None

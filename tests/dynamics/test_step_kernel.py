@@ -1,12 +1,14 @@
 """The optional compiled step loop (``flexbody/dynamics/step_kernel.py``) against the numpy paths.
 
-``simulate_prescribed(path="fast")`` runs the generalized-α loop compiled with
-numba when numba is installed and on the numpy affine maps otherwise
-(``FLEXBODY_NO_NUMBA`` forces numpy).  Both evaluate the same scheme, so they
-must agree to round-off: tolerance 1e-10 of each history's peak, as in
-``test_fast_path.py`` (round-off grows with the step count to ~1e-13 here; a
-wrong coefficient or a step off by one shows as O(dt) = 1e-3 or more).  The
-kernel's code is also run as plain Python (no numba needed) on short runs, so
+``simulate_prescribed(path="fast")`` runs the generalized-α loop compiled (in C where the
+extension is built, else with numba where it is installed and pays) and on the numpy
+affine maps otherwise (``FLEXBODY_NO_COMPILED`` and ``FLEXBODY_NO_NUMBA`` force numpy).
+The tests here are those of the numba kernel and the numpy loops: they disable the C loop
+where it would run instead (``tests/dynamics/test_compiled_loops.py`` tests that one).
+Both evaluate the same scheme, so they must agree to round-off: tolerance 1e-10 of
+each history's peak, as in ``test_fast_path.py`` (round-off grows with the step count to
+~1e-13 here; a wrong coefficient or a step off by one shows as O(dt) = 1e-3 or more).
+The kernel's code is also run as plain Python (no numba needed) on short runs, so
 its algorithm is tested on every machine; the numba tests skip cleanly when
 numba is missing.  All are checked against the step-by-step reference path,
 an independent implementation of the step (``generalized_alpha(path="reference")``:
@@ -31,8 +33,19 @@ from ..reference_models import beam_reference
 from .test_equations import _particle_body
 from .test_fast_path import TOL, _close, _compare, _Wobble
 
-HAVE_NUMBA = step_kernel.compiled_steps() is not None
+HAVE_NUMBA = step_kernel.numba_steps() is not None
 needs_numba = pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed (optional)")
+
+
+def _numpy_only(monkeypatch):
+    """No compiled loop from here on: neither the C module nor numba."""
+    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    monkeypatch.setenv(step_kernel.DISABLE_COMPILED_ENV, "1")
+
+
+def _numba_or_stand_in(monkeypatch):
+    """The C loop off, so that "auto" resolves the numba slot (or a stand-in put there)."""
+    monkeypatch.setenv(step_kernel.DISABLE_COMPILED_ENV, "1")
 
 
 def _beam():
@@ -61,7 +74,7 @@ def test_compiled_equals_numpy_and_reference_spin_up(monkeypatch, motion_stiffne
     kw = dict(dt=0.01, output_interval=0.05, motion_stiffness=motion_stiffness)
     compiled = simulate_prescribed(model, motion, 15.0, kernel="numba", **kw)
     assert compiled.info["kernel"] == "numba"
-    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    _numpy_only(monkeypatch)
     numpy_path = simulate_prescribed(model, motion, 15.0, **kw)
     assert numpy_path.info["kernel"] == "numpy"
     ref = simulate_prescribed(model, motion, 15.0, path="reference", **kw)
@@ -75,7 +88,7 @@ def test_compiled_equals_numpy_general_motion_damping_forces(monkeypatch):
     model, motion, t_end, kw = _general_case()
     compiled = simulate_prescribed(model, motion, t_end, kernel="numba", **kw)
     assert compiled.info["kernel"] == "numba"
-    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    _numpy_only(monkeypatch)
     _compare(compiled, simulate_prescribed(model, motion, t_end, **kw))
     monkeypatch.setattr(integrators, "AFFINE_MAX_MODES", 0)  # the per-step-solve numpy loop
     _compare(compiled, simulate_prescribed(model, motion, t_end, **kw))
@@ -83,8 +96,8 @@ def test_compiled_equals_numpy_general_motion_damping_forces(monkeypatch):
 
 @pytest.mark.parametrize("max_modes", [16, 0])
 def test_numpy_fallback_equals_reference(monkeypatch, max_modes):
-    # without numba (forced): both numpy loops against the reference path
-    monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
+    # without numba and the C loop (forced): both numpy loops against the reference path
+    _numpy_only(monkeypatch)
     monkeypatch.setattr(integrators, "AFFINE_MAX_MODES", max_modes)
     model, motion, t_end, kw = _general_case()
     fast = simulate_prescribed(model, motion, t_end, **kw)
@@ -239,10 +252,12 @@ _ONE_MODE_MODEL = (
 
 
 def test_numba_is_never_imported_without_need():
-    # `import flexbody.dynamics` and a numpy-path run (FLEXBODY_NO_NUMBA) never import numba
+    # `import flexbody.dynamics` and a numpy-path run (FLEXBODY_NO_NUMBA, the C loop off)
+    # never import numba
     code = (
         "import os, sys, numpy as np\n"
         "os.environ['FLEXBODY_NO_NUMBA'] = '1'\n"
+        "os.environ['FLEXBODY_NO_COMPILED'] = '1'\n"
         "import flexbody.dynamics as dynamics\n"
         "assert 'numba' not in sys.modules\n"
         "from flexbody.dynamics.simulate import simulate_prescribed\n"
@@ -259,7 +274,7 @@ def test_numba_is_never_imported_without_need():
 def test_kernel_choice_is_checked(monkeypatch):
     model = _beam()
     motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
-    with pytest.raises(SceneError, match="kernel must be one of auto, numba, numpy"):
+    with pytest.raises(SceneError, match="kernel must be one of auto, c, numba, numpy"):
         simulate_prescribed(model, motion, 1.0, dt=0.1, kernel="fortran")
     monkeypatch.setenv(step_kernel.DISABLE_ENV, "1")
     with pytest.raises(SceneError, match="numba is not available"):
@@ -268,7 +283,9 @@ def test_kernel_choice_is_checked(monkeypatch):
 
 @needs_numba
 def test_auto_uses_numba_where_it_pays(monkeypatch):
-    # a long run (work above COMPILED_MIN_WORK) or a warm kernel: numba; else numpy
+    # without the C loop: a long run (work above COMPILED_MIN_WORK) or a warm kernel: numba;
+    # else numpy
+    _numba_or_stand_in(monkeypatch)
     model = _beam()
     motion = SpinUp(axis=[0, 0, 1], final_rate=1.0, rise_time=1.0)
     monkeypatch.setattr(step_kernel, "_WARM", [])
@@ -289,6 +306,7 @@ def test_failing_compiled_kernel_falls_back_to_numpy(monkeypatch):
         raise RuntimeError("cannot cache function: no locator available")
 
     monkeypatch.delenv(step_kernel.DISABLE_ENV, raising=False)  # a stand-in kernel, not numba
+    _numba_or_stand_in(monkeypatch)
     monkeypatch.setattr(step_kernel, "_COMPILED", [broken])
     monkeypatch.setattr(step_kernel, "_WARM", [True])
     model = _beam()
@@ -331,6 +349,7 @@ def test_interrupt_while_numba_compiles_is_not_lost(monkeypatch):
     # held during the first (compiling) call, the interrupt is raised after it, instead of
     # the run falling back to numpy as if no one had pressed Ctrl-C
     monkeypatch.delenv(step_kernel.DISABLE_ENV, raising=False)  # a stand-in kernel, not numba
+    _numba_or_stand_in(monkeypatch)
     monkeypatch.setattr(step_kernel, "_COMPILED", [_kernel_interrupted_in_a_ctypes_callback])
     monkeypatch.setattr(step_kernel, "_WARM", [])
     monkeypatch.setattr(integrators, "COMPILED_MIN_WORK", 0)
@@ -345,6 +364,7 @@ def test_errors_of_the_inputs_are_not_taken_for_numba_failures(monkeypatch):
     # a modal force of the wrong size raises its own SceneError on the compiled path
     # (the kernel here: its source, uncompiled); numba stays in use
     monkeypatch.delenv(step_kernel.DISABLE_ENV, raising=False)  # a stand-in kernel, not numba
+    _numba_or_stand_in(monkeypatch)
     monkeypatch.setattr(step_kernel, "_COMPILED", [step_kernel.generalized_alpha_steps])
     monkeypatch.setattr(step_kernel, "_WARM", [True])
     model = _beam()
@@ -357,10 +377,12 @@ def test_errors_of_the_inputs_are_not_taken_for_numba_failures(monkeypatch):
 
 
 def test_without_numba_installed_everything_runs_on_numpy():
-    # numba made unimportable (as on a machine without it): kernel="auto" on a run long
-    # enough to want it falls back to numpy quietly, kernel="numba" is a clear error
+    # numba made unimportable and the C loop off (as on a machine without either):
+    # kernel="auto" on a run long enough to want numba falls back to numpy quietly,
+    # kernel="numba" is a clear error
     code = (
-        "import sys, warnings\n"
+        "import os, sys, warnings\n"
+        "os.environ['FLEXBODY_NO_COMPILED'] = '1'\n"
         "class Block:\n"
         "    def find_spec(self, name, path=None, target=None):\n"
         "        if name.split('.')[0] in ('numba', 'llvmlite'):\n"

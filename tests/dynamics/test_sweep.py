@@ -201,7 +201,7 @@ def test_batched_kernel_equals_the_single_scene_kernel(
             out,
             flags,
             limits.reach,
-            limits.star,
+            np.ascontiguousarray(limits.star),  # the C loop reads C-contiguous arrays only
             limits.norm,
             known,
         )
@@ -295,7 +295,8 @@ def test_spin_ups_formed_in_the_loop_equal_their_table(beam: Path) -> None:
             out = np.zeros((nb, m, nu))
             flags = np.zeros(nb, dtype=np.int64)
             slot = np.arange(m, dtype=np.int64)
-            tail = (limits.reach, limits.star, limits.norm, np.zeros((nb, m, 3)))
+            star = np.ascontiguousarray(limits.star)  # the C loop reads C-contiguous only
+            tail = (limits.reach, star, limits.norm, np.zeros((nb, m, 3)))
             kernel(*common, *extra, h, params, x, slot, out, flags, *tail)
             outs.append(out)
         assert np.abs(outs[0]).max() > 0
@@ -466,7 +467,7 @@ def test_flagged_runs_are_rerun_alone(beam: Path, monkeypatch) -> None:
     )
     result = run_sweep(plan)
     assert result.info["flagged_runs"] == len(result.runs) == 4
-    assert all(run.kernel in ("numba", "numpy") for run in result.runs)
+    assert all(run.kernel in ("c", "numba", "numpy") for run in result.runs)
     alone = {(r.index, r.theory): r for r in run_sweep(plan, batched=False).runs}
     for run in result.runs:
         assert run.peaks == alone[(run.index, run.theory)].peaks
