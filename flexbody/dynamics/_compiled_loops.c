@@ -27,6 +27,18 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The loops are also compiled for AVX2, chosen at load time where the CPU has it (GCC's
+ * function multi-versioning, Linux x86-64): the same IEEE operations on 4 doubles at once
+ * where the loop is element-wise (no FMA: "avx2" does not enable it, and -ffp-contract=off
+ * forbids contraction anyway; no reassociation: the sums stay in order), so the same bits. */
+#ifndef LOOP_CLONES /* -DLOOP_CLONES= builds the baseline only */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define LOOP_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define LOOP_CLONES
+#endif
+#endif
+
 /* sweep_kernel.PIVOT_FLOOR and N_MONOMIALS (the Python module passes neither) */
 #define PIVOT_FLOOR 1e-6
 #define N_MONOMIALS 12
@@ -193,6 +205,35 @@ check_indices(const char *func, const char *name, const arg_buffer *buf, int64_t
     return 0;
 }
 
+/* ValueError if a written buffer (writable[i] != 0) shares memory with another one: the
+ * loops read their inputs while they write (C "restrict"). */
+static int
+check_disjoint(const char *func, const arg_buffer *bufs, const char *const *names,
+               const int *writable, int n)
+{
+    for (int i = 0; i < n; i++) {
+        if (!writable[i] || !bufs[i].held || bufs[i].view.len == 0) {
+            continue;
+        }
+        const char *lo = (const char *)bufs[i].view.buf;
+        const char *hi = lo + bufs[i].view.len;
+        for (int k = 0; k < n; k++) {
+            if (k == i || !bufs[k].held || bufs[k].view.len == 0) {
+                continue;
+            }
+            const char *lo_k = (const char *)bufs[k].view.buf;
+            const char *hi_k = lo_k + bufs[k].view.len;
+            if (lo < hi_k && lo_k < hi) {
+                PyErr_Format(PyExc_ValueError,
+                             "%s: argument '%s' shares memory with '%s' (pass a copy)", func,
+                             names[i], names[k]);
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
 static int
 unpack(const char *func, PyObject *args, Py_ssize_t n, PyObject **items)
 {
@@ -218,56 +259,54 @@ typedef struct {
     double *work; /* 3 nu^2 + 3 nu */
 } single_loop;
 
-/* step_kernel.generalized_alpha_steps, line by line: -1, or the first singular step. */
-static Py_ssize_t
+/* step_kernel.generalized_alpha_steps, line by line: -1, or the first singular step.
+ * The ν × ν loops over (a, b) that do the same to every entry run over the flat index
+ * a ν + b: per entry the same operations in the same order. */
+LOOP_CLONES static Py_ssize_t
 run_single(const single_loop *p)
 {
-    const Py_ssize_t nu = p->nu, m = p->m, pg = p->pg, pk = p->pk;
+    const Py_ssize_t nu = p->nu, m = p->m, pg = p->pg, pk = p->pk, nn = p->nu * p->nu;
     const double am = p->params[0];
     const double af = p->params[1];
     const double gamma = p->params[2];
     const double beta = p->params[3];
-    double *gmat = p->work;
-    double *kmat = gmat + nu * nu;
-    double *lhs = kmat + nu * nu;
-    double *rhs = lhs + nu * nu;
-    double *qf = rhs + nu;
-    double *vf = qf + nu;
-    double *x = p->x;
+    double *restrict gmat = p->work;
+    double *restrict kmat = gmat + nn;
+    double *restrict lhs = kmat + nn;
+    double *restrict rhs = lhs + nn;
+    double *restrict qf = rhs + nu;
+    double *restrict vf = qf + nu;
+    double *restrict x = p->x;
+    const double *restrict g_const = p->g_const;
+    const double *restrict k_const = p->k_const;
     for (Py_ssize_t j = 0; j < m; j++) {
         const double hj = p->h[j];
         const double c_q = hj * hj * (0.5 - beta);
         const double c_v = hj * (1.0 - gamma);
         const double lg = (1.0 - af) * gamma * hj;
         const double lk = (1.0 - af) * beta * hj * hj;
-        for (Py_ssize_t a = 0; a < nu; a++) {
-            for (Py_ssize_t b = 0; b < nu; b++) {
-                gmat[a * nu + b] = p->g_const[a * nu + b];
-                kmat[a * nu + b] = p->k_const[a * nu + b];
-            }
+        for (Py_ssize_t e = 0; e < nn; e++) {
+            gmat[e] = g_const[e];
+            kmat[e] = k_const[e];
         }
         for (Py_ssize_t q = 0; q < pg; q++) {
             const double cg = p->g_coef[j * pg + q];
-            const double *basis = p->g_basis + q * nu * nu;
-            for (Py_ssize_t a = 0; a < nu; a++) {
-                for (Py_ssize_t b = 0; b < nu; b++) {
-                    gmat[a * nu + b] += cg * basis[a * nu + b];
-                }
+            const double *restrict basis = p->g_basis + q * nn;
+            for (Py_ssize_t e = 0; e < nn; e++) {
+                gmat[e] += cg * basis[e];
             }
         }
         for (Py_ssize_t q = 0; q < pk; q++) {
             const double ck = p->k_coef[j * pk + q];
-            const double *basis = p->k_basis + q * nu * nu;
-            for (Py_ssize_t a = 0; a < nu; a++) {
-                for (Py_ssize_t b = 0; b < nu; b++) {
-                    kmat[a * nu + b] += ck * basis[a * nu + b];
-                }
+            const double *restrict basis = p->k_basis + q * nn;
+            for (Py_ssize_t e = 0; e < nn; e++) {
+                kmat[e] += ck * basis[e];
             }
         }
+        for (Py_ssize_t e = 0; e < nn; e++) {
+            lhs[e] = lg * gmat[e] + lk * kmat[e];
+        }
         for (Py_ssize_t a = 0; a < nu; a++) {
-            for (Py_ssize_t b = 0; b < nu; b++) {
-                lhs[a * nu + b] = lg * gmat[a * nu + b] + lk * kmat[a * nu + b];
-            }
             lhs[a * nu + a] += 1.0 - am;
         }
         for (Py_ssize_t i = 0; i < nu; i++) {
@@ -279,8 +318,10 @@ run_single(const single_loop *p)
         }
         for (Py_ssize_t a = 0; a < nu; a++) {
             double acc = p->r[j * nu + a] - am * x[2 * nu + a];
+            const double *restrict k_row = kmat + a * nu;
+            const double *restrict g_row = gmat + a * nu;
             for (Py_ssize_t b = 0; b < nu; b++) {
-                acc -= kmat[a * nu + b] * qf[b] + gmat[a * nu + b] * vf[b];
+                acc -= k_row[b] * qf[b] + g_row[b] * vf[b];
             }
             rhs[a] = acc;
         }
@@ -308,12 +349,14 @@ run_single(const single_loop *p)
                 rhs[c] = rhs[piv];
                 rhs[piv] = tmp;
             }
-            const double inv = 1.0 / lhs[c * nu + c];
+            const double *restrict row_c = lhs + c * nu;
+            const double inv = 1.0 / row_c[c];
             for (Py_ssize_t i = c + 1; i < nu; i++) {
-                const double f = lhs[i * nu + c] * inv;
+                double *restrict row_i = lhs + i * nu;
+                const double f = row_i[c] * inv;
                 if (f != 0.0) {
                     for (Py_ssize_t b = c + 1; b < nu; b++) {
-                        lhs[i * nu + b] -= f * lhs[c * nu + b];
+                        row_i[b] -= f * row_c[b];
                     }
                     rhs[i] -= f * rhs[c];
                 }
@@ -373,12 +416,15 @@ py_generalized_alpha_steps(PyObject *self, PyObject *args)
         return NULL;
     }
     static const int ndims[N] = {2, 2, 3, 2, 2, 3, 2, 1, 1, 1, 1, 2};
+    static const int written[N] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 1};
     for (int i = 0; i < N; i++) {
         const enum kind kind = i == 10 ? INT64 : FLOAT64;
-        const int writable = i == 9 || i == 11;
-        if (get_array(func, SINGLE_NAMES[i], items[i], kind, ndims[i], writable, &b[i]) < 0) {
+        if (get_array(func, SINGLE_NAMES[i], items[i], kind, ndims[i], written[i], &b[i]) < 0) {
             goto fail;
         }
+    }
+    if (check_disjoint(func, b, SINGLE_NAMES, written, N) < 0) {
+        goto fail;
     }
     const Py_ssize_t nu = dim(&b[0], 0);
     const Py_ssize_t m = dim(&b[7], 0);
@@ -501,7 +547,7 @@ batch_work_size(Py_ssize_t nu, Py_ssize_t nb)
 }
 
 /* sweep_kernel.batched_frame_steps, line by line (the scene index s innermost). */
-static void
+LOOP_CLONES static void
 run_batch(const batch_loop *p)
 {
     const Py_ssize_t nu = p->nu, nb = p->nb, m = p->m, ng = p->ng;
@@ -510,17 +556,17 @@ run_batch(const batch_loop *p)
     const double gamma = p->params[2];
     const double beta = p->params[3];
     const double floor_ = PIVOT_FLOOR * (1.0 - am);
-    double *const mu = p->work;      /* (12, nb) */
-    double *const fr = mu + N_MONOMIALS * nb; /* (9, nb) */
-    double *const lhs = fr + 9 * nb;  /* (nu, nu, nb), zeroed by the caller */
-    double *const rhs = lhs + nu * nu * nb; /* (nu, nb) */
-    double *const qf = rhs + nu * nb;
-    double *const vf = qf + nu * nb;
-    double *const kv = vf + nu * nb; /* (nb,) */
-    double *const gv = kv + nb;
-    double *const fv = gv + nb;
-    double *const inv = fv + nb;
-    double *const x = p->x;
+    double *const restrict mu = p->work;      /* (12, nb) */
+    double *const restrict fr = mu + N_MONOMIALS * nb; /* (9, nb) */
+    double *const restrict lhs = fr + 9 * nb;  /* (nu, nu, nb), zeroed by the caller */
+    double *const restrict rhs = lhs + nu * nu * nb; /* (nu, nb) */
+    double *const restrict qf = rhs + nu * nb;
+    double *const restrict vf = qf + nu * nb;
+    double *const restrict kv = vf + nu * nb; /* (nb,) */
+    double *const restrict gv = kv + nb;
+    double *const restrict fv = gv + nb;
+    double *const restrict inv = fv + nb;
+    double *const restrict x = p->x;
     const int64_t *pattern = p->pattern;
 #define X(i, s) x[(i) * nb + (s)]
 #define LHS(a, b, s) lhs[((a) * nu + (b)) * nb + (s)]
@@ -578,7 +624,7 @@ run_batch(const batch_loop *p)
             }
         }
         for (Py_ssize_t a = 0; a < nu; a++) {
-            double *ra_row = rhs + a * nb;
+            double *restrict ra_row = rhs + a * nb;
             for (Py_ssize_t s = 0; s < nb; s++) {
                 ra_row[s] = 0.0;
             }
@@ -667,8 +713,8 @@ run_batch(const batch_loop *p)
                 }
                 for (Py_ssize_t b = c + 1; b < nu; b++) {
                     if (pattern[c * nu + b] != 0) {
-                        double *target = &LHS(i, b, 0);
-                        const double *source = &LHS(c, b, 0);
+                        double *restrict target = &LHS(i, b, 0);
+                        const double *restrict source = &LHS(c, b, 0);
                         for (Py_ssize_t s = 0; s < nb; s++) {
                             target[s] -= fv[s] * source[s];
                         }
@@ -798,17 +844,21 @@ py_batched_frame_steps(PyObject *self, PyObject *args)
     }
     static const int ndims[B_N] = {2, 3, 2, 3, 2, 1, 1, 1, 2, 3, 2, 1,
                                    3, 1, 1, 2, 1, 3, 1, 1, 2, 0, 3};
+    int written[B_N];
     for (int i = 0; i < B_N; i++) {
+        written[i] = i == B_X || i == B_OUT || i == B_FLAGS || i == B_BOUNDS;
         if (i == B_NORM) {
             continue;
         }
         const int is_int = i == B_G_ON || i == B_K_ON || i == B_R_ON || i == B_PATTERN ||
                            i == B_SPIN_GROUP || i == B_SLOT || i == B_FLAGS;
-        const int writable = i == B_X || i == B_OUT || i == B_FLAGS || i == B_BOUNDS;
         if (get_array(func, BATCH_NAMES[i], items[i], is_int ? INT64 : FLOAT64, ndims[i],
-                      writable, &b[i]) < 0) {
+                      written[i], &b[i]) < 0) {
             goto fail;
         }
+    }
+    if (check_disjoint(func, b, BATCH_NAMES, written, B_N) < 0) {
+        goto fail;
     }
     const double norm = PyFloat_AsDouble(items[B_NORM]);
     if (norm == -1.0 && PyErr_Occurred()) {

@@ -323,6 +323,16 @@ def test_c_single_scene_loop_names_a_bad_argument(name, bad, error, words):
 
 
 @needs_c
+def test_c_loops_refuse_a_written_array_sharing_memory():
+    # the loops read their inputs while writing x and out: overlapping buffers are refused
+    args = _single_args()
+    args[9] = args[11][0]  # x: a row of out
+    with pytest.raises(ValueError, match=r"^generalized_alpha_steps: argument 'x' shares memory"):
+        _compiled_loops.generalized_alpha_steps(*args)
+    assert _compiled_loops.generalized_alpha_steps(*_single_args()) == -1  # copies: runs
+
+
+@needs_c
 def test_c_batched_loop_names_a_bad_argument():
     rng = np.random.default_rng(1)
     nu, nb, m = 3, 2, 4
