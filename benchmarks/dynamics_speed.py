@@ -99,12 +99,13 @@ def _timed(fun) -> tuple[float, object]:
 
 
 # ------------------------------------------------------------- 1. integration
-#: The fast path's step loops measured: the numba kernel (when numba imports) and numpy.
+#: The fast path's step loops measured: the numba kernel (when numba imports) and numpy
+#: (the C loop against both: benchmarks/compiled_break_even.py).
 FAST_KERNELS = ("numba", "numpy")
 
 
 def _kernels() -> tuple[str, ...]:
-    return FAST_KERNELS if step_kernel.compiled_steps() is not None else ("numpy",)
+    return FAST_KERNELS if step_kernel.numba_steps() is not None else ("numpy",)
 
 
 def _warm_numba() -> None:
@@ -123,7 +124,7 @@ def numba_startup(repeats: int) -> dict:
         import numpy as np
         from flexbody.dynamics import step_kernel
         t0 = time.perf_counter()
-        kernel = step_kernel.compiled_steps()
+        kernel = step_kernel.numba_steps()
         t1 = time.perf_counter()
         nu = 2
         kernel(np.zeros((nu, nu)), np.zeros((1, 1)), np.zeros((1, nu, nu)), np.eye(nu),

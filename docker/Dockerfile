@@ -27,7 +27,7 @@ RUN apt-get update -qq \
 #    machine behind a TLS-inspecting proxy hands its own CA certificates in as PIP_CERT_PEM
 #    (the test-only wrapper scripts/check_docker.sh does); they are added to Debian's bundle
 #    for pip in this step only and removed.
-COPY pyproject.toml README.md Makefile ./
+COPY pyproject.toml setup.py README.md Makefile ./
 COPY flexbody ./flexbody
 ARG PIP_CERT_PEM=""
 RUN if [ -n "$PIP_CERT_PEM" ]; then \

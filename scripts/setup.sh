@@ -83,7 +83,10 @@ for name in ("numpy", "scipy", "h5py", "matplotlib"):
 PY
 
 STAMP="$VENV/.flexbody-installed"
-if [ ! -f "$STAMP" ] || [ "$ROOT/pyproject.toml" -nt "$STAMP" ]; then
+# setup.py and the C source of the step loops (flexbody/dynamics/_compiled_loops.c) are
+# compiled by the editable install: a change to either reinstalls too
+if [ ! -f "$STAMP" ] || [ "$ROOT/pyproject.toml" -nt "$STAMP" ] || [ "$ROOT/setup.py" -nt "$STAMP" ] \
+  || [ "$ROOT/flexbody/dynamics/_compiled_loops.c" -nt "$STAMP" ]; then
   # Debian ships numpy/scipy/h5py/matplotlib under distribution names pip does not
   # recognise (e.g. h5py._debian_h5py_serial), so installing the project's declared
   # dependencies would pull PyPI wheels built against another HDF5/numpy.  Install
@@ -101,4 +104,7 @@ if [ ! -f "$STAMP" ] || [ "$ROOT/pyproject.toml" -nt "$STAMP" ]; then
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check -c "$CONSTRAINTS" "numba>=0.57" || echo "flexbody setup: numba not installed (optional: the prescribed-motion loop runs on numpy)" >&2
   touch "$STAMP"
 fi
+(cd / && "$VENV/bin/python" -c "import flexbody.dynamics._compiled_loops") >/dev/null 2>&1 \
+  || echo "flexbody setup: note: the C step loop was not built (no C compiler or Python headers:" \
+    "apt-get install gcc python3-dev, then rerun); runs fall back to numba or numpy, slower to start" >&2
 "$VENV/bin/python" -c "import numpy, h5py, dolfinx; assert h5py.__file__.startswith('/usr/lib'), h5py.__file__; print(f'flexbody setup: ok (numpy {numpy.__version__}, dolfinx {dolfinx.__version__})')"

@@ -524,6 +524,11 @@ def modal_system_matrices(
     return g, k, system.r
 
 
+#: Instants per block of :func:`frame_outputs_batch` (its (n, 21 ν) temporaries stay in
+#: cache; a 20 000-sample run: 0.041-0.079 s against 0.052-0.27 s in one block, 6 runs each).
+_OUTPUT_BLOCK = 4096
+
+
 def frame_outputs_batch(
     terms: BodyTerms, history: FrameHistory, q, qdot, qddot, *, force=None, torque=None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -554,8 +559,36 @@ def frame_outputs_batch(
     q = np.asarray(q, dtype=float)
     qd = np.asarray(qdot, dtype=float)
     qdd = np.asarray(qddot, dtype=float)
-    nu = terms.n_modes
     n = q.shape[0]
+    if n > _OUTPUT_BLOCK:  # rows are independent: blocks keep the temporaries in cache
+        outs = [np.empty((n, 3)), np.empty((n, 3)), np.empty(n), np.empty((n, 3)), np.empty((n, 3))]
+        per_row = [np.ndim(x) == 2 and np.shape(x)[0] == n for x in (force, torque)]
+        for start in range(0, n, _OUTPUT_BLOCK):
+            rows = slice(start, min(start + _OUTPUT_BLOCK, n))
+            part = FrameHistory(
+                *(
+                    np.asarray(a, dtype=float)[rows]
+                    for a in (
+                        history.velocity,
+                        history.velocity_rate,
+                        history.angular_velocity,
+                        history.angular_acceleration,
+                    )
+                )
+            )
+            block = frame_outputs_batch(
+                terms,
+                part,
+                q[rows],
+                qd[rows],
+                qdd[rows],
+                force=force[rows] if per_row[0] else force,
+                torque=torque[rows] if per_row[1] else torque,
+            )
+            for out, value in zip(outs, block, strict=True):
+                out[rows] = value
+        return tuple(outs)
+    nu = terms.n_modes
     v = np.asarray(history.velocity, dtype=float)
     w = np.asarray(history.angular_velocity, dtype=float)
     v_rate = np.asarray(history.velocity_rate, dtype=float)

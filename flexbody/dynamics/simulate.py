@@ -37,13 +37,14 @@ from .integrators import (
     KERNELS,
     PATHS,
     SCIPY_METHODS,
+    KernelUnavailableError,
     generalized_alpha,
     solve_ivp_reference,
     time_grid,
 )
 from .kinematics import frame_history
 from .motion import ConstantRates
-from .step_kernel import DISABLE_ENV, compiled_steps
+from .step_kernel import DISABLE_COMPILED_ENV, DISABLE_ENV, c_steps, numba_steps
 from .step_limit import choose_time_step
 
 __all__ = [
@@ -170,10 +171,17 @@ def _check_path(path: str) -> str:
 def _check_kernel(kernel: str) -> str:
     if kernel not in KERNELS:
         raise SceneError(f"kernel must be one of {', '.join(KERNELS)}; got {kernel!r}")
-    if kernel == "numba" and compiled_steps() is None:
-        raise SceneError(
+    if kernel == "numba" and numba_steps() is None:
+        raise KernelUnavailableError(
             f"kernel='numba': numba is not available (pip install numba, unset {DISABLE_ENV}); "
-            "kernel='auto' uses it where it is installed and falls back to numpy"
+            "kernel='auto' uses the compiled loop where it is installed and falls back to numpy"
+        )
+    if kernel == "c" and c_steps() is None:
+        raise KernelUnavailableError(
+            "kernel='c': the C step loop flexbody.dynamics._compiled_loops is not built (it "
+            "is compiled by `pip install -e .` or `pip install flexbody` where a C compiler "
+            f"is present; unset {DISABLE_COMPILED_ENV}); kernel='auto' falls back to numba "
+            "or numpy"
         )
     return kernel
 
@@ -272,9 +280,9 @@ def simulate_prescribed(
         (``path`` is recorded, nothing else); the outputs are evaluated at all
         samples at once either way.
     kernel : str
-        Step loop of the fast generalized-α path: ``"auto"`` (numba where it
-        pays), ``"numba"`` (required: an error if numba is missing) or
-        ``"numpy"``.  ``info["kernel"]`` says which ran.
+        Step loop of the fast generalized-α path: ``"auto"`` (the C loop where it is
+        built, else numba where it pays, else numpy), ``"c"`` or ``"numba"`` (required:
+        an error if missing) or ``"numpy"``.  ``info["kernel"]`` says which ran.
 
     Returns
     -------
@@ -548,7 +556,8 @@ def simulate_free(
     kernel : str
         Loop of the fast path: ``"auto"`` (compiled with numba where it is
         installed and pays, :mod:`flexbody.dynamics.free_kernel`), ``"numba"``
-        (required) or ``"numpy"``.  ``info["kernel"]`` says which ran.
+        (required) or ``"numpy"`` (``"c"`` is refused: the C loop is the
+        prescribed-motion one).  ``info["kernel"]`` says which ran.
 
     Returns
     -------
@@ -649,6 +658,11 @@ def simulate_free(
 def _check_free_kernel(kernel: str) -> str:
     if kernel not in KERNELS:
         raise SceneError(f"kernel must be one of {', '.join(KERNELS)}; got {kernel!r}")
+    if kernel == "c":
+        raise SceneError(
+            "kernel='c' is the prescribed-motion step loop; a free scene's loop is compiled "
+            "with numba: use kernel='auto', 'numba' or 'numpy'"
+        )
     return kernel
 
 

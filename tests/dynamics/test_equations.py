@@ -353,3 +353,25 @@ def test_one_and_many_states_equal_the_former_one_state_equations(motion_stiffne
             np.concatenate(eqs.hub_loads(terms, st, q[i], qd[i], qdd[i])),
             (np.concatenate(_former_frame_outputs(terms, st, q[i], qd[i], qdd[i], 0.0, 0.0)[:2])),
         )
+
+
+def test_hub_outputs_in_blocks_equal_the_former_one_state_equations(monkeypatch):
+    # frame_outputs_batch splits long histories into blocks of rows: 11 states in blocks
+    # of 4 (a remainder block of 3), with a per-instant force and a constant torque,
+    # against the former per-instant implementation (tolerance as above).
+    monkeypatch.setattr(eqs, "_OUTPUT_BLOCK", 4)
+    rng = np.random.default_rng(7)
+    terms = eqs.body_terms(_rotary_particle_body(rng), motion_stiffness=True)
+    n = 11
+    q, qd, qdd = (0.3 * rng.normal(size=(n, 3)) for _ in range(3))
+    frame = [rng.normal(size=(n, 3)) for _ in range(4)]
+    force, torque = rng.normal(size=(n, 3)), rng.normal(size=3)
+    out = eqs.frame_outputs_batch(
+        terms, FrameHistory(*frame), q, qd, qdd, force=force, torque=torque
+    )
+    for i in range(n):
+        st = FrameState(*(a[i] for a in frame))
+        want = _former_frame_outputs(terms, st, q[i], qd[i], qdd[i], force[i], torque)
+        for k, ref in enumerate(want):
+            scale = max(float(np.max(np.abs(ref))), 1e-300)
+            assert np.max(np.abs(out[k][i] - ref)) <= 1e-12 * scale

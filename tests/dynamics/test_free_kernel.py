@@ -162,6 +162,13 @@ def test_reference_path_refuses_loads_in_n_axes():
         _run(_hub_beam(1), "auto", "free, loads in B and N", t_end=0.1, path="reference")
 
 
+def test_the_prescribed_c_loop_is_refused_for_free_motion():
+    from flexbody.core.errors import SceneError
+
+    with pytest.raises(SceneError, match="kernel='c' is the prescribed-motion step loop"):
+        _run(_hub_beam(1), "c", "free, loads in B and N", t_end=0.1)
+
+
 def test_auto_uses_numpy_for_short_cold_runs(monkeypatch):
     monkeypatch.setattr(free_kernel, "_WARM", [])
     assert not free_kernel.use_compiled("auto", free_kernel.COMPILED_MIN_STEPS - 1)
