@@ -319,11 +319,29 @@ def campbell_frequencies(
     # The sorted frequencies do not depend on which mode is which, so the tracking of
     # campbell_modes (eigenvector continuity, energy fractions) is left out: the same
     # eigenvalues, the same zero threshold, the same NaN for a divergent mode.
+    # All speeds at once: the systems of the n steady spins in one batched assembly and
+    # one stacked eigenvalue call, each row's eigenvalues chosen as _representatives does.
+    from .kinematics import FrameHistory
+
     axis = _axis(spin_axis)
     omegas = _speeds(speeds)
     terms = eqs.body_terms(model, motion_stiffness=motion_stiffness)
-    lam_all = np.array([_representatives(*_modal_system(terms, axis, s))[0] for s in omegas])
-    lam_all = lam_all.reshape(omegas.size, model.n_modes)
+    n, nu = omegas.size, model.n_modes
+    zero = np.zeros((n, 3))
+    g, k, _ = eqs.prescribed_modal_system_batch(
+        terms, FrameHistory(zero, zero, omegas[:, None] * axis, zero)
+    )
+    a = np.zeros((n, 2 * nu, 2 * nu))
+    a[:, :nu, nu:] = np.eye(nu)
+    a[:, nu:, :nu] = -k
+    a[:, nu:, nu:] = -g
+    lam = np.linalg.eigvals(a)
+    row_scale = np.maximum(np.abs(lam).max(axis=1, keepdims=True), 1e-300)
+    imag = np.where(np.abs(lam.imag) <= _ZERO * row_scale, 0.0, lam.imag)
+    real = np.where(np.abs(lam.real) <= _ZERO * row_scale, 0.0, lam.real)
+    order = np.lexsort((-real, -imag), axis=-1)[:, :nu]  # largest imaginary part first
+    rows = np.arange(n)[:, None]
+    lam_all = real[rows, order] + 1j * imag[rows, order]
     scale = max(np.abs(lam_all).max(), 1e-300) if lam_all.size else 1e-300
     stable = lam_all.real <= _ZERO * scale
     return np.sort(np.where(~stable & (lam_all.imag == 0.0), np.nan, lam_all.imag), axis=1)

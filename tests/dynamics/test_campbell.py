@@ -127,3 +127,21 @@ def test_cli_speeds_option(tmp_path, capsys):
     ):
         assert main([*base, *extra]) == 2
         assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("motion_stiffness", [True, False])
+def test_frequencies_of_many_speeds_equal_the_tracked_modes_sorted(motion_stiffness):
+    # campbell_frequencies assembles all speeds at once and skips the tracking; the
+    # tracked campbell_modes (one eigenproblem per speed) sorted per row is the same set.
+    # Speeds up to 3x the first chordwise frequency: the conventional theory diverges
+    # there (Ω > ω₁: NaN), both say where. Tolerance 1e-12 of the largest frequency
+    # (the same eigenvalues from LAPACK with and without eigenvectors).
+    fe = _model()
+    speeds = np.linspace(0.0, 3.0 * float(fe.model.omega[0]), 31)
+    got = campbell_frequencies(fe.model, [0, 0, 1], speeds, motion_stiffness=motion_stiffness)
+    tracked = campbell_modes(fe.model, [0, 0, 1], speeds, motion_stiffness=motion_stiffness)
+    want = np.sort(tracked.frequency, axis=1)
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(want))
+    assert bool(np.any(np.isnan(want))) != motion_stiffness  # the case has what it says
+    scale = float(np.nanmax(want))
+    assert np.nanmax(np.abs(got - want)) <= 1e-12 * scale
