@@ -525,7 +525,7 @@ def modal_system_matrices(
 
 
 #: Instants per block of :func:`frame_outputs_batch` (its (n, 21 ν) temporaries stay in
-#: cache; a 20 000-sample run: 0.041-0.079 s against 0.052-0.27 s in one block, 6 runs each).
+#: cache; a 20 000-sample run of 8 modes: 0.034-0.038 s against 0.040-0.100 s in one block).
 _OUTPUT_BLOCK = 4096
 
 
@@ -603,28 +603,40 @@ def frame_outputs_batch(
     s = terms.first_moment + q @ terms.modal_momentum
     j1 = terms.inertia_first_order.reshape(nu, 9)
     x2 = terms.inertia_second_order + np.swapaxes(terms.inertia_second_order, 0, 1)
-    # Σ_jk a_j b_k X̃_jk as (a ⊗ b) (n, ν²) times X̃ (ν², 9): no (n, ν, 9) temporary
+    # Every term quadratic in the modal coordinates is a bilinear form Σ_jk a_j b_k T_jk,
+    # i.e. the outer product (a ⊗ b) (n, ν²) times T flattened (ν², ·): one matrix
+    # product per pair (a, b) for all of them, no (n, ν, ·) temporaries:
+    #   Σ_jk q_j q_k X̃_jk (J),  Σ_jk q_j q̇_k X̃_jk (J̇),  Σ_jk q_j x_k g_jk (H x),
+    #   (S_k q)·x = Σ_ij x_i S_k,ij q_j and q̇ᵀ S_k q̇ (motion stiffness).
     x2_flat = x2.reshape(nu * nu, 9)
-    qq = (q[:, :, None] * q[:, None, :]).reshape(n, nu * nu)
-    qqd = (q[:, :, None] * qd[:, None, :]).reshape(n, nu * nu)
-    j = terms.inertia + (q @ j1 + 0.5 * (qq @ x2_flat)).reshape(n, 3, 3)
-    jdot = (qd @ j1 + qqd @ x2_flat).reshape(n, 3, 3)
-    gq = (q @ terms.modal_cross_moment.reshape(nu, nu * 3)).reshape(n, nu, 3)
+    g_flat = terms.modal_cross_moment.reshape(nu * nu, 3)
+    with_s = terms.motion_stiffness is not None
+    # s_flat[(j, i), k] = S_k,ij, so that (q ⊗ x) @ s_flat = (S_k q)·x
+    s_flat = (
+        np.ascontiguousarray(terms.motion_stiffness.transpose(2, 1, 0)).reshape(nu * nu, 21)
+        if with_s
+        else np.zeros((nu * nu, 0))
+    )
+
+    def outer(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return (a[:, :, None] * b[:, None, :]).reshape(n, nu * nu)
+
+    qq = outer(q, q) @ np.concatenate([x2_flat, s_flat], axis=1)
+    qqd = outer(q, qd) @ np.concatenate([x2_flat, g_flat, s_flat], axis=1)
+    qqdd = outer(q, qdd) @ np.concatenate([g_flat, s_flat], axis=1)
+    j = terms.inertia + (q @ j1 + 0.5 * qq[:, :9]).reshape(n, 3, 3)
+    jdot = (qd @ j1 + qqd[:, :9]).reshape(n, 3, 3)
     bqd = qd @ terms.modal_momentum
     bqdd = qdd @ terms.modal_momentum
-    hqd = qd @ terms.modal_angular_momentum + np.einsum("nia,ni->na", gq, qd)
-    hqdd = qdd @ terms.modal_angular_momentum + np.einsum("nia,ni->na", gq, qdd)
+    hqd = qd @ terms.modal_angular_momentum + qqd[:, 9:12]
+    hqdd = qdd @ terms.modal_angular_momentum + qqdd[:, 0:3]
     wxv = cross(w, v)
     jw = np.einsum("nab,nb->na", j, w)
-    if terms.motion_stiffness is not None:
-        stacked = _stacked(terms.motion_stiffness, 2)
-        sq = (q @ stacked).reshape(n, 21, nu)  # S_k q
-        # (S_k q)·x for x = q, q̇, q̈ in one stacked matmul (3× faster than einsum here)
-        sx = np.matmul(sq, np.stack([q, qd, qdd], axis=2))  # (n, 21, 3)
-        quad = 0.5 * sx[:, :, 0]  # ½ qᵀ S_k q
-        y_qd = sx[:, :, 1]
-        y_qdd = sx[:, :, 2]
-        qsq = np.matmul((qd @ stacked).reshape(n, 21, nu), qd[:, :, None])[:, :, 0]  # q̇ᵀ S_k q̇
+    if with_s:
+        quad = 0.5 * qq[:, 9:]  # ½ qᵀ S_k q
+        y_qd = qqd[:, 12:]  # (S_k q)·q̇
+        y_qdd = qqdd[:, 3:]  # (S_k q)·q̈
+        qsq = outer(qd, qd) @ s_flat  # q̇ᵀ S_k q̇
         s = s + quad[:, 0:3]
         j = j + _inertia_map(quad)
         jdot = jdot + _inertia_map(y_qd)
