@@ -25,7 +25,6 @@ from .motion import PrescribedMotion
 __all__ = [
     "load_coefficient_history",
     "active_load_sets",
-    "active_load_sets_of_motions",
     "active_from_coefficients",
     "missing_load_sets",
 ]
@@ -63,36 +62,6 @@ def active_load_sets(
         return possible()
     _, coeff = load_coefficient_history(motion, t_end, n_samples)
     return active_from_coefficients(coeff, rel_tol=rel_tol)
-
-
-def active_load_sets_of_motions(
-    motions: list, t_end: float, *, rel_tol: float = 1e-12, n_samples: int = 4001
-) -> list[np.ndarray]:
-    """:func:`active_load_sets` of each of ``motions`` over ``[0, t_end]``, the same arrays.
-
-    The spin-ups (Eq. 1, :class:`~flexbody.dynamics.motion.SpinUp`) are sampled together:
-    their frames from :func:`flexbody.dynamics.sweep_kernel.motion_frame_table` (the
-    numbers of ``frame_history``, bit for bit) and their coefficients in one call of
-    :func:`~flexbody.dynamics.kinematics.load_coefficients`, which is elementwise in the
-    samples, so each motion's ``A_k`` and its verdict are those of the call alone.  A
-    sweep of many spin-ups spends ~1 ms a motion less (issue 32).
-    """
-    from .motion import SpinUp
-
-    out: list[np.ndarray | None] = [None] * len(motions)
-    spins = [i for i, m in enumerate(motions) if type(m) is SpinUp]
-    if len(spins) > 1:
-        from .sweep_kernel import motion_frame_table
-
-        times = motion_sample_times(motions[spins[0]], t_end, n_samples)
-        frames = motion_frame_table([motions[i] for i in spins], times).transpose(2, 0, 1)
-        coeff = load_coefficients(frames[..., 6:9], frames[..., 3:6], frames[..., 0:3])
-        for row, i in enumerate(spins):
-            out[i] = active_from_coefficients(coeff[row], rel_tol=rel_tol)
-    for i, motion in enumerate(motions):
-        if out[i] is None:
-            out[i] = active_load_sets(motion, t_end, rel_tol=rel_tol, n_samples=n_samples)
-    return out
 
 
 def active_from_coefficients(coefficients: np.ndarray, *, rel_tol: float = 1e-12) -> np.ndarray:

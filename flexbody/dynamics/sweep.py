@@ -403,19 +403,12 @@ def _warn_second_order(scene: Scene) -> None:
 def _check_load_sets(scenes: Sequence[Scene], points: Sequence[dict]) -> tuple[np.ndarray, ...]:
     """The load sets each point's motion excites (21,) bool, grid order; refuses a point
     whose present theory needs sets the model lacks (as ``flexbody run`` does)."""
-    from .pruning import active_load_sets_of_motions, missing_load_sets
+    from .pruning import active_load_sets, missing_load_sets
 
     out = []
     missing: dict[tuple, list[str]] = {}
-    actives: list = [None] * len(scenes)
-    by_duration: dict[float, list[int]] = {}
-    for i, scene in enumerate(scenes):
-        by_duration.setdefault(float(scene.duration), []).append(i)
-    for duration, members in by_duration.items():
-        sets = active_load_sets_of_motions([scenes[i].motion for i in members], duration)
-        for i, active in zip(members, sets, strict=True):
-            actives[i] = active
-    for scene, point, active in zip(scenes, points, actives, strict=True):
+    for scene, point in zip(scenes, points, strict=True):
+        active = active_load_sets(scene.motion, scene.duration)
         out.append(active)
         if THEORY_PRESENT not in scene.theories:
             continue

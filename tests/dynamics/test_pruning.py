@@ -62,26 +62,3 @@ def test_missing_sets_reported_but_not_rotary_zero_sets():
     )
     mask = active_load_sets(SpinUp([0, 0, 1], 2.0, 10.0), 20.0)
     assert missing_load_sets(model, mask) == ["D_11 (pruned (A_k = 0 throughout scene x))"]
-
-
-def test_load_sets_of_many_motions_equal_each_alone() -> None:
-    """The batched verdict of a sweep's motions equals :func:`active_load_sets` of each
-    motion alone (the reference: one motion, its own frame history), exactly: spin-ups of
-    several axes, rates (zero and negative among them) and rise times (one longer than the
-    scene), with a tabulated motion between them."""
-    from flexbody.dynamics.pruning import active_load_sets_of_motions
-
-    t = np.linspace(0.0, 10.0, 41)
-    table = TabulatedMotion(t, np.zeros((41, 3)), np.outer(np.sin(t), [0.0, 1.0, 0.0]))
-    motions = [
-        SpinUp([0, 0, 1], 2.0, 10.0),
-        SpinUp([1, 0, 0], -3.0, 4.0),
-        table,
-        SpinUp([0, 0, 1], 0.0, 10.0),
-        SpinUp([1, 2, 2], 5.0, 30.0),
-        SpinUp([0, 1, 0], 1e-3, 0.5),
-    ]
-    got = active_load_sets_of_motions(motions, 20.0)
-    for motion, mask in zip(motions, got, strict=True):
-        np.testing.assert_array_equal(mask, active_load_sets(motion, 20.0))
-    assert got[0].sum() != got[4].sum()  # the cases differ: the comparison can fail
