@@ -30,6 +30,7 @@ whole-body stress fields (``stress_field``) are dropped (they are one body's cel
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -55,7 +56,12 @@ __all__ = [
     "unite_models",
     "body_frame_motion",
     "overlapping_bodies",
+    "body_gaps",
+    "BodyGap",
+    "overlap_check",
+    "placement_checks",
     "OVERLAP_FRACTION",
+    "OVERLAP_CHECK",
 ]
 
 #: Largest |RᵀR − U| entry accepted for a body's axes (they are normalized after).
@@ -63,6 +69,8 @@ ORTHONORMAL_TOLERANCE = 1e-6
 #: Two bodies overlap when nodes of both (away from their clamps) come closer than this
 #: fraction of the smaller body's size (its nodes' bounding-box diagonal).
 OVERLAP_FRACTION = 0.01
+#: Name of the verdict on overlapping bodies (:func:`overlap_check`).
+OVERLAP_CHECK = "bodies_overlap"
 
 
 def frame_axes(b1, b2) -> np.ndarray:
@@ -293,6 +301,34 @@ def place_model(model: FlexibleBodyModel, position, axes) -> FlexibleBodyModel:
     )
 
 
+@dataclass(frozen=True)
+class BodyGap:
+    """The closest approach of two placed bodies, node to node, away from their clamps.
+
+    Attributes
+    ----------
+    first, second : str
+        The two bodies' names (scene order).
+    gap : float
+        The smallest distance between a node of one and a node of the other, each
+        farther than ``allowance`` from its own attachment point [length]; ``inf`` when
+        a body has no node there.
+    allowance : float
+        :data:`OVERLAP_FRACTION` × the smaller body's size (its nodes' bounding-box
+        diagonal) [length].
+    """
+
+    first: str
+    second: str
+    gap: float
+    allowance: float
+
+    @property
+    def overlapping(self) -> bool:
+        """True when the bodies come closer than the allowance."""
+        return self.gap < self.allowance
+
+
 @dataclass(frozen=True, eq=False)
 class BodyLayout:
     """Where each body lies in a united model.
@@ -310,6 +346,9 @@ class BodyLayout:
         Each body's attachment point P in B [length].
     axes : (n_bodies, 3, 3)
         Each body's axes R (columns in B).
+    gaps : tuple of BodyGap
+        The closest approach of every pair of bodies (:func:`body_gaps`), for the
+        ``bodies_overlap`` verdict (:func:`overlap_check`).
     """
 
     names: tuple[str, ...]
@@ -318,6 +357,7 @@ class BodyLayout:
     node_counts: np.ndarray
     positions: np.ndarray
     axes: np.ndarray
+    gaps: tuple[BodyGap, ...] = ()
 
     def body_of_node(self, node: int) -> int:
         """Index of the body a united node belongs to."""
@@ -490,6 +530,7 @@ def unite_models(
         node_counts=counts,
         positions=np.asarray(positions, dtype=float).reshape(-1, 3),
         axes=np.asarray(axes, dtype=float).reshape(-1, 3, 3),
+        gaps=tuple(body_gaps(names, models, positions)),
     )
     return union, layout
 
@@ -522,23 +563,33 @@ def body_frame_motion(position, axes, velocity, angular_velocity, acceleration, 
     return v_p @ r, w @ r, vd_p @ r, wd @ r
 
 
-def overlapping_bodies(
+def body_gaps(
     names: Sequence[str],
     placed: Sequence[FlexibleBodyModel],
     positions,
     *,
     fraction: float = OVERLAP_FRACTION,
-) -> list[tuple[str, str, float]]:
-    """Pairs of placed bodies whose nodes come closer than ``fraction`` × the smaller body.
+) -> list[BodyGap]:
+    """The closest approach of every pair of placed bodies (each pair once, scene order).
 
-    A body's nodes within that distance of its own attachment point are its clamp and
-    are left out (two bodies attached at one frame touch there by design).  Node to
-    node only: two bodies whose elements cross between nodes are not found.
+    A body's nodes within ``fraction`` × its size of its own attachment point are its
+    clamp and are left out (two bodies attached at one frame touch there by design).
+    Node to node only: two bodies whose elements cross between nodes are not found.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The bodies' names.
+    placed : sequence of FlexibleBodyModel
+        Each body in B (:func:`place_model`).
+    positions : (n_bodies, 3) array
+        Each body's attachment point P in B [length].
+    fraction : float
+        Of the smaller body's size (its nodes' bounding-box diagonal): the allowance.
 
     Returns
     -------
-    list of (name_a, name_b, distance)
-        Each overlapping pair once, with the smallest node distance [length].
+    list of BodyGap
     """
     from scipy.spatial import cKDTree
 
@@ -553,9 +604,108 @@ def overlapping_bodies(
     found = []
     for a in range(len(kept)):
         for b in range(a + 1, len(kept)):
-            if kept[a].size == 0 or kept[b].size == 0:
-                continue
-            gap = float(np.min(cKDTree(kept[b]).query(kept[a])[0]))
-            if gap < fraction * min(sizes[a], sizes[b]):
-                found.append((names[a], names[b], gap))
+            gap = math.inf
+            if kept[a].size and kept[b].size:
+                gap = float(np.min(cKDTree(kept[b]).query(kept[a])[0]))
+            allowance = fraction * min(sizes[a], sizes[b])
+            found.append(BodyGap(names[a], names[b], gap, allowance))
     return found
+
+
+def overlapping_bodies(
+    names: Sequence[str],
+    placed: Sequence[FlexibleBodyModel],
+    positions,
+    *,
+    fraction: float = OVERLAP_FRACTION,
+) -> list[tuple[str, str, float]]:
+    """Pairs of placed bodies whose nodes come closer than ``fraction`` × the smaller body.
+
+    The overlapping pairs of :func:`body_gaps` (clamps left out, node to node only).
+
+    Returns
+    -------
+    list of (name_a, name_b, distance)
+        Each overlapping pair once, with the smallest node distance [length].
+    """
+    return [
+        (g.first, g.second, g.gap)
+        for g in body_gaps(names, placed, positions, fraction=fraction)
+        if g.overlapping
+    ]
+
+
+def overlap_check(layout: BodyLayout, length_unit: str = ""):
+    """The ``bodies_overlap`` verdict of a scene of several bodies (theory ``"all"``).
+
+    ``warning`` when two bodies come within :data:`OVERLAP_FRACTION` of the smaller
+    one's size of each other (:attr:`BodyLayout.gaps`): each is simulated as if the
+    other were not there, which no real pair of bodies can be; ``ok`` otherwise (the
+    message then gives the closest pair).
+
+    Parameters
+    ----------
+    layout : BodyLayout
+        Of the united model (:func:`unite_models`).
+    length_unit : str
+        The model's length unit, for the message.
+
+    Returns
+    -------
+    flexbody.dynamics.validity.Check
+        Values: ``pairs`` (``"a,b"`` per pair of bodies), ``gaps`` and ``allowances``
+        [length], ``fraction``.
+    """
+    from .validity import STATUS_OK, STATUS_WARNING, Check
+
+    unit = f" {length_unit}" if length_unit else ""
+    gaps = layout.gaps
+    values = {
+        "pairs": np.array([f"{g.first},{g.second}" for g in gaps], dtype=object),
+        "gaps": np.array([g.gap for g in gaps], dtype=float),
+        "allowances": np.array([g.allowance for g in gaps], dtype=float),
+        "fraction": OVERLAP_FRACTION,
+    }
+    share = f"{100 * OVERLAP_FRACTION:g} % of the smaller body's size"
+    over = [g for g in gaps if g.overlapping]
+    if over:
+        pairs = "; ".join(
+            f"bodies {g.first!r} and {g.second!r} overlap in space: nodes {g.gap:.4g}{unit} "
+            f"apart away from their clamps, within {share} ({g.allowance:.4g}{unit})"
+            for g in over
+        )
+        text = (
+            f"{pairs}; each is simulated as if the other were not there; fix: give one of "
+            "each pair another [[bodies]] position or axes"
+        )
+        return Check(OVERLAP_CHECK, "all", STATUS_WARNING, text, values)
+    finite = [g for g in gaps if math.isfinite(g.gap)]
+    if not finite:
+        text = "no two bodies to overlap" if not gaps else "no nodes away from the clamps"
+        return Check(OVERLAP_CHECK, "all", STATUS_OK, text, values)
+    closest = min(finite, key=lambda g: g.gap / g.allowance)
+    text = (
+        f"no two bodies come within {share} of each other (closest: {closest.first!r} and "
+        f"{closest.second!r}, nodes {closest.gap:.4g}{unit} apart, allowance "
+        f"{closest.allowance:.4g}{unit}; node to node, away from the clamps)"
+    )
+    return Check(OVERLAP_CHECK, "all", STATUS_OK, text, values)
+
+
+def placement_checks(scene) -> list:
+    """The verdicts of a bound scene's placement of its bodies: :func:`overlap_check`.
+
+    Parameters
+    ----------
+    scene : flexbody.dynamics.scene.Scene
+        Bound (:func:`~flexbody.dynamics.scene.bind_scene`).
+
+    Returns
+    -------
+    list of flexbody.dynamics.validity.Check
+        Empty for a scene of one body (no ``[[bodies]]``).
+    """
+    layout = getattr(scene, "bodies", None)
+    if layout is None:
+        return []
+    return [overlap_check(layout, scene.model.units.length)]
