@@ -30,7 +30,7 @@ import numpy as np
 
 from flexbody.core.errors import SceneError
 
-from .scene_file import _INTEGRATOR_KEYS, _SCENE_KEYS
+from .scene_file import _INTEGRATOR_KEYS, _SCENE_KEYS, INTEGRATOR_METHODS
 from .scene_motion import _MOTION_KEYS
 
 __all__ = [
@@ -42,6 +42,7 @@ __all__ = [
     "apply_point",
     "grid_points",
     "grid_size",
+    "ineffective_reason",
     "parse_vary",
     "sweepable_keys",
 ]
@@ -68,6 +69,12 @@ NOT_SWEPT = {
     'type = "constant", can vary it)',
     "output.points": "output points are not a parameter",
 }
+#: Vector keys the scene normalizes (their direction is the value).
+_DIRECTION_KEYS = ("motion.axis",)
+#: Keys whose words the scene file matches case-insensitively.
+_CASELESS_KEYS = ("integrator.method",)
+#: Methods with a fixed step: ``rtol`` and ``atol`` steer the adaptive ones only.
+_FIXED_STEP_METHODS = ("generalized-alpha", "implicit-midpoint")
 #: Keys of NOT_SWEPT that are parameters of constant rates (``type = "constant"``).
 _CONSTANT_RATE_KEYS = ("motion.velocity", "motion.angular_velocity")
 _INTEGER_KEYS = ("scene.n_modes",)
@@ -266,8 +273,10 @@ def parse_vary(text: str, motion_type: str | None = None, *, estimate: str = "")
         raise _fail(
             text, "the SPEC is empty", "give start:stop:count, log:start:stop:count or a,b,c"
         )
+    written = None  # the values as written, where the SPEC lists them
     if spec.startswith("["):
         values: list = _vectors(text, spec)
+        written = [item.strip() for item in spec.split(";")]
     elif spec.startswith("log:"):
         values = _range(text, spec[4:].split(":"), True, estimate)
     elif ":" in spec:
@@ -277,6 +286,7 @@ def parse_vary(text: str, motion_type: str | None = None, *, estimate: str = "")
         if any(not item.strip() for item in items):
             raise _fail(text, f"the list {spec!r} has an empty entry", "write a,b,c without gaps")
         values = [_scalar(item) for item in items]
+        written = [item.strip() for item in items]
         if len(values) > MAX_COUNT:
             raise _fail(
                 text,
@@ -289,9 +299,82 @@ def parse_vary(text: str, motion_type: str | None = None, *, estimate: str = "")
             raise _fail(text, "NaN or Inf is not a value", "give finite numbers")
     if key in _INTEGER_KEYS:
         values = [int(v) if isinstance(v, float) and v.is_integer() else v for v in values]
-    if len({repr(v) for v in values}) != len(values):
-        raise _fail(text, "a value is given twice", "give each value once")
+    _refuse_repeats(text, key, values, written)
     return Vary(key=key, values=tuple(values), spec=spec)
+
+
+def _show(value: object) -> str:
+    """A value for a message (vectors as [a, b, c], booleans as true/false)."""
+    if isinstance(value, list):
+        return "[" + ", ".join(f"{v:g}" for v in value) + "]"
+    if isinstance(value, bool):
+        return str(value).lower()
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+#: Two spin axes are one when their directions differ by at most this, entry by entry
+#: (the round-off of normalizing them).
+_DIRECTION_TOLERANCE = 1e-12
+
+
+def _same_as(key: str, value: object) -> tuple:
+    """What the scene makes of a value: equal for values that give one run.
+
+    Numbers by their value (``4`` and ``4.0``), ``true``/``false`` apart from numbers,
+    the method's name case-insensitively (the scene file matches it so), a spin-up's
+    axis by its direction (:class:`~flexbody.dynamics.motion.SpinUp` normalizes it;
+    ``("direction", unit vector)``, compared within :data:`_DIRECTION_TOLERANCE`), other
+    vectors entry by entry.
+    """
+    if isinstance(value, bool):
+        return ("bool", value)
+    if isinstance(value, int | float):
+        return ("number", float(value))
+    if isinstance(value, list):
+        entries = np.asarray(value, dtype=float)
+        norm = float(np.linalg.norm(entries)) if entries.size == 3 else 0.0
+        if key in _DIRECTION_KEYS and norm > 0.0 and math.isfinite(norm):
+            return ("direction", entries / norm)
+        return ("vector", *(float(v) for v in entries))
+    if key in _CASELESS_KEYS:
+        return ("word", str(value).lower())
+    return ("word", str(value))
+
+
+def _refuse_repeats(
+    text: str, key: str, values: Sequence[object], written: Sequence[str] | None = None
+) -> None:
+    """Refuse two values of ``key`` that the scene takes for one (:func:`_same_as`);
+    ``written``: the values as the SPEC writes them (for the message)."""
+    shown = list(written) if written is not None else [_show(v) for v in values]
+    first: dict[tuple, int] = {}
+    units = np.full((len(values), 3), np.nan)  # the directions so far (NaN: none)
+    for i, value in enumerate(values):
+        same = _same_as(key, value)
+        if same[0] == "direction":
+            unit = units[i] = same[1]
+            close = np.flatnonzero(
+                np.max(np.abs(units[:i] - unit), axis=1, initial=0.0) <= _DIRECTION_TOLERANCE
+            )
+            if close.size == 0:
+                continue
+            earlier = int(close[0])
+            axis = ", ".join(f"{v:.6g}" for v in unit + 0.0)
+            why = f"one spin axis: the spin-up normalizes the axis, both are ({axis})"
+        else:
+            earlier = first.setdefault(same, i)
+            if earlier == i:
+                continue
+            if shown[earlier] == shown[i]:
+                why = "the same value given twice"
+            else:
+                why = f"one value written twice (the scene reads both as {_show(values[earlier])})"
+        raise _fail(
+            text,
+            f"{key} values {shown[earlier]} and {shown[i]} are {why}: the grid would "
+            "run the same point twice",
+            "give each value once",
+        )
 
 
 def grid_size(varies: Sequence[Vary]) -> int:
@@ -315,4 +398,105 @@ def apply_point(data: Mapping, point: Mapping[str, object]) -> dict:
         if not isinstance(section, dict):  # the validation says what is wrong with it
             continue
         section[name] = list(value) if isinstance(value, list) else value
+    _refuse_ineffective(out, point)
     return out
+
+
+def _table(data: Mapping, name: str) -> Mapping:
+    section = data.get(name, {})
+    return section if isinstance(section, Mapping) else {}
+
+
+def ineffective_reason(data: Mapping, key: str) -> tuple[str, str] | None:
+    """Why another value of ``key`` gives no other run of the scene ``data``, or None.
+
+    Decided from the scene's own tables (parsed TOML, the point's values written in) as
+    ``flexbody run`` reads them (:mod:`flexbody.dynamics.scene_file`,
+    :func:`flexbody.dynamics.simulate.simulate_prescribed`):
+
+    - ``integrator.rtol``, ``integrator.atol`` under a fixed-step method
+      (generalized-α, the implicit midpoint rule): the tolerances of the adaptive methods;
+    - ``integrator.rho_inf`` under an adaptive method: generalized-α's damping (the step
+      rule reads it as ρ∞ = 1 for every other method);
+    - ``integrator.dt`` under an adaptive method with ``output_interval`` given: ``dt`` is
+      then neither a step nor the output spacing;
+    - ``scene.tolerance``: with ``fidelity = "manual"`` it builds no model and sets no
+      step, only the thresholds of three verdicts; with ``"auto"`` another tolerance
+      would need another model, which a sweep never builds;
+    - ``scene.motion_stiffness`` with ``compare = true``: both theories run either way.
+
+    Parameters
+    ----------
+    data : mapping
+        The scene's parsed tables at one grid point (:func:`apply_point`).
+    key : str
+        A varied key, ``table.key``.
+
+    Returns
+    -------
+    (problem, fix) or None
+        The refusal's clauses: what the value does not change and why, and what to do.
+    """
+    scene = _table(data, "scene")
+    integrator = _table(data, "integrator")
+    motion = _table(data, "motion")
+    default = "implicit-midpoint" if motion.get("type") == "free" else "generalized-alpha"
+    given = str(integrator.get("method", default))
+    method = {m.lower(): m for m in INTEGRATOR_METHODS}.get(given.lower())
+    if method is None:  # not a method: the scene file's own refusal says so
+        return None
+    fixed = method in _FIXED_STEP_METHODS
+    same = f"so every value of {key} gives the same run here"
+    if key in ("integrator.rtol", "integrator.atol") and fixed:
+        return (
+            f"changes nothing: the {method} method takes a fixed step and ignores rtol and "
+            f"atol (the tolerances of the adaptive methods RK45, DOP853, Radau, BDF, LSODA), "
+            f"{same}",
+            f"drop --vary {key} (a fixed step is varied by integrator.dt), or give the "
+            "scene an adaptive [integrator] method",
+        )
+    if key == "integrator.rho_inf" and not fixed:
+        return (
+            f"changes nothing: rho_inf is generalized-α's numerical damping and the {method} "
+            f"method ignores it, {same}",
+            f'drop --vary {key}, or give the scene [integrator] method = "generalized-alpha"',
+        )
+    if key == "integrator.dt" and not fixed and integrator.get("output_interval") is not None:
+        return (
+            f"changes nothing: the {method} method chooses its own steps and output_interval "
+            f"sets the output spacing, so dt is neither and every value of {key} gives the "
+            "same run here",
+            f"drop --vary {key} (vary integrator.output_interval, rtol or atol), or remove "
+            "[integrator] output_interval (dt is then the output spacing)",
+        )
+    if key == "scene.tolerance":
+        if scene.get("fidelity", "manual") == "auto":
+            return (
+                'would need another model: with fidelity = "auto" the model is chosen and '
+                "built for the tolerance, and a sweep never rebuilds it",
+                "build a model per tolerance (`flexbody run` of the scene with each "
+                "tolerance) and sweep each one",
+            )
+        return (
+            'changes no run: with fidelity = "manual" the tolerance builds no model and sets '
+            "no step; only the thresholds of the truncation, stiffening_limit and "
+            "stress_quasi_static verdicts move",
+            "drop --vary scene.tolerance; one run's results.h5 /verdicts hold the numbers to "
+            "compare with any tolerance (truncation errors, prestress_growth, residual_share)",
+        )
+    if key == "scene.motion_stiffness" and scene.get("compare") is True:
+        return (
+            "changes nothing: with compare = true both theories run at every point and the "
+            "sweep has a row for each; motion_stiffness only chooses which comes first",
+            "drop --vary scene.motion_stiffness (or set [scene] compare = false)",
+        )
+    return None
+
+
+def _refuse_ineffective(data: Mapping, point: Mapping[str, object]) -> None:
+    """Refuse a point whose varied key changes nothing (:func:`ineffective_reason`)."""
+    for key, value in point.items():
+        reason = ineffective_reason(data, key)
+        if reason is not None:
+            problem, fix = reason
+            raise SceneError(f"{key} = {_show(value)} {problem}; fix: {fix}")
