@@ -12,8 +12,12 @@ Negative numbers are written as they are (``motion.final_rate=-10:10:21``).  The
 the product of the keys, the last key varying fastest.  A grid point is applied by
 rewriting the scene's parsed TOML tables (:func:`apply_point`) and validating them with
 :func:`flexbody.dynamics.scene_file.scene_file_from_data`, so every value is checked
-exactly as the key in a scene file would be.  Every refusal is one
-:class:`~flexbody.core.errors.SceneError` line: what, where (the option), how to fix.
+exactly as the key in a scene file would be.  A grid that would run one point twice is
+refused: two values the scene reads as one (``4`` and ``4.0``, parallel spin axes;
+:func:`parse_vary`) and a key that changes nothing at a point (``rtol`` under
+generalized-α, ...; :func:`ineffective_reason`, checked by :func:`apply_point`).  Every
+refusal is one :class:`~flexbody.core.errors.SceneError` line: what, where (the option),
+how to fix.
 """
 
 from __future__ import annotations
@@ -257,7 +261,9 @@ def parse_vary(text: str, motion_type: str | None = None, *, estimate: str = "")
     SceneError
         One line naming the option: unknown key (the closest named), a key that would
         need another model or is no parameter, a malformed SPEC, an empty range, a
-        count of 0 or above :data:`MAX_COUNT`, NaN/Inf.
+        count of 0 or above :data:`MAX_COUNT`, NaN/Inf, two values the scene reads as
+        one (numbers by value, the method case-insensitively, a spin axis by its
+        direction; both values named as written).
     """
     if "=" not in text:
         raise _fail(text, "no '=' between KEY and SPEC", "write --vary motion.final_rate=0:10:21")
@@ -390,7 +396,14 @@ def grid_points(varies: Sequence[Vary]) -> Iterator[dict[str, object]]:
 
 def apply_point(data: Mapping, point: Mapping[str, object]) -> dict:
     """A copy of the scene's parsed tables with the point's values set (tables created
-    where the scene has none, e.g. ``[integrator]``)."""
+    where the scene has none, e.g. ``[integrator]``).
+
+    Raises
+    ------
+    SceneError
+        A varied key that changes nothing at this point (:func:`ineffective_reason`):
+        the key, its value, why and the fix.
+    """
     out = copy.deepcopy(dict(data))
     for key, value in point.items():
         table, name = key.split(".", 1)
