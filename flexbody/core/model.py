@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
@@ -1118,7 +1118,7 @@ def _read_open(path: Path, f) -> FlexibleBodyModel:
     if major == "1" or _BUILD not in f:
         build = build_record_from_metadata(metadata)
     else:
-        build = _read_build_record(path, f[_BUILD])
+        build = _read_build_record(path, f[_BUILD], status)
     try:
         return FlexibleBodyModel(
             **values,
@@ -1248,6 +1248,54 @@ def _strings(values) -> np.ndarray:
     return np.array([str(v) for v in values], dtype=h5py.string_dtype())
 
 
+#: ``/build`` attribute of the files whose ``truncation_errors`` hold 0 for a set with a
+#: zero static response and NaN only for a set not solved.  Older schema-2 files wrote NaN
+#: for both (:func:`_read_truncation_errors` tells them apart from the load-set status).
+_TRUNCATION_NAN = "truncation_errors_nan"
+_TRUNCATION_NAN_MEANING = "not solved (a zero static response is stored as 0)"
+
+
+def _stored_errors(errors: Mapping[str, float]) -> np.ndarray:
+    """The 21 values of ``/build/truncation_errors``: NaN for a set without an error, 0 for
+    a set whose error is NaN (a zero static response: the modes miss none of it)."""
+    values = [float(errors.get(n, np.nan)) for n in LOAD_SET_NAMES]
+    present = [n in errors for n in LOAD_SET_NAMES]
+    return np.array(
+        [0.0 if p and not np.isfinite(v) else v for v, p in zip(values, present, strict=True)]
+    )
+
+
+def _read_truncation_errors(
+    errors: np.ndarray, status: Sequence[str], marked: bool
+) -> dict[str, float]:
+    """The build record's truncation errors from the 21 stored values.
+
+    Parameters
+    ----------
+    errors : (21,) float
+        ``/build/truncation_errors``.
+    status : 21 str
+        The load-set status (``/motion_stiffness/status``).
+    marked : bool
+        The file carries :data:`_TRUNCATION_NAN`: NaN means "not solved".  Without it (files
+        written before) NaN meant either "not solved" or "a zero static response" (a beam's
+        D_12 and D_22, whose load is zero on a line along b1): where the file holds an error
+        for any set, it holds one for every set it solved, every computed set among them,
+        so a NaN of a computed set is a zero response, error 0.
+    """
+    finite = np.isfinite(errors)
+    zero_response = (
+        np.zeros(len(errors), dtype=bool)
+        if marked or not finite.any()
+        else ~finite & np.array([s == STATUS_COMPUTED for s in status])
+    )
+    return {
+        n: float(e) if ok else 0.0
+        for n, e, ok, zero in zip(LOAD_SET_NAMES, errors, finite, zero_response, strict=True)
+        if ok or zero
+    }
+
+
 def _write_build_record(group, record: BuildRecord) -> None:
     """``/build``: attributes for the scalars, datasets for the lists (docs/model-format.md)."""
     for key in ("spec_path", "spec_hash", "fidelity", "scene_hash", "time_step_reason"):
@@ -1260,14 +1308,14 @@ def _write_build_record(group, record: BuildRecord) -> None:
     group.create_dataset("output_points", data=record.output_points)
     group.create_dataset("fidelity_reasons", data=_strings(record.fidelity_reasons))
     group.create_dataset("static_correction_sets", data=_strings(record.static_correction_sets))
-    errors = np.array([record.truncation_errors.get(n, np.nan) for n in LOAD_SET_NAMES])
-    group.create_dataset("truncation_errors", data=errors)
+    group.create_dataset("truncation_errors", data=_stored_errors(record.truncation_errors))
+    group.attrs[_TRUNCATION_NAN] = _TRUNCATION_NAN_MEANING
     versions = group.create_group("versions")
     for name, version in record.versions.items():
         versions.attrs[name] = version
 
 
-def _read_build_record(path: Path, group) -> BuildRecord:
+def _read_build_record(path: Path, group, status: Sequence[str]) -> BuildRecord:
     """The record in ``/build`` (every member optional but typed; a wrong type is refused)."""
 
     def text_list(name: str) -> tuple[str, ...]:
@@ -1308,9 +1356,9 @@ def _read_build_record(path: Path, group) -> BuildRecord:
             time_step=float(attrs.get("time_step", np.nan)),
             time_step_reason=str(attrs.get("time_step_reason", "")),
             static_correction_sets=text_list("static_correction_sets"),
-            truncation_errors={
-                n: float(e) for n, e in zip(LOAD_SET_NAMES, errors, strict=True) if np.isfinite(e)
-            },
+            truncation_errors=_read_truncation_errors(
+                errors, status, _TRUNCATION_NAN in group.attrs
+            ),
             versions=_plain_attributes(group["versions"]) if "versions" in group else {},
         )
     except (TypeError, ValueError) as exc:
@@ -1341,6 +1389,13 @@ def build_record_from_metadata(metadata: Mapping[str, object]) -> BuildRecord:
         static_correction_sets=tuple(
             s for s in str(metadata.get("static_correction_sets", "")).split(",") if s
         ),
-        truncation_errors={k: v for k, v in errors.items() if np.isfinite(v)},
+        # schema 1 wrote a key for every solved set, a float NaN for a zero static response
+        # (a beam's D_12, D_22): the modes miss none of it, error 0; text that is no number
+        # is left out (not judged)
+        truncation_errors={
+            k: v if np.isfinite(v) else 0.0
+            for k, v in errors.items()
+            if np.isfinite(v) or isinstance(metadata[f"truncation_error_{k}"], (float, np.floating))
+        },
         recorded=False,
     )

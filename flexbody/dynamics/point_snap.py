@@ -7,6 +7,12 @@ place.  A point on the body lies within about one node spacing h of its nearest 
 the diagonal of an element), so a distance beyond both h (the spacing at that node: the
 distance to its nearest neighbour node) and :data:`SNAP_SHARE` of the diagonal means the
 position is not on the body's surface or inside it where asked: warned per point.
+
+A point whose node is a clamped node (every mode shape, φ and ψ, zero there) reports a
+displacement that is zero by the boundary condition, whatever the run: a point asked for
+at the tip of a beam built in millimetres with the position given in metres snaps onto the
+clamp, 10 mm away, and printed 0 for the whole run.  Such points are warned too
+(:func:`clamped_points`), naming the model's length unit, in which positions are given.
 """
 
 from __future__ import annotations
@@ -15,7 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SNAP_SHARE", "FarPoints", "far_snapped_points"]
+from .point_range import clamped_mask
+
+__all__ = ["SNAP_SHARE", "ClampedPoints", "FarPoints", "clamped_points", "far_snapped_points"]
 
 #: Distances up to this share of the body's bounding-box diagonal are never flagged.
 SNAP_SHARE = 0.02
@@ -86,3 +94,58 @@ def far_snapped_points(points, nodes: np.ndarray) -> FarPoints:
     names = tuple(item[0] for item in far)
     columns = [np.array([item[i] for item in far], dtype=float) for i in (1, 2, 3)]
     return FarPoints(names, *columns, diagonal)
+
+
+@dataclass(frozen=True)
+class ClampedPoints:
+    """The output points whose node is a clamped node.
+
+    Attributes
+    ----------
+    names : tuple of str
+    nodes : (k,) int
+        Their nodes (indices into the model's nodes).
+    requested : (k, 3)
+        The positions asked for [length].
+    distances : (k,)
+        From the requested position to the node [length].
+    """
+
+    names: tuple[str, ...]
+    nodes: np.ndarray
+    requested: np.ndarray
+    distances: np.ndarray
+
+    def message(self, length_unit: str = "") -> str:
+        """One line naming the points, why their displacement is zero, and the fix."""
+        unit = f" {length_unit}" if length_unit else ""
+        items = "; ".join(
+            f"{n} (requested ({', '.join(f'{c:.4g}' for c in r)}), snapped to node {k}, "
+            f"{d:.4g}{unit} away)"
+            for n, k, r, d in zip(
+                self.names, self.nodes, self.requested, self.distances, strict=True
+            )
+        )
+        where = f"the model's unit is{unit}" if unit else "the model's units"
+        return (
+            f"output point(s) on the clamp — {items}: every mode shape is zero at a clamped "
+            "node, so their displacement is zero by the boundary condition, not a result of "
+            "the run; give positions off the clamp, and check the scene's length unit "
+            f"against the model's ({where}, in which the scene's positions are given)"
+        )
+
+
+def clamped_points(points, phi: np.ndarray, psi: np.ndarray | None = None) -> ClampedPoints:
+    """The points of ``points`` (:class:`flexbody.dynamics.scene.OutputPoint`) whose node is
+    clamped (:func:`flexbody.dynamics.point_range.clamped_mask`: all of φ and ψ zero)."""
+    clamped = clamped_mask(phi, psi)
+    if np.all(clamped):  # no mode moves any node: nothing to tell a clamp by
+        on = []
+    else:
+        on = [p for p in points if clamped[int(p.node_index)]]
+    return ClampedPoints(
+        tuple(p.name for p in on),
+        np.array([int(p.node_index) for p in on], dtype=int),
+        np.array([np.asarray(p.requested_position, dtype=float) for p in on]).reshape(-1, 3),
+        np.array([float(p.distance) for p in on], dtype=float),
+    )

@@ -23,13 +23,21 @@ x_j = Ω² P_jj/ω_j² (``P_jj = ∫|φ_j⊥|² dm`` its share of motion normal 
 
     ε = Σ_{x_j < 1} w_j x_j / (1 − x_j)
 
-(one axial mode: ε = x/(1 − x); modes with x_j ≥ 1 are bending modes the stiffening
-holds — the Campbell check judges those).  The axial modes of a part lie far
+(one axial mode: ε = x/(1 − x)).  A spin at or above the frequency of the modes that
+carry the stretch (x_j ≥ 1 for modes holding more than half of the weights w: the
+rotating rod's prestress has passed its pole, 2(sec kL − 1)/(kL)² → ∞ at Ω = ω_a) has ε
+unbounded: a warning, never ok.  Modes with x_j ≥ 1 that hold less than half of the
+weights (where the centre of mass lies on the axis every mode counts, the bending modes
+below the spin among them) are left out of the sum: the stiffening holds those bending
+modes, and the Campbell check judges them.  The axial modes of a part lie far
 above its bending modes, so a basis of bending modes misses the stretch (the truncation
 check says so, from the stored truncation errors e of the excited sets): where e² > ½
-the verdict is "not checked" and names the fix, [modes] static_correction (which puts
-the stretch itself into the basis, with its Rayleigh frequency, within 0.06 % of ω_a for
-a uniform rod) or more modes.
+the verdict is "not checked" and names the fix, [modes] static_correction for the sets
+it misses (which puts the stretch itself into the basis, with its Rayleigh frequency,
+within 0.06 % of ω_a for a uniform rod) or more modes.  Where no axial mode carries
+centrifugal load at all (the stretch is missing from the modes but the stored errors do
+not say so, or the spin loads nothing along r̂), ε is not measured either: "not
+checked" with the same fix, never ε = 0.
 """
 
 from __future__ import annotations
@@ -60,12 +68,21 @@ class PrestressGrowth:
         ω_c: the frequency of one mode with the same ε (NaN: none above the spin).
     missing_share : float or None
         e², the share of the centrifugal response the modes miss (None: not stored).
+    missing_sets : tuple of str
+        The excited force sets whose static response the modes miss for the most part
+        (e² > ½; where ``growth`` is NaN because no axial mode carries load, the excited
+        sets with a response): the sets ``[modes] static_correction`` should name.
+    passed_share : float
+        The share of the weights w of the modes the spin is at or above (x_j ≥ 1);
+        more than ½ makes ``growth`` inf.
     """
 
     spin: float
     growth: float
     stretch_frequency: float
     missing_share: float | None
+    missing_sets: tuple[str, ...] = ()
+    passed_share: float = 0.0
 
     @property
     def judged(self) -> bool:
@@ -85,17 +102,12 @@ class PrestressGrowth:
         """One line: ε and what it means against ``tolerance``."""
         at = f"at the peak spin Ω = {self.spin:.6g} {rate_unit}"
         if not self.judged:
-            return (
-                f"{at} the modes miss {self.missing_share:.0%} of the centrifugal stretch (see "
-                "truncation), so the axial frequencies that limit the first-order stiffening "
-                "are not in the model; [modes] static_correction for the excited "
-                'sets (or fidelity = "auto") puts the stretch into the basis'
-            )
+            return f"{at} {self._unjudged()}"
         where = (
             f"the modes carry the centrifugal stretch at ω_c = {self.stretch_frequency:.6g} "
             f"(Ω/ω_c = {self.spin / self.stretch_frequency:.3g})"
             if np.isfinite(self.stretch_frequency)
-            else "no mode above the spin carries centrifugal stretch"
+            else "no mode carries centrifugal stretch"
         )
         size = f"{self.growth:.3g}" if np.isfinite(self.growth) else "unbounded"
         head = (
@@ -104,6 +116,15 @@ class PrestressGrowth:
         )
         if np.isfinite(self.growth) and self.growth <= tolerance:
             return f"{head}, within the tolerance {tolerance:.2%}"
+        if not np.isfinite(self.growth):
+            return (
+                f"{head}, beyond the tolerance {tolerance:.2%}: the spin is at or above the "
+                f"frequency of the modes that carry the stretch ({self.passed_share:.0%} of "
+                "it), past the pole of the prestress's growth by spin softening "
+                "(1/(1 − Ω²/ω_c²)): the present theory's first-order stiffening has no "
+                "meaning there; keep Ω below √(tolerance) × ω_c, or check with `flexbody "
+                "reference SCENE.toml -o OUTDIR` (docs/validity.md §6)"
+            )
         return (
             f"{head}, beyond the tolerance {tolerance:.2%}: the spin approaches the frequencies "
             "of the modes that carry the stretch (the axial ones), where the prestress grows "
@@ -114,17 +135,46 @@ class PrestressGrowth:
             "(docs/validity.md §6)"
         )
 
+    def _unjudged(self) -> str:
+        """Why ε is not measured, and the fix."""
+        names = ", ".join(f'"{n}"' for n in self.missing_sets)
+        fix = (
+            f"fix: [modes] static_correction = [{names}] in the model's spec"
+            if names
+            else "fix: [modes] static_correction for the excited force sets in the model's spec"
+        )
+        fix += ' (or fidelity = "auto"), which puts the stretch into the basis, or more modes'
+        if self.missing_share is not None and self.missing_share > 0.5:
+            return (
+                f"the modes miss {self.missing_share:.0%} of the centrifugal stretch (see "
+                "truncation): the axial frequencies that limit the first-order stiffening "
+                "are not in the model, so its error near them (ε = x/(1 − x), x = Ω²/ω_c², "
+                f"unbounded as Ω → ω_c) is not measured; {fix}"
+            )
+        return (
+            "no mode of the model carries centrifugal stretch (no mode moving mostly along "
+            "the radial direction takes centrifugal load): the axial frequencies that limit "
+            "the first-order stiffening are not in the model, so its error near them "
+            f"(ε = x/(1 − x), x = Ω²/ω_c²) is not measured; if the spin stretches the body, {fix}"
+        )
 
-def _missing_share(model: FlexibleBodyModel, coefficients: np.ndarray) -> float | None:
-    """e² of the excited force sets (the largest stored truncation error, squared)."""
+
+def _missing_share(
+    model: FlexibleBodyModel, coefficients: np.ndarray
+) -> tuple[float | None, tuple[str, ...], tuple[str, ...]]:
+    """e² of the excited force sets (the largest stored truncation error, squared; a NaN
+    error, a zero static response, counts as 0), the sets with e² > ½, and the excited sets
+    with a response (a non-zero stored error, or all excited sets where none is stored)."""
     stored = model.build.truncation_errors
     computed = model.load_sets_computed
     excited = [LOAD_SET_NAMES[k] for k in range(12) if coefficients[k] != 0.0 and computed[k]]
     errors = [stored.get(name) for name in excited]
     if not excited or any(e is None for e in errors):
-        return None
-    finite = [float(e) for e in errors if np.isfinite(e)]
-    return min(max(finite), 1.0) ** 2 if finite else 0.0
+        return None, (), tuple(excited)
+    values = [min(float(e), 1.0) if np.isfinite(e) else 0.0 for e in errors]
+    over = tuple(n for n, e in zip(excited, values, strict=True) if e**2 > 0.5)
+    loaded = tuple(n for n, e in zip(excited, values, strict=True) if e > 0.0)
+    return max(values) ** 2, over, loaded
 
 
 def _radial_shares(model: FlexibleBodyModel, axis: np.ndarray) -> np.ndarray:
@@ -159,9 +209,10 @@ def prestress_growth(model: FlexibleBodyModel, spin_axis, spin: float) -> Prestr
     zero = np.zeros(3)
     centripetal = spin**2 * (np.outer(axis, axis) - np.eye(3))
     coefficients = np.concatenate([zero, centripetal.T.ravel()])  # A_1..12 of a steady spin
-    share = _missing_share(model, coefficients)
+    share, over, loaded = _missing_share(model, coefficients)
+    nan = float("nan")
     if share is not None and share > 0.5:
-        return PrestressGrowth(float(spin), float("nan"), float("nan"), share)
+        return PrestressGrowth(float(spin), nan, nan, share, over)
     terms = eqs.body_terms(model, motion_stiffness=False)
     _, _, r = eqs.prescribed_modal_system(terms, FrameState(zero, zero, axis, zero))
     omega2 = np.asarray(model.omega, dtype=float) ** 2
@@ -169,14 +220,21 @@ def prestress_growth(model: FlexibleBodyModel, spin_axis, spin: float) -> Prestr
     energy = np.where(positive, r**2 / np.where(positive, omega2, 1.0), 0.0)
     energy = energy * (_radial_shares(model, axis) >= 0.5)  # the axial modes
     total = float(energy.sum())
-    if total <= 0:  # no axial mode carries centrifugal load
-        return PrestressGrowth(float(spin), 0.0, float("nan"), share)
+    if total <= 0:  # no axial mode carries centrifugal load: ε is not measured, not 0
+        return PrestressGrowth(float(spin), nan, nan, share, loaded)
     weight = energy / total
     e = np.asarray(model.modal_second_moment, dtype=float)
     diagonal = np.einsum("jjab->jab", e)
     normal = np.trace(diagonal, axis1=1, axis2=2) - np.einsum("a,jab,b->j", axis, diagonal, axis)
     x = np.where(positive, spin**2 * normal / np.where(positive, omega2, 1.0), np.inf)
-    soft = x < 1.0  # x ≥ 1: bending the stiffening holds (the Campbell check's)
+    soft = x < 1.0
+    passed = float(weight[~soft].sum())
+    if passed > 0.5:  # the spin is at or above the stretch's frequency: ε unbounded
+        with np.errstate(divide="ignore"):
+            pole = np.where(normal > 0, np.sqrt(omega2 / np.where(normal > 0, normal, 1.0)), 0.0)
+        heaviest = int(np.argmax(np.where(soft, -1.0, weight)))
+        return PrestressGrowth(float(spin), np.inf, float(pole[heaviest]), share, (), passed)
+    # x ≥ 1 on a minority of the weight: bending the stiffening holds (the Campbell check's)
     growth = float(np.sum(weight[soft] * x[soft] / (1.0 - x[soft])))
-    stretch = spin * float(np.sqrt((1.0 + growth) / growth)) if growth > 0 else float("nan")
-    return PrestressGrowth(float(spin), growth, stretch, share)
+    stretch = spin * float(np.sqrt((1.0 + growth) / growth)) if growth > 0 else nan
+    return PrestressGrowth(float(spin), growth, stretch, share, (), passed)

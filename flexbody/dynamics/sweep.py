@@ -823,7 +823,7 @@ def _checks(
             model, axis, peak, job.theory, primary, model.units.time, crossing=crossing
         )
     ]
-    divergence = v.divergence_check(t, deflection, size, job.theory, primary)
+    divergence = v.divergence_check(t, deflection, size, job.theory, primary, campbell=checks[0])
     checks.append(divergence)
     if divergence.status == v.STATUS_DIVERGED:
         text = "beyond the first-order range: the response diverged (see divergence)"

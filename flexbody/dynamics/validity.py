@@ -39,7 +39,7 @@ from flexbody.core.model import LOAD_SET_NAMES, FlexibleBodyModel
 from .campbell import campbell_frequencies
 from .kinematics import frame_history
 from .point_range import clamped_mask, point_ranges
-from .point_snap import far_snapped_points
+from .point_snap import clamped_points, far_snapped_points
 from .scene import THEORY_PRESENT
 from .second_order import second_order_rows
 from .stiffening_limit import prestress_growth
@@ -401,7 +401,13 @@ def max_nodal_deflection(phi: np.ndarray, q: np.ndarray, max_block: int = 4_000_
 
 
 def divergence_check(
-    t: np.ndarray, deflection: np.ndarray, size: float, theory: str, primary: str
+    t: np.ndarray,
+    deflection: np.ndarray,
+    size: float,
+    theory: str,
+    primary: str,
+    *,
+    campbell: Check | None = None,
 ) -> Check:
     """Verdict on divergence of one theory's response.
 
@@ -415,13 +421,19 @@ def divergence_check(
         The body's size L [length].
     theory, primary : str
         This run's theory and the scene's primary theory.
+    campbell : Check, optional
+        This theory's Campbell verdict: where it warns, an ``ok`` message says that the
+        response may be growing (a crossing passed) although it stayed below the threshold.
 
     Returns
     -------
     Check
         ``diverged`` if the deflection becomes non-finite or exceeds
         :data:`DIVERGENCE_MULTIPLE` × L; ``values`` hold ``left_scale_time``
-        (first time > L, NaN if never), ``nonfinite_time`` and the peak.
+        (first time > L, NaN if never), ``nonfinite_time`` and the peak.  ``ok`` says only
+        that the largest deflection stayed below the threshold: a single peak does not
+        show that the response is bounded (one growing exponentially may not have reached
+        10 L by the end of the run).
     """
     t = np.asarray(t, dtype=float)
     h = np.asarray(deflection, dtype=float)
@@ -441,9 +453,15 @@ def divergence_check(
     }
     if not np.any(beyond):
         text = (
-            f"bounded: largest deflection {peak:.4g} = {peak / size:.3g} L "
-            f"≤ {DIVERGENCE_MULTIPLE:g} L"
+            f"below the divergence threshold {DIVERGENCE_MULTIPLE:g} L: largest deflection "
+            f"{peak:.4g} = {peak / size:.3g} L (one peak, no proof of a bounded response)"
         )
+        if campbell is not None and campbell.status == STATUS_WARNING:
+            text += (
+                "; the Campbell check warns (a zero crossing below the peak spin), so the "
+                "response may be growing without having reached the threshold by the end of "
+                "the run: see campbell"
+            )
         return Check("divergence", theory, STATUS_OK, text, values)
     how = (
         f"not finite from t = {t_inf:.6g}"
@@ -523,7 +541,9 @@ def scene_truncation_errors(
     Returns
     -------
     (m,) ndarray
-        ``e_n`` in [0, 1]; NaN where ``stored_errors`` is NaN.
+        ``e_n`` in [0, 1]; NaN where ``stored_errors`` is NaN; ``e_ν`` itself where the
+        set has no modal forcing (``S_ν = 0``: a zero static response, stored as 0, or one
+        the modes miss entirely).
     """
     w2 = np.asarray(omega, dtype=float) ** 2
     p = np.asarray(modal_forcing, dtype=float)
@@ -533,7 +553,11 @@ def scene_truncation_errors(
     s_used = energy[: int(n_used)].sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
         kept = np.where(s_all > 0, s_used / s_all, 0.0) * (1.0 - e_all**2)
-    return np.where(np.isfinite(e_all), np.sqrt(np.clip(1.0 - kept, 0.0, 1.0)), np.nan)
+    fewer = np.sqrt(np.clip(1.0 - kept, 0.0, 1.0))
+    # no modal forcing at all: the stored error holds for any n (1: the modes miss the
+    # whole response; 0: a zero static response, nothing to miss)
+    fewer = np.where(s_all > 0, fewer, e_all)
+    return np.where(np.isfinite(e_all), fewer, np.nan)
 
 
 def truncation_check(
@@ -565,10 +589,14 @@ def truncation_check(
 
 
 def _stored_truncation_errors(stored: Mapping[str, float], names: Sequence[str]):
-    """The build record's truncation errors of ``names``; None when one is not stored."""
+    """The build record's truncation errors of ``names``; None when one is not stored.
+
+    A NaN error (preprocess's word for a zero static response, a set with no load on the
+    body: a beam's D_12 and D_22) is 0: the modes miss none of it."""
     if any(name not in stored for name in names):
         return None
-    return np.array([stored[name] for name in names], dtype=float)
+    errors = np.array([stored[name] for name in names], dtype=float)
+    return np.where(np.isfinite(errors), errors, 0.0)
 
 
 # --------------------------------------------------------------------- hook
@@ -646,7 +674,10 @@ def assess_scene_run(scene, runs: Mapping[str, object], full_model=None) -> RunV
     for theory, theory_run in runs.items():
         result = theory_run.result
         deflection = max_nodal_deflection(model.phi, result.q)
-        divergence = divergence_check(result.t, deflection, size, theory, primary)
+        campbell = next((c for c in checks if c.name == "campbell" and c.theory == theory), None)
+        divergence = divergence_check(
+            result.t, deflection, size, theory, primary, campbell=campbell
+        )
         checks.append(divergence)
         if divergence.status == STATUS_DIVERGED:
             text = "beyond the first-order range: the response diverged (see divergence)"
@@ -674,14 +705,21 @@ def _motion_of(scene, motions, theory: str):
 
 
 def snap_checks(scene) -> list[Check]:
-    """``point_snap``: output points snapped far from where they were asked for
-    (:mod:`flexbody.dynamics.point_snap`); none without output points."""
+    """``point_snap``: output points snapped far from where they were asked for, or onto
+    the clamp (:mod:`flexbody.dynamics.point_snap`); none without output points."""
     if not scene.points:
         return []
     model = scene.model
+    unit = model.units.length
     far = far_snapped_points(scene.points, model.nodes)
-    status = STATUS_WARNING if far.names else STATUS_OK
-    return [Check("point_snap", "all", status, far.message(model.units.length), far.values())]
+    clamp = clamped_points(scene.points, model.phi, model.psi)
+    values = {**far.values(), "clamped_points": np.array(clamp.names, dtype=object)}
+    if not far.names and not clamp.names:
+        return [Check("point_snap", "all", STATUS_OK, far.message(unit), values)]
+    parts = ([clamp.message(unit)] if clamp.names else []) + (
+        [far.message(unit)] if far.names else []
+    )
+    return [Check("point_snap", "all", STATUS_WARNING, "; ".join(parts), values)]
 
 
 def point_checks(scene, theory: str, displacement, second, motion, *, spin=None) -> list[Check]:
@@ -730,9 +768,11 @@ def _truncation(scene, active: np.ndarray, full_model) -> Check:
     names = [LOAD_SET_NAMES[k] for k in excited]
     stored = _stored_truncation_errors(model.build.truncation_errors, names)
     if stored is None:
+        missing = [n for n in names if n not in model.build.truncation_errors]
         text = (
-            "the model stores no truncation errors of the excited load sets (built without "
-            "them, e.g. a structural model): not checked"
+            f"the model's build record holds no truncation error of the excited load set(s) "
+            f"{', '.join(missing)} (a model not built by `flexbody build`, or one whose "
+            "record lost them): not checked; fix: rebuild the model with `flexbody build`"
         )
         return Check("truncation", "all", STATUS_UNCHECKED, text, {"load_sets": np.array(names)})
     n_used, n_all = scene.n_modes, scene.n_modes_available
