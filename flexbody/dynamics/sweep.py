@@ -865,6 +865,10 @@ def _finish(job: _Job, plan: SweepPlan, caches: _Caches) -> SweepRun:
             scene, job.theory, displacement[rows], part, scene.motion, spin=job.spin
         )
     checks += caches.snap_checks(scene)
+    # the scene's truncation verdict after the point verdicts, where `flexbody run` has it
+    checks = [c for c in checks if c.name != "truncation"] + [
+        c for c in checks if c.name == "truncation"
+    ]
     peak_stress, stress_checks = _stress(job, nodes)
     checks += stress_checks
     divergence = next(c for c in checks if c.name == "divergence")

@@ -386,12 +386,14 @@ def test_sweep_csv_columns_and_histories(beam: Path, tmp_path: Path, capsys) -> 
     first = dict(zip(rows[0], rows[1], strict=True))
     assert first["motion.final_rate"] == "-10.0" and first["motion.axis"] == "[0.0, 0.0, 1.0]"
     assert first["theory"] == "present" and first["diverged"] == "false"
-    assert first["diverged_at"] == "" and first["verdicts"] == ""
+    # the 4 bending modes miss D_11's stretch (100 %): a beam model's truncation verdict
+    # was "not checked" before its zero-response errors were read (docs/validity.md §4)
+    assert first["diverged_at"] == "" and first["verdicts"] == "truncation"
     assert first["tip_peak_mises"] == "nan"  # an explicit section without cy, cz
     second = dict(zip(rows[0], rows[2], strict=True))
     assert second["theory"] == "conventional" and second["diverged"] == "true"
     assert 0 < float(second["diverged_at"]) < 20
-    assert second["verdicts"] == "campbell;divergence;deflection_range"
+    assert second["verdicts"] == "campbell;divergence;deflection_range;truncation"
     assert not (out / "sweep.png").exists()  # the axis is no map axis
     with h5py.File(out / "sweep.h5", "r") as f:
         assert list(f.attrs["keys"]) == ["motion.final_rate", "motion.axis"]

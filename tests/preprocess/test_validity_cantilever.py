@@ -102,7 +102,7 @@ def test_campbell_crossing_warning_on_the_shipped_spinup(models, capsys) -> None
     assert code == 0
     assert "campbell [conventional]: WARNING: the scene passes a Campbell zero crossing" in out
     assert "divergence [conventional]: DIVERGED" in out
-    assert "divergence [present]: bounded" in out
+    assert "divergence [present]: below the divergence threshold 10 L" in out
 
 
 def test_truncation_for_fewer_modes_matches_a_build_with_fewer_modes(models) -> None:
