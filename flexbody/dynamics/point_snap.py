@@ -109,36 +109,62 @@ class ClampedPoints:
         The positions asked for [length].
     distances : (k,)
         From the requested position to the node [length].
+    with_stress : (k,) bool
+        The model holds stress shapes at the point's node: its stress is a result (the
+        root stress of a cantilever is its largest), only its displacement is zero.
     """
 
     names: tuple[str, ...]
     nodes: np.ndarray
     requested: np.ndarray
     distances: np.ndarray
+    with_stress: np.ndarray
+
+    @property
+    def warned(self) -> tuple[str, ...]:
+        """The points on the clamp without stress shapes: nothing of theirs is a result."""
+        return tuple(n for n, s in zip(self.names, self.with_stress, strict=True) if not s)
 
     def message(self, length_unit: str = "") -> str:
         """One line naming the points, why their displacement is zero, and the fix."""
         unit = f" {length_unit}" if length_unit else ""
-        items = "; ".join(
-            f"{n} (requested ({', '.join(f'{c:.4g}' for c in r)}), snapped to node {k}, "
-            f"{d:.4g}{unit} away)"
-            for n, k, r, d in zip(
-                self.names, self.nodes, self.requested, self.distances, strict=True
+
+        def item(i: int) -> str:
+            r = ", ".join(f"{c:.4g}" for c in self.requested[i])
+            return (
+                f"{self.names[i]} (requested ({r}), snapped to node {self.nodes[i]}, "
+                f"{self.distances[i]:.4g}{unit} away)"
             )
-        )
-        where = f"the model's unit is{unit}" if unit else "the model's units"
-        return (
-            f"output point(s) on the clamp — {items}: every mode shape is zero at a clamped "
-            "node, so their displacement is zero by the boundary condition, not a result of "
-            "the run; give positions off the clamp, and check the scene's length unit "
-            f"against the model's ({where}, in which the scene's positions are given)"
-        )
+
+        warned = [i for i, s in enumerate(self.with_stress) if not s]
+        stressed = [i for i, s in enumerate(self.with_stress) if s]
+        parts = []
+        if warned:
+            where = f"the model's unit is{unit}" if unit else "the model's units"
+            parts.append(
+                f"output point(s) on the clamp — {'; '.join(item(i) for i in warned)}: every "
+                "mode shape is zero at a clamped node, so their displacement is zero by the "
+                "boundary condition, not a result of the run; give positions off the clamp, "
+                f"and check the scene's length unit against the model's ({where}, in which "
+                "the scene's positions are given)"
+            )
+        if stressed:
+            parts.append(
+                f"output point(s) on the clamp with stress shapes — "
+                f"{'; '.join(item(i) for i in stressed)}: their displacement is zero by the "
+                "boundary condition, their stress is a result"
+            )
+        return "; ".join(parts)
 
 
-def clamped_points(points, phi: np.ndarray, psi: np.ndarray | None = None) -> ClampedPoints:
+def clamped_points(
+    points, phi: np.ndarray, psi: np.ndarray | None = None, stress_nodes=()
+) -> ClampedPoints:
     """The points of ``points`` (:class:`flexbody.dynamics.scene.OutputPoint`) whose node is
-    clamped (:func:`flexbody.dynamics.point_range.clamped_mask`: all of φ and ψ zero)."""
+    clamped (:func:`flexbody.dynamics.point_range.clamped_mask`: all of φ and ψ zero);
+    ``stress_nodes``: the nodes where the model holds stress shapes."""
     clamped = clamped_mask(phi, psi)
+    stressed = {int(k) for k in np.asarray(stress_nodes, dtype=int).reshape(-1)}
     if np.all(clamped):  # no mode moves any node: nothing to tell a clamp by
         on = []
     else:
@@ -148,4 +174,5 @@ def clamped_points(points, phi: np.ndarray, psi: np.ndarray | None = None) -> Cl
         np.array([int(p.node_index) for p in on], dtype=int),
         np.array([np.asarray(p.requested_position, dtype=float) for p in on]).reshape(-1, 3),
         np.array([float(p.distance) for p in on], dtype=float),
+        np.array([int(p.node_index) in stressed for p in on], dtype=bool),
     )

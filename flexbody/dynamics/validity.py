@@ -712,14 +712,16 @@ def snap_checks(scene) -> list[Check]:
     model = scene.model
     unit = model.units.length
     far = far_snapped_points(scene.points, model.nodes)
-    clamp = clamped_points(scene.points, model.phi, model.psi)
-    values = {**far.values(), "clamped_points": np.array(clamp.names, dtype=object)}
-    if not far.names and not clamp.names:
-        return [Check("point_snap", "all", STATUS_OK, far.message(unit), values)]
+    stress_nodes = [int(k) for g in model.stress for k in np.asarray(g.nodes).reshape(-1)]
+    clamp = clamped_points(scene.points, model.phi, model.psi, stress_nodes)
+    values = {**far.values(), "clamped_points": np.array(clamp.warned, dtype=object)}
     parts = ([clamp.message(unit)] if clamp.names else []) + (
         [far.message(unit)] if far.names else []
     )
-    return [Check("point_snap", "all", STATUS_WARNING, "; ".join(parts), values)]
+    if not parts:
+        parts = [far.message(unit)]
+    status = STATUS_WARNING if far.names or clamp.warned else STATUS_OK
+    return [Check("point_snap", "all", status, "; ".join(parts), values)]
 
 
 def point_checks(scene, theory: str, displacement, second, motion, *, spin=None) -> list[Check]:

@@ -38,7 +38,9 @@ SECTION = {
 }
 
 
-def _beam(n_modes: int = 8, static_correction: tuple[str, ...] = (), *, mm: bool = False):
+def _beam(
+    n_modes: int = 8, static_correction: tuple[str, ...] = (), *, mm: bool = False, points=None
+):
     """The 20-element beam along b1 clamped at O (tests/helpers.straight_beam, with the
     static correction the spec's [modes] would add); ``mm``: built in mm-t-s (length
     10000 mm, E = 7e4 MPa, ρ = 3e-9 t/mm³, A = 400 mm², I = 2e5 mm⁴)."""
@@ -64,6 +66,7 @@ def _beam(n_modes: int = 8, static_correction: tuple[str, ...] = (), *, mm: bool
         ClampSelector(),
         ModesSpec(count=n_modes, static_correction=sets),
         units="mm-t-s" if mm else "SI",
+        output_points=points,
     )
     return model
 
@@ -173,6 +176,19 @@ def test_point_on_the_clamp_warns_with_the_unit(tmp_path):
         snap.message
     )
     assert run.verdicts.overall == "warnings"
+
+
+def test_root_stress_point_on_the_clamp_is_not_warned(tmp_path):
+    """Finding 2, the other side: a point on the clamp where the model holds stress shapes
+    is the root-stress point of a cantilever (its largest stress), a result; only its
+    displacement is zero (exactly, the boundary condition).  Said, not warned."""
+    write_model(tmp_path / "beam.h5", _beam(points=np.zeros((1, 3))))
+    run = run_scene(load_scene(_spin_scene(tmp_path, 4.0, point=(0.0, 0.0, 0.0), dt=1e-3)))
+    assert np.abs(run.runs["present"].point_displacement).max() == 0.0
+    snap = _check(run, "point_snap")
+    assert snap.status == validity.STATUS_OK and list(snap.values["clamped_points"]) == []
+    assert "tip (requested (0, 0, 0), snapped to node 0, 0 m away)" in snap.message
+    assert "their stress is a result" in snap.message
 
 
 @pytest.fixture(scope="module")
