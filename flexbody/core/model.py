@@ -1260,9 +1260,7 @@ def _stored_errors(errors: Mapping[str, float]) -> np.ndarray:
     a set whose error is NaN (a zero static response: the modes miss none of it)."""
     values = [float(errors.get(n, np.nan)) for n in LOAD_SET_NAMES]
     present = [n in errors for n in LOAD_SET_NAMES]
-    return np.array(
-        [0.0 if p and not np.isfinite(v) else v for v, p in zip(values, present, strict=True)]
-    )
+    return np.array([0.0 if p and np.isnan(v) else v for v, p in zip(values, present, strict=True)])
 
 
 def _read_truncation_errors(
