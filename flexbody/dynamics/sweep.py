@@ -816,7 +816,7 @@ def _checks(
             model, axis, peak, job.theory, primary, model.units.time, crossing=crossing
         )
     ]
-    divergence = v.divergence_check(t, deflection, size, job.theory, primary)
+    divergence = v.divergence_check(t, deflection, size, job.theory, primary, campbell=checks[0])
     checks.append(divergence)
     if divergence.status == v.STATUS_DIVERGED:
         text = "beyond the first-order range: the response diverged (see divergence)"
@@ -858,6 +858,10 @@ def _finish(job: _Job, plan: SweepPlan, caches: _Caches) -> SweepRun:
             scene, job.theory, displacement[rows], part, scene.motion, spin=job.spin
         )
     checks += caches.snap_checks(scene)
+    # the scene's truncation verdict after the point verdicts, where `flexbody run` has it
+    checks = [c for c in checks if c.name != "truncation"] + [
+        c for c in checks if c.name == "truncation"
+    ]
     peak_stress, stress_checks = _stress(job, nodes)
     checks += stress_checks
     divergence = next(c for c in checks if c.name == "divergence")
