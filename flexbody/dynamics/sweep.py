@@ -833,6 +833,7 @@ def _checks(
 
 def _finish(job: _Job, plan: SweepPlan, caches: _Caches) -> SweepRun:
     from . import validity as v
+    from .bodies import placement_checks
     from .results import point_displacements
 
     scene = job.scene
@@ -864,6 +865,7 @@ def _finish(job: _Job, plan: SweepPlan, caches: _Caches) -> SweepRun:
     ]
     peak_stress, stress_checks = _stress(job, nodes)
     checks += stress_checks
+    checks += placement_checks(scene)  # [[bodies]]: bodies_overlap, as flexbody run
     divergence = next(c for c in checks if c.name == "divergence")
     diverged = divergence.status == v.STATUS_DIVERGED
     failed = tuple(c.name for c in checks if c.status in (v.STATUS_WARNING, v.STATUS_DIVERGED))

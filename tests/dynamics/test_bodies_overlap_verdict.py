@@ -173,3 +173,26 @@ def test_a_scene_of_one_body_has_no_placement_verdict():
         bodies = None
 
     assert placement_checks(OneBody()) == []
+
+
+def test_a_sweep_names_the_overlap_in_its_verdicts_column(folder):
+    """`flexbody sweep` carries the same verdict per grid point: boom B on boom A's frame
+    at two final rates, each row's ``verdicts`` naming ``bodies_overlap`` as the run's
+    summary does; the shipped placement's rows do not."""
+    from flexbody.dynamics.sweep import plan_sweep, run_sweep
+
+    for name, boom_b, overlapping in (
+        ("sweep_same", ON_A.format(y="0.2, 0.0, 0.0"), True),
+        ("sweep_shipped", SHIPPED_B, False),
+    ):
+        path = _scene(folder, name, boom_b)
+        text = path.read_text(encoding="utf-8")
+        start, stop = text.index("[motion]"), text.index("[integrator]")
+        spin = (
+            '[motion]\ntype = "spin-up"\naxis = [0.0, 0.0, 1.0]\n'
+            "final_rate = 1.0\nrise_time = 1.0\n\n"
+        )
+        path.write_text(text[:start] + spin + text[stop:], encoding="utf-8")  # prescribed hub
+        result = run_sweep(plan_sweep(path, ["motion.final_rate=1,2"]))
+        for run in result.runs:
+            assert ("bodies_overlap" in run.failed) is overlapping, (name, run.failed)
