@@ -97,7 +97,15 @@ def main(argv: list[str] | None = None) -> int:
         work = scratch / "work"
         work.mkdir()
         _synthetic_model(venv / "bin" / "python", work / "synthetic.h5")
-        failures = 0
+        # the wheel carries the C step loops (setup.py) where pip found a C compiler
+        proc = subprocess.run(
+            [str(venv / "bin" / "python"), "-c", "import flexbody.dynamics._compiled_loops"],
+            cwd=work,
+            capture_output=True,
+            text=True,
+        )
+        failures = int(proc.returncode != 0)
+        print(f"{'ok  ' if proc.returncode == 0 else 'FAIL'} C step loops built by pip")
         for name, argv_ in _commands(work):
             proc = subprocess.run(
                 [str(venv / "bin" / "flexbody"), *argv_],
