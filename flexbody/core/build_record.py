@@ -151,7 +151,8 @@ class BuildRecord:
         responses were added to the basis.
     truncation_errors : mapping of str to float
         Energy-norm truncation error of each solved load set's static response on the
-        vibration modes (fraction; the sets not solved are absent).
+        vibration modes (fraction; 0 for a set whose static response is zero, the sets
+        not solved are absent).
     versions : mapping of str to str
         flexbody's version and the numerical libraries' (``current_versions``).
     recorded : bool
