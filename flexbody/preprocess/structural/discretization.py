@@ -19,6 +19,7 @@ import numpy as np
 from flexbody.core.errors import InputError
 from flexbody.core.model import N_LOAD_SETS, STATUS_ROTARY_NEGLECTED
 
+from ..section_checks import warn_implausible_sections
 from ..spec import ClampSelector, PreprocessSpec
 from . import assembly, beam, geometric_stiffness, invariants, loads, mass, modes, shell, stress
 from .elements import DOFS_PER_NODE, ElementBlock
@@ -128,8 +129,31 @@ def check_groups(mesh: StructuralMesh, groups: dict[str, StructuralGroup], clamp
             )
 
 
-def element_blocks(mesh: StructuralMesh, groups: dict[str, StructuralGroup]) -> list[ElementBlock]:
-    """One :class:`ElementBlock` per group (beams, shells/membranes, masses)."""
+def element_blocks(
+    mesh: StructuralMesh,
+    groups: dict[str, StructuralGroup],
+    *,
+    units: str | None = None,
+    where: str = "",
+) -> list[ElementBlock]:
+    """One :class:`ElementBlock` per group (beams, shells/membranes, masses).
+
+    Warns first (:func:`flexbody.preprocess.section_checks.warn_implausible_sections`) of
+    a beam section or a shell thickness that no beam or shell theory describes on the
+    group's mesh (a unit slip, most likely); ``units`` (the spec's unit system) names the
+    likely slip, ``where`` (the spec file) starts the message.
+    """
+    warn_implausible_sections(
+        groups,
+        mesh.nodes,
+        {
+            name: np.concatenate([c.ravel() for c in mesh.groups[name].cells.values()])
+            for name in groups
+            if name in mesh.groups and mesh.groups[name].cells
+        },
+        units,
+        where,
+    )
     blocks = []
     for name, group in groups.items():
         cells = mesh.groups[name].cells
@@ -173,6 +197,11 @@ class StructuralFamily(modes.FactorizedOperators):
     load_set_count : {12, 21}
         12: rotatory inertia neglected in the load sets (paper Eq. 42): the 9 couple
         sets are stored as zero with :data:`flexbody.core.model.STATUS_ROTARY_NEGLECTED`.
+    units : str, optional
+        The spec's unit system, for the likely unit slip of a section warning
+        (:func:`element_blocks`).
+    where : str
+        The spec file, for the messages.
 
     Raises
     ------
@@ -190,11 +219,13 @@ class StructuralFamily(modes.FactorizedOperators):
         clamp: ClampSelector,
         *,
         load_set_count: int = 21,
+        units: str | None = None,
+        where: str = "",
     ):
         check_groups(mesh, groups, clamp.group)
         self.mesh = mesh
         self.groups = groups
-        self.blocks = element_blocks(mesh, groups)
+        self.blocks = element_blocks(mesh, groups, units=units, where=where)
         clamp_nodes = clamped_nodes(mesh, clamp)
         self.system = assembly.assemble_system(self.blocks, mesh.nodes, clamp_nodes)
         n_active = 3 * mesh.nodes.shape[0] + 3 * int(self.system.rotation_active.sum())
@@ -235,7 +266,14 @@ class StructuralFamily(modes.FactorizedOperators):
         """The family of a spec's ``[groups]``, ``[clamp]`` and ``[load_sets]`` on ``mesh``."""
         groups = parse_groups(spec.groups, spec.materials, spec.spec_path)
         count = parse_load_set_count(getattr(spec, "load_sets", None), spec.spec_path)
-        return cls(mesh, groups, spec.clamp, load_set_count=count)
+        return cls(
+            mesh,
+            groups,
+            spec.clamp,
+            load_set_count=count,
+            units=spec.units,
+            where=str(spec.spec_path) if spec.spec_path else "",
+        )
 
     # -------------------------------------------------------------- operators
     def to_node_space(self, columns: np.ndarray) -> np.ndarray:
