@@ -60,6 +60,7 @@ __all__ = [
     "POLAR_MOMENT_SLACK",
     "beam_problems",
     "shell_problems",
+    "warning_line",
     "SHEAR_ERROR_LIMIT",
     "beam_shear_error",
     "group_extent",
@@ -142,7 +143,9 @@ def beam_problems(
     theory: str = "timoshenko",
     poisson_ratio: float = 0.3,
     shear_factor: float = 5.0 / 6.0,
+    bending: bool = True,
     scale: float = 1.0,
+    of: str = "the group's",
 ) -> list[str]:
     """What is implausible of a beam group (the checks of the module docstring).
 
@@ -158,9 +161,13 @@ def beam_problems(
         Euler–Bernoulli adds the shear-deformation check.
     poisson_ratio, shear_factor : float
         ν and the smaller shear coefficient k (Euler–Bernoulli's check).
+    bending : bool
+        False for a rod (axial and torsion only, no I): √A > L is its only check.
     scale : float
         A factor on every length of the section (A × scale², I × scale⁴): the values
         with a unit slip undone.
+    of : str
+        Whose extent L is, for the message ("the group's", "the member's").
 
     Returns
     -------
@@ -168,14 +175,24 @@ def beam_problems(
         One clause per failed check; empty when plausible.
     """
     area = area * scale**2
+    out = []
+    larger = (
+        [
+            f"√A = {math.sqrt(area):.4g} exceeds {of} extent L = {extent:.4g}: the "
+            "section is larger than the member"
+        ]
+        if math.sqrt(area) > extent
+        else []
+    )
+    if not bending:
+        return larger
     second = max(second_moments) * scale**4
     polar = sum(second_moments) * scale**4
     radius = math.sqrt(second / area)
     slenderness = extent / radius
-    out = []
     if slenderness < BEAM_MIN_SLENDERNESS:
         out.append(
-            f"slenderness L/r = {slenderness:.3g} (L = {extent:.4g}, the group's extent; "
+            f"slenderness L/r = {slenderness:.3g} (L = {extent:.4g}, {of} extent; "
             f"r = √(I/A) = {radius:.4g}) is below {BEAM_MIN_SLENDERNESS:g}: every member is "
             "shorter than its section is deep (r ≤ depth/2 for any section), which no beam "
             "theory describes"
@@ -184,18 +201,14 @@ def beam_problems(
         delta = beam_shear_error(slenderness, poisson_ratio, shear_factor)
         if delta > SHEAR_ERROR_LIMIT:
             out.append(
-                f"slenderness L/r = {slenderness:.3g} (L = {extent:.4g}, the group's extent; "
+                f"slenderness L/r = {slenderness:.3g} (L = {extent:.4g}, {of} extent; "
                 f"r = √(I/A) = {radius:.4g}) is so low that Euler–Bernoulli theory, "
                 "which neglects shear deformation, makes the first bending frequency about "
                 f"{100 * delta:.0f} % too high (½ (π r/L)² E/(k G), more than "
                 f'{100 * SHEAR_ERROR_LIMIT:.0f} %): use theory = "timoshenko" if the member '
                 "is this stubby"
             )
-    if math.sqrt(area) > extent:
-        out.append(
-            f"√A = {math.sqrt(area):.4g} exceeds the group's extent L = {extent:.4g}: the "
-            "section is larger than the member"
-        )
+    out += larger
     least = area**2 / (2.0 * math.pi)
     if polar * POLAR_MOMENT_SLACK < least:
         out.append(
@@ -214,6 +227,7 @@ def shell_problems(
     poisson_ratio: float = 0.3,
     thin: bool = True,
     scale: float = 1.0,
+    of: str = "the group's",
 ) -> list[str]:
     """What is implausible of a shell or membrane group (the module docstring's checks).
 
@@ -232,6 +246,8 @@ def shell_problems(
         transverse-shear check (a membrane or a Mindlin shell has none).
     scale : float
         A factor on the thickness: its value with a unit slip undone.
+    of : str
+        Whose size b is, for the message ("the group's", "the surface's").
 
     Returns
     -------
@@ -242,7 +258,7 @@ def shell_problems(
     ratio = thickness / size
     if ratio > 1.0:
         return [
-            f"thickness t = {thickness:.4g} exceeds b = {size:.4g}, the group's smaller "
+            f"thickness t = {thickness:.4g} exceeds b = {size:.4g}, {of} smaller "
             f"in-plane size (t/b = {ratio:.3g}): no {family} theory describes a surface "
             "thicker than it is wide"
         ]
@@ -250,7 +266,7 @@ def shell_problems(
         delta = shell_shear_error(ratio, poisson_ratio)
         if delta > SHEAR_ERROR_LIMIT:
             return [
-                f"thickness t = {thickness:.4g} against b = {size:.4g}, the group's smaller "
+                f"thickness t = {thickness:.4g} against b = {size:.4g}, {of} smaller "
                 f"in-plane size (t/b = {ratio:.3g}), is too thick for the thin (Kirchhoff, "
                 "DKT) shell: neglecting transverse shear makes the first bending frequency "
                 f"about {100 * delta:.0f} % too high (more than {100 * SHEAR_ERROR_LIMIT:.0f} %); "
@@ -272,19 +288,37 @@ def _slip(units: str | None, problems) -> tuple[str, float] | None:
             return unit, scale
 
 
-def _line(label: str, check, units: str | None, values: str, fix: str) -> str | None:
-    """``label: <problems>; <likely slip and fix>``, or None when ``check(1)`` finds none."""
+def warning_line(label: str, check, units: str | None, values: str, fix: str) -> str | None:
+    """``label: <problems>; <likely slip and fix>``, or None when ``check(1)`` finds none.
+
+    Parameters
+    ----------
+    label : str
+        Where: the spec file and group, or the deck's card.
+    check : callable
+        ``check(scale) -> list of str``: the problems with every length × ``scale``
+        (:func:`beam_problems`, :func:`shell_problems`).
+    units : str or None
+        The spec's unit system, for the likely slip (None: not named).
+    values : str
+        What to check ("the thickness"), for the message.
+    fix : str
+        How to undo a slip, with ``{s}``, ``{s2}``, ``{s4}`` for scale, scale², scale⁴.
+
+    Returns
+    -------
+    str or None
+    """
     problems = check(1.0)
     if not problems:
         return None
     slip = _slip(units, check)
-    length = UNIT_SYSTEMS[units]["length"] if units else "the model's unit"
     if slip:
         unit, scale = slip
         how = fix.format(s=scale, s2=scale**2, s4=scale**4)
-        why = f"likely {values} in {unit} typed as {length}: {how}"
+        why = f"likely {values} in {unit} typed as {UNIT_SYSTEMS[units]['length']}: {how}"
     else:
-        why = f"check that {values} is in {length}, the mesh's length unit"
+        why = f"check that {values} is in the length unit of the node coordinates"
     return f"{label}: {'; '.join(problems)}; {why}"
 
 
@@ -366,7 +400,7 @@ def section_warnings(
 
             values = "the thickness"
             fix = "multiply the thickness by {s:.4g}"
-        line = _line(f"{prefix}[groups.{name}] ({group.family})", check, units, values, fix)
+        line = warning_line(f"{prefix}[groups.{name}] ({group.family})", check, units, values, fix)
         if line:
             lines.append(line)
     return lines

@@ -39,6 +39,7 @@ from .frames import GridGeometry, resolve_grids
 from .line_cards import LINE_CARDS, line_blocks
 from .point_cards import GROUNDED_SPRINGS, POINT_CARDS, mass_blocks, spring_blocks
 from .reader import SKIPPED_CARDS, Deck
+from .section_checks import warn_implausible_deck_sections
 from .shell_cards import SHELL_CARDS, shell_blocks
 from .solid_cards import SOLID_CARDS, solid_blocks
 from .supports import autospc, free_rigid_motions, holding
@@ -126,6 +127,7 @@ def _element_blocks(deck: Deck, grids: GridGeometry, origin, settings, notes) ->
         )
     if not any(b.family not in ("mass",) and b.stiffness.size for b in blocks):
         raise InputError(f"{deck.path.name}: the deck has no elastic element: nothing to build")
+    warn_implausible_deck_sections(deck, grids)
     return blocks
 
 
