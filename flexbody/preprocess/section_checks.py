@@ -17,8 +17,10 @@ larger radius of gyration:
   mode of a span by about δ = ½ (π r/L)² E/(k G) (Timoshenko's correction of a
   pinned–pinned span, with k the section's shear coefficient, G = E/(2(1 + ν))).
   δ > 10 % (L/r below 12.3 for steel's ν = 0.3 and k = 0.85) warns, naming
-  ``theory = "timoshenko"``; a shorter span of a frame is stiffened more, so the warning
-  never fires on a group that Euler–Bernoulli theory describes to 10 %.
+  ``theory = "timoshenko"``.  The estimate is a pinned span's first mode: a cantilever's
+  first mode, of longer wavelength, is stiffened (1.875/π)² ≈ 0.36 as much, its higher
+  modes more; L is at least any span, so a frame's shorter spans are stiffened more
+  than estimated.
 * √A > L: a section larger than the member (A ≤ width × depth ≤ its largest dimension²).
 * Iy + Iz below A²/(2π) by more than 10³ (explicit sections only): the solid circle has
   the least polar moment of all sections of an area A, A²/(2π), so no section has it; an
@@ -352,16 +354,15 @@ def section_warnings(
     list of str
         Empty when every group passes the checks of the module docstring.
     """
-    from .structural.spec import BeamGroup, ShellGroup
-
     nodes = np.asarray(nodes, dtype=float)
     prefix = f"{where}: " if where else ""
     lines = []
     for name, group in groups.items():
-        if name not in cells or not isinstance(group, BeamGroup | ShellGroup):
+        kind = getattr(group, "family", None)  # (duck-typed: no import of the family)
+        if name not in cells or kind not in ("beam", "shell", "membrane"):
             continue
         points = nodes[np.unique(np.asarray(cells[name], dtype=int).ravel())]
-        if isinstance(group, BeamGroup):
+        if kind == "beam":
             extent = group_extent(points)
             if not extent > 0:
                 continue
