@@ -833,7 +833,7 @@ def _checks(
 
 def _finish(job: _Job, plan: SweepPlan, caches: _Caches) -> SweepRun:
     from . import validity as v
-    from .bodies import placement_checks
+    from .bodies_verdict import placement_checks
     from .results import point_displacements
 
     scene = job.scene

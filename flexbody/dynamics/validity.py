@@ -40,7 +40,7 @@ from .campbell import campbell_frequencies
 from .kinematics import frame_history
 from .point_range import clamped_mask, point_ranges
 from .point_snap import clamped_points, far_snapped_points
-from .scene import THEORY_PRESENT
+from .scene_file import THEORY_PRESENT
 from .second_order import second_order_rows
 from .stiffening_limit import prestress_growth
 

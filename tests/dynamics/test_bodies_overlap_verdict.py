@@ -29,7 +29,7 @@ import numpy as np
 import pytest
 
 from flexbody.core.model import write_model
-from flexbody.dynamics.bodies import placement_checks
+from flexbody.dynamics.bodies_verdict import placement_checks
 from flexbody.dynamics.results import run_scene, write_results
 from flexbody.dynamics.scene import load_scene
 from flexbody.dynamics.validity import format_verdicts
