@@ -38,7 +38,9 @@ __all__ = [
     "HOLD_COLUMNS",
     "EstimatedMotion",
     "FreeBinding",
+    "SINGULAR_SHARE",
     "bind_free",
+    "check_rigid_mass",
     "estimate_motion",
     "simulate_theory",
     "motion_of_run",
@@ -220,14 +222,112 @@ def estimate_motion(
     )
 
 
+#: A free combination of B's speeds whose rigid mass (body and hub) is below this share
+#: of the largest one (each speed scaled by its own diagonal entry) is refused as
+#: singular: nothing resists accelerating it, and the equations cannot be solved for it.
+SINGULAR_SHARE = 1e-9
+_SPEED_WORDS = (
+    "translation along b1",
+    "translation along b2",
+    "translation along b3",
+    "rotation about b1",
+    "rotation about b2",
+    "rotation about b3",
+)
+_FIXED_OF_SPEED = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def check_rigid_mass(motion: FreeMotion, model: FlexibleBodyModel) -> None:
+    """Refuse a free scene whose free speeds have a singular rigid mass matrix.
+
+    ``M_rr = [[m U, −[c×]], [[c×], J]]`` of the body and hub together, restricted to
+    the free speeds, must be positive definite: a beam without rotary inertia has no
+    inertia about its own axis, and with nothing held about that axis and no hub the
+    equations of motion cannot be solved (``J₁₁ = 0``).  Each speed is scaled by its
+    diagonal entry; a diagonal entry or an eigenvalue of the scaled matrix below
+    :data:`SINGULAR_SHARE` of the largest is singular.
+
+    Parameters
+    ----------
+    motion : FreeMotion
+    model : FlexibleBodyModel
+        Body and hub (:func:`~flexbody.dynamics.hub.with_hub`).
+
+    Raises
+    ------
+    SceneError
+        Naming the speed (or combination) without inertia, its value and the fix.
+    """
+    from flexbody.core.errors import SceneError
+
+    free = [i for i in range(6) if i not in set(motion.held_speeds)]
+    if not free:
+        return
+    m, c, j = float(model.mass), np.asarray(model.first_moment), np.asarray(model.inertia)
+    mass = np.block([[m * np.eye(3), -_skew(c)], [_skew(c), j]])
+    block = mass[np.ix_(free, free)]
+    diag = np.diag(block).copy()
+    units = model.units
+    hub = (
+        "no [hub]"
+        if motion.hub is None
+        else f"hub mass {motion.hub.mass:g}, inertia diagonal "
+        f"{np.round(np.diag(np.asarray(motion.hub.inertia)), 6).tolist()}"
+    )
+    fix = (
+        'hold that DOF (fixed = [..., "{held}"] in [motion]), give a [hub] with mass and '
+        "inertia about it, or give the body inertia there (rotary_inertia = true for a beam, "
+        "a lumped mass off its axis)"
+    )
+    rotational = [k for k, i in enumerate(free) if i >= 3]
+    translational = [k for k, i in enumerate(free) if i < 3]
+    for group, scale in ((rotational, np.max(np.diag(j))), (translational, m)):
+        for k in group:
+            if diag[k] <= SINGULAR_SHARE * max(scale, 0.0) or diag[k] <= 0.0:
+                i = free[k]
+                value = f"{diag[k]:.4g} {units.mass}" + (f"·{units.length}²" if i >= 3 else "")
+                raise SceneError(
+                    f'scene file {motion.scene_path}: [motion] type = "free": the '
+                    f"{_SPEED_WORDS[i]} is free but the rigid {'inertia' if i >= 3 else 'mass'} "
+                    f"of body and hub for it is {value} (body and hub: inertia about O diagonal "
+                    f"{np.round(np.diag(j), 6).tolist()}, mass {m:g}; {hub}): nothing resists "
+                    "it and the equations of motion are singular; fix: "
+                    + fix.format(held=_FIXED_OF_SPEED[i])
+                )
+    root = 1.0 / np.sqrt(diag)
+    scaled = block * root[:, None] * root[None, :]
+    values, vectors = np.linalg.eigh(scaled)
+    if values[0] > SINGULAR_SHARE * values[-1]:
+        return
+    vector = vectors[:, 0] * root
+    vector /= np.max(np.abs(vector))
+    parts = " + ".join(
+        f"{vector[k]:.3g} × {_SPEED_WORDS[i]}" for k, i in enumerate(free) if abs(vector[k]) > 1e-6
+    )
+    raise SceneError(
+        f'scene file {motion.scene_path}: [motion] type = "free": the rigid mass matrix of '
+        f"body and hub on the free DOFs is singular (eigenvalue {values[0]:.3g} of "
+        f"{values[-1]:.3g} after scaling): the combination {parts} has no inertia (mass {m:g}, "
+        f"first moment {np.round(c, 6).tolist()}, inertia about O diagonal "
+        f"{np.round(np.diag(j), 6).tolist()}; {hub}); fix: hold one of these DOFs in fixed, or "
+        "give a [hub] with mass and inertia"
+    )
+
+
 def bind_free(motion: FreeMotion, model: FlexibleBodyModel, duration: float) -> FreeBinding:
     """Bind a free scene's motion to its (truncated) model.
 
     Returns
     -------
     FreeBinding
+
+    Raises
+    ------
+    SceneError
+        When the free speeds have no rigid inertia (:func:`check_rigid_mass`).
     """
     full = with_hub(model, motion.hub)
+    check_rigid_mass(motion, full)
     axes = tuple(motion.held_speeds)
     return FreeBinding(
         motion=motion,

@@ -35,8 +35,8 @@ from flexbody.core.errors import SceneError
 
 from .hub import LOAD_FRAMES, LOAD_KINDS, Hub, HubLoad, LoadTable, Pulse
 from .kinematics import load_coefficients, quaternion_to_matrix
-from .motion import TabulatedMotion
-from .scene_motion import FREE_MOTION_KEYS, TABLE_COLUMNS, read_table_columns
+from .motion import TabulatedMotion, overshoot_warning
+from .scene_motion import FREE_MOTION_KEYS, TABLE_COLUMNS, read_table_columns, warn_overshoot
 from .scene_toml import Table, describe, is_number
 
 __all__ = [
@@ -66,6 +66,11 @@ PULSE_KEYS: tuple[str, ...] = ("amplitude", "rise_time", "axis")
 LOAD_TABLE_COLUMNS: tuple[str, ...] = ("t", "x", "y", "z")
 
 _AXIS = ("b1", "b2", "b3")
+#: What to do about a table whose spline leaves its tabulated range.
+_SAMPLES_FIX = (
+    "add samples near the corners of the table (where a column starts or stops changing), "
+    "so that the spline follows the intended profile"
+)
 _SPEED_COLUMNS = TABLE_COLUMNS[1:]  # v1, v2, v3, w1, w2, w3
 #: A direction counts as along a B axis within this (cosine 1 − 1e-9).
 _ALIGNED = 1.0 - 1e-9
@@ -236,6 +241,11 @@ def _prescribed(
     _check_cover(table, "prescribed", path, values[:, 0], duration, "motion table")
     motion = TabulatedMotion(
         time=values[:, 0], velocity=values[:, 1:4], angular_velocity=values[:, 4:7]
+    )
+    warn_overshoot(
+        motion,
+        f"scene file {table.file}: [motion] prescribed: motion table {path}",
+        _SAMPLES_FIX,
     )
     return motion, path
 
@@ -496,6 +506,14 @@ def _load(table: Table, scene_dir: Path, duration: float) -> HubLoad:
                 "table", f"load table {path}: every value is 0: the load does nothing", "remove it"
             )
         profile = LoadTable(time=values[:, 0], values_at_rows=values[:, 1:4], file=path)
+        overshoot_warning(
+            f"scene file {table.file}: {table.where} table: load table {path}",
+            profile.time,
+            profile.values_at_rows,
+            profile.coefficients,
+            LOAD_TABLE_COLUMNS[1:],
+            _SAMPLES_FIX,
+        )
     return HubLoad(kind=kind, frame=frame, profile=profile, point=point)
 
 

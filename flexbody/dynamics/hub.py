@@ -163,9 +163,14 @@ class LoadTable:
     file: Path | None = None
 
     def __post_init__(self) -> None:
-        from scipy.interpolate import CubicSpline  # built once: the table does not change
+        from .motion import table_interpolant  # built once: the table does not change
 
-        object.__setattr__(self, "_spline", CubicSpline(self.time, self.values_at_rows, axis=0))
+        object.__setattr__(self, "_spline", table_interpolant(self.time, self.values_at_rows))
+
+    @property
+    def coefficients(self) -> np.ndarray:
+        """The spline's piecewise-cubic coefficients, (4, m − 1, 3) (scipy ``PPoly.c``)."""
+        return self._spline.c
 
     def values(self, times: np.ndarray) -> np.ndarray:
         """The spline at ``times`` (n,) (clamped to the table's span), (n, 3)."""

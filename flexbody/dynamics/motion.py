@@ -11,6 +11,7 @@ at each time, for the batched fast path and the load-set check).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -27,7 +28,22 @@ __all__ = [
     "ConstantRates",
     "TabulatedMotion",
     "spin_up_rate",
+    "INTERPOLATIONS",
+    "OVERSHOOT_SHARE",
+    "table_interpolant",
+    "interpolant_extremes",
+    "overshoot_warning",
 ]
+
+#: How a table is interpolated: ``"spline"`` (scipy's not-a-knot C² cubic spline, the
+#: default) or ``"pchip"`` (scipy's PchipInterpolator: C¹, monotone between samples,
+#: never leaves the range of two neighbouring samples).
+INTERPOLATIONS: tuple[str, ...] = ("spline", "pchip")
+#: A table's interpolant that leaves the range of a column's tabulated values by more
+#: than this share of that range is warned about (:func:`overshoot_warning`): 1 % is
+#: the engine's default accuracy tolerance (``tolerance = 0.01``), and the centrifugal
+#: loads go as ω², so a spin 1 % above the table's already moves them by 2 %.
+OVERSHOOT_SHARE = 0.01
 
 
 @dataclass(frozen=True)
@@ -173,8 +189,12 @@ class ConstantRates:
 class TabulatedMotion:
     """General 6-DOF motion from a table of v(t), ω(t) in B components.
 
-    Interpolated by a C² cubic spline; derivatives are the spline's (exact for
-    the interpolant). Outside the table the end values are held with zero rates.
+    Interpolated by a C² cubic spline (scipy's not-a-knot ``CubicSpline``) or, with
+    ``interpolation = "pchip"``, by scipy's ``PchipInterpolator`` (C¹, no overshoot);
+    derivatives are the interpolant's (exact for it). Outside the table the end values
+    are held with zero rates.  A spline may swing beyond the tabulated values near a
+    corner of the table (:func:`interpolant_extremes`; the scene readers warn,
+    :func:`overshoot_warning`).
 
     Parameters
     ----------
@@ -184,11 +204,14 @@ class TabulatedMotion:
         ``u1..3`` samples.
     angular_velocity : (m, 3)
         ``u4..6`` samples.
+    interpolation : str
+        One of :data:`INTERPOLATIONS` (default ``"spline"``).
     """
 
     time: np.ndarray
     velocity: np.ndarray
     angular_velocity: np.ndarray
+    interpolation: str = "spline"
 
     def __post_init__(self) -> None:
         t = np.asarray(self.time, dtype=float).reshape(-1)
@@ -211,10 +234,10 @@ class TabulatedMotion:
                 raise SceneError(f"motion table: {name} contains NaN or Inf")
             object.__setattr__(self, name, v)
         object.__setattr__(self, "time", t)
-        from scipy.interpolate import CubicSpline  # ~0.15 s to import: only for tables
-
-        object.__setattr__(self, "_v", CubicSpline(t, self.velocity, axis=0))
-        object.__setattr__(self, "_w", CubicSpline(t, self.angular_velocity, axis=0))
+        object.__setattr__(self, "_v", table_interpolant(t, self.velocity, self.interpolation))
+        object.__setattr__(
+            self, "_w", table_interpolant(t, self.angular_velocity, self.interpolation)
+        )
 
     def state(self, t: float) -> FrameState:
         if t <= self.time[0] or t >= self.time[-1]:
@@ -238,3 +261,138 @@ class TabulatedMotion:
         v[before], w[before] = self.velocity[0], self.angular_velocity[0]
         v[after], w[after] = self.velocity[-1], self.angular_velocity[-1]
         return FrameHistory(v, v_rate, w, w_rate)
+
+
+def table_interpolant(time: np.ndarray, values: np.ndarray, interpolation: str = "spline"):
+    """The interpolant of a table's columns over ``time``: a scipy ``PPoly``.
+
+    Parameters
+    ----------
+    time : (m,)
+        Strictly increasing sample times.
+    values : (m, k)
+        The columns.
+    interpolation : str
+        ``"spline"``: ``scipy.interpolate.CubicSpline`` (not-a-knot, C²);
+        ``"pchip"``: ``scipy.interpolate.PchipInterpolator`` (C¹, monotone).
+
+    Returns
+    -------
+    scipy.interpolate.PPoly
+        Callable ``f(t, nu=0)`` (values and derivatives), with coefficients ``c``
+        (4, m − 1, k) and breakpoints ``x``.
+    """
+    from scipy.interpolate import CubicSpline, PchipInterpolator  # ~0.15 s: only for tables
+
+    if interpolation == "spline":
+        return CubicSpline(time, values, axis=0)
+    if interpolation == "pchip":
+        return PchipInterpolator(time, values, axis=0)
+    raise SceneError(
+        f"interpolation {interpolation!r} is not one of "
+        + ", ".join(repr(i) for i in INTERPOLATIONS)
+    )
+
+
+def interpolant_extremes(
+    time: np.ndarray, coefficients: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Exact minimum and maximum of a piecewise cubic over its breakpoints, per column.
+
+    On each interval ``[t_i, t_{i+1}]`` the cubic ``c0 s³ + c1 s² + c2 s + c3``
+    (``s = t − t_i``) is extreme at an end or where its derivative
+    ``3 c0 s² + 2 c1 s + c2`` vanishes inside; all these candidates are evaluated.
+
+    Parameters
+    ----------
+    time : (m,)
+        Breakpoints.
+    coefficients : (4, m − 1, k)
+        The ``PPoly`` coefficients, highest power first.
+
+    Returns
+    -------
+    low, t_low, high, t_high : (k,) each
+        The minimum and maximum of each column and the times they are reached.
+    """
+    t = np.asarray(time, dtype=float)
+    c = np.asarray(coefficients, dtype=float)
+    h = np.diff(t)[:, None]  # (m − 1, 1)
+    a, b, d = 3.0 * c[0], 2.0 * c[1], c[2]
+    disc = b * b - 4.0 * a * d
+    root = np.sqrt(np.where(disc > 0.0, disc, 0.0))
+    scale = np.maximum(np.abs(b), np.abs(d) * h) + np.abs(a) * h * h
+    quadratic = np.abs(a) * h * h > 1e-12 * scale
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s1 = np.where(quadratic, (-b + root) / (2.0 * a), -d / b)
+        s2 = np.where(quadratic, (-b - root) / (2.0 * a), -d / b)
+    candidates = [np.zeros_like(d), np.broadcast_to(h, d.shape)]
+    for s in (s1, s2):
+        inside = np.isfinite(s) & (s > 0.0) & (s < h) & ((disc >= 0.0) | ~quadratic)
+        candidates.append(np.where(inside, s, 0.0))
+    s_all = np.stack(candidates)  # (4, m − 1, k)
+    value = ((c[0] * s_all + c[1]) * s_all + c[2]) * s_all + c[3]
+    flat = value.reshape(-1, value.shape[-1])
+    times = (t[:-1][None, :, None] + s_all).reshape(flat.shape)
+    lo, hi = np.argmin(flat, axis=0), np.argmax(flat, axis=0)
+    cols = np.arange(flat.shape[1])
+    return flat[lo, cols], times[lo, cols], flat[hi, cols], times[hi, cols]
+
+
+def _worst(time: np.ndarray, values: np.ndarray, coefficients: np.ndarray):
+    """(column, time, value) of the largest overshoot above :data:`OVERSHOOT_SHARE`."""
+    low, t_low, high, t_high = interpolant_extremes(time, coefficients)
+    top, bottom = values.max(axis=0), values.min(axis=0)
+    span = top - bottom
+    excess = np.maximum(high - top, bottom - low)
+    share = np.where(span > 0.0, excess / np.where(span > 0.0, span, 1.0), 0.0)
+    j = int(np.argmax(share))
+    if share[j] <= OVERSHOOT_SHARE:
+        return None
+    if high[j] - top[j] >= bottom[j] - low[j]:
+        return j, float(t_high[j]), float(high[j])
+    return j, float(t_low[j]), float(low[j])
+
+
+def overshoot_warning(
+    what: str,
+    time: np.ndarray,
+    values: np.ndarray,
+    coefficients: np.ndarray,
+    columns: tuple[str, ...],
+    fix: str,
+) -> None:
+    """Warn (once per table) when its interpolant leaves a column's tabulated range.
+
+    The warning names the table (``what``), the column, the time and the value the
+    interpolant reaches, the tabulated range and ``fix``.  Nothing when every column
+    stays within :data:`OVERSHOOT_SHARE` of its range (a constant column cannot
+    overshoot: its interpolant is that constant).
+
+    Parameters
+    ----------
+    what : str
+        E.g. ``"scene file S: motion table F"``.
+    time : (m,), values : (m, k)
+        The table.
+    coefficients : (4, m − 1, k)
+        Its interpolant's coefficients (``c`` of :func:`table_interpolant`).
+    columns : tuple of str
+        The k column names.
+    fix : str
+        What to do about it.
+    """
+    values = np.asarray(values, dtype=float).reshape(len(time), -1)
+    worst = _worst(time, values, coefficients)
+    if worst is None:
+        return
+    j, t, value = worst
+    lo, hi = float(values[:, j].min()), float(values[:, j].max())
+    share = max(value - hi, lo - value) / (hi - lo)
+    warnings.warn(
+        f"{what}: the interpolation through column {columns[j]} reaches {value:.6g} at "
+        f"t = {t:.6g}, outside the tabulated range [{lo:.6g}, {hi:.6g}] by {share:.1%} of "
+        f"it (more than {OVERSHOOT_SHARE:.0%}): the motion run is not the one tabulated "
+        f"there; fix: {fix}",
+        stacklevel=3,
+    )

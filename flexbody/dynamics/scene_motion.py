@@ -18,7 +18,7 @@ import numpy as np
 
 from flexbody.core.errors import SceneError
 
-from .motion import ConstantRates, SpinUp, TabulatedMotion
+from .motion import INTERPOLATIONS, ConstantRates, SpinUp, TabulatedMotion, overshoot_warning
 from .scene_toml import Table
 
 __all__ = [
@@ -28,6 +28,7 @@ __all__ = [
     "motion_from_scene",
     "read_motion_table",
     "read_table_columns",
+    "warn_overshoot",
 ]
 
 #: Accepted ``[motion] type`` values ("free": B's motion is an unknown of the run,
@@ -47,8 +48,13 @@ TABLE_COLUMNS: tuple[str, ...] = ("t", "v1", "v2", "v3", "w1", "w2", "w3")
 _MOTION_KEYS = {
     "spin-up": ("type", "axis", "final_rate", "rise_time"),
     "constant": ("type", "velocity", "angular_velocity"),
-    "table": ("type", "file", "t", "velocity", "angular_velocity"),
+    "table": ("type", "file", "t", "velocity", "angular_velocity", "interpolation"),
 }
+#: What to do about a table whose spline leaves its tabulated range.
+OVERSHOOT_FIX = (
+    "add samples near the corners of the table (where a column starts or stops changing), "
+    'or write interpolation = "pchip" in [motion] (no overshoot, C¹)'
+)
 
 
 def read_motion_table(motion: Table, path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -122,6 +128,14 @@ def read_table_columns(
             "sort the rows by t and remove duplicate times",
         )
     return values
+
+
+def warn_overshoot(motion: TabulatedMotion, what: str, fix: str) -> None:
+    """:func:`~flexbody.dynamics.motion.overshoot_warning` for the six columns of a motion
+    table (``what`` names it, ``fix`` says what to do)."""
+    values = np.concatenate([motion.velocity, motion.angular_velocity], axis=1)
+    coefficients = np.concatenate([motion._v.c, motion._w.c], axis=2)
+    overshoot_warning(what, motion.time, values, coefficients, TABLE_COLUMNS[1:], fix)
 
 
 def motion_from_scene(data: Mapping, file: Path, scene_dir: Path):
@@ -209,8 +223,24 @@ def motion_from_scene(data: Mapping, file: Path, scene_dir: Path):
                 angular_velocity = table.rows3(
                     "angular_velocity", n_rows=time.size, example="[[0.0, 0.0, 0.0], ...]"
                 )
+            interpolation = table.string("interpolation", example='"pchip"', default="spline")
+            if interpolation not in INTERPOLATIONS:
+                raise table.error(
+                    "interpolation",
+                    f"{interpolation!r} is not an interpolation",
+                    "write one of " + ", ".join(repr(i) for i in INTERPOLATIONS),
+                )
             motion = TabulatedMotion(
-                time=time, velocity=velocity, angular_velocity=angular_velocity
+                time=time,
+                velocity=velocity,
+                angular_velocity=angular_velocity,
+                interpolation=interpolation,
+            )
+            warn_overshoot(
+                motion,
+                f"scene file {file}: "
+                + (f"motion table {source}" if source is not None else "[motion] (inline table)"),
+                OVERSHOOT_FIX,
             )
     except SceneError as exc:
         if str(exc).startswith(f"scene file {file}"):
