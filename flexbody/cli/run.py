@@ -568,7 +568,7 @@ def simulate_scene(
     0, or :data:`~flexbody.cli.common.EXIT_DIVERGED`.
     """
     from flexbody.core.atomic import check_output_folder
-    from flexbody.dynamics.scene import bind_scene
+    from flexbody.dynamics.scene import bind_scene, check_run_size
     from flexbody.dynamics.scene_file import load_scene_file, override_integrator
 
     from .shipped import redirect_installed_model
@@ -588,6 +588,7 @@ def simulate_scene(
 
         require_gif_writer()
     scene = bind_scene(scene_file, force=force)
+    check_run_size(scene)  # steps and stored outputs within memory, before any integration
     if scene.time_step_note:
         print(f"warning: {scene.time_step_note} (--force)", file=sys.stderr)
     # Imported only now so that `--help`, `inspect` and scene errors need

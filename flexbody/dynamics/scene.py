@@ -47,7 +47,10 @@ from .step_limit import (
     MIN_STEPS_PER_PERIOD,
     TimeStepChoice,
     choose_time_step,
+    memory_limit,
     period_error,
+    run_memory_bytes,
+    run_samples,
     time_step_limit,
 )
 
@@ -66,6 +69,7 @@ __all__ = [
     "SceneFile",
     "TimeStepChoice",
     "bind_scene",
+    "check_run_size",
     "load_scene",
     "load_scene_file",
     "load_scene_point_positions",
@@ -523,6 +527,80 @@ def bind_scene(
         free=free,
         bodies=layout,
         point_axes=point_axes,
+    )
+
+
+def _table_step_words(scene: Scene) -> str:
+    """For a motion table whose shortest row interval is far below the chosen step's
+    scale: where it is (it makes the spline swing and the step rule follow it)."""
+    from .motion import TabulatedMotion
+
+    motion = scene.motion if not scene.is_free else scene.motion.prescribed
+    if not isinstance(motion, TabulatedMotion) or motion.time.size < 2:
+        return ""
+    gaps = np.diff(motion.time)
+    k = int(np.argmin(gaps))
+    where = f"motion table {scene.motion_file}" if scene.motion_file else "the motion table"
+    return (
+        f"; {where} has rows only {gaps[k]:.3g} {scene.model.units.time} apart (t = "
+        f"{motion.time[k]:.10g} and {motion.time[k + 1]:.10g}): a jump there makes its "
+        f"{motion.interpolation} swing and the step rule follow it — spread the change over "
+        "several rows"
+        + (', or write interpolation = "pchip" in [motion]' if not scene.is_free else "")
+    )
+
+
+def check_run_size(scene: Scene) -> None:
+    """Refuse a run whose steps and stored outputs would not fit in memory.
+
+    The estimate is :func:`~flexbody.dynamics.step_limit.run_memory_bytes` for the
+    scene's steps, stored samples (``output_interval``), modes, output points and
+    theories; the limit :func:`~flexbody.dynamics.step_limit.memory_limit` (the sweep's:
+    half the memory available now).  Called before anything is integrated.
+
+    Raises
+    ------
+    SceneError
+        With the steps, the memory, the limit, what set the step and the fixes.
+    """
+    settings = scene.integrator
+    dt = scene.time_step.dt
+    n_steps, n_samples = run_samples(scene.duration, dt, settings.output_interval, settings.method)
+    need = run_memory_bytes(
+        n_steps,
+        n_samples,
+        scene.n_modes,
+        n_points=len(scene.points),
+        n_theories=len(scene.theories),
+        free=scene.is_free,
+    )
+    limit, available, fraction = memory_limit()
+    if need <= limit:
+        return
+    given = settings.dt is not None
+    where = ("--dt" if "dt" in scene.overrides else "[integrator] dt") if given else "dt"
+    steps = f"{n_steps:,} steps of dt = {dt:.4g}" if n_steps else f"output spacing {dt:.4g}"
+    problem = (
+        f"the run is {steps} over duration {scene.duration:g} {scene.model.units.time} ("
+        + (f"{where} as given" if given else f"dt from the step rule: {scene.time_step.reason}")
+        + f"), {n_samples:,} stored samples × {len(scene.theories)} theories; its arrays need "
+        f"about {need / 2**30:.3g} GB, more than {fraction:.0%} of the "
+        f"{available / 2**30:.3g} GB available"
+    )
+    motion = scene.free.estimate if scene.is_free else scene.motion
+    resolution, _ = time_step_limit(
+        scene.model, motion, scene.duration, settings.method, settings.rho_inf
+    )
+    upto = f" (up to the resolution limit {resolution:.4g})" if resolution else ""
+    fix = (
+        f"a larger {'dt' if given else '[integrator] dt'}{upto}, a larger [integrator] "
+        "output_interval (fewer stored samples), or a shorter [scene] duration"
+    )
+    raise _scene_error(
+        scene,
+        where if given else "[integrator]",
+        problem,
+        fix + ("" if given else _table_step_words(scene)),
     )
 
 

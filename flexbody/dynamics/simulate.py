@@ -45,7 +45,7 @@ from .integrators import (
 from .kinematics import frame_history
 from .motion import ConstantRates
 from .step_kernel import DISABLE_COMPILED_ENV, DISABLE_ENV, c_steps, numba_steps
-from .step_limit import choose_time_step
+from .step_limit import choose_time_step, memory_limit, run_memory_bytes, run_samples
 
 __all__ = [
     "SimulationResult",
@@ -197,6 +197,34 @@ def _chosen_step(model, motion, t_end: float, method: str, rho_inf: float) -> tu
     return choice.dt, choice.reason
 
 
+def _check_run_size(
+    who: str,
+    t_end: float,
+    dt: float,
+    output_interval: float | None,
+    method: str,
+    n_modes: int,
+    free: bool,
+    dt_reason: str | None,
+) -> None:
+    """Refuse a run whose steps and stored outputs would not fit in memory, before any
+    array is allocated (:func:`~flexbody.dynamics.step_limit.run_memory_bytes` against
+    :func:`~flexbody.dynamics.step_limit.memory_limit`)."""
+    n_steps, n_samples = run_samples(t_end, dt, output_interval, method)
+    need = run_memory_bytes(n_steps, n_samples, n_modes, free=free)
+    limit, available, fraction = memory_limit()
+    if need <= limit:
+        return
+    chosen = f" (dt chosen by the step rule: {dt_reason})" if dt_reason else ""
+    steps = f"{n_steps:.4g} steps and " if n_steps else ""
+    raise SceneError(
+        f"{who}: t_end = {t_end:g} with dt = {dt:.4g}{chosen} is {steps}{n_samples:.4g} stored "
+        f"samples, about {need / 2**30:.3g} GB, more than {fraction:.0%} of the "
+        f"{available / 2**30:.3g} GB available; fix: a larger dt, a larger output_interval "
+        "or a shorter t_end"
+    )
+
+
 def _output_stride(output_interval: float | None, step: float) -> int:
     if output_interval is None:
         return 1
@@ -316,6 +344,7 @@ def simulate_prescribed(
     dt_reason = None
     if dt is None:
         dt, dt_reason = _chosen_step(model, motion, t_end, method, rho_inf)
+    _check_run_size("simulate_prescribed", t_end, dt, output_interval, method, nu, False, dt_reason)
 
     start = time.perf_counter()
     info: dict = {
@@ -613,6 +642,7 @@ def simulate_free(
     if dt is None:  # the policy sees the initial rates (with the prescribed ones set)
         initial = ConstantRates(velocity=u0[0:3], angular_velocity=u0[3:6])
         dt, dt_reason = _chosen_step(model, initial, t_end, method, 1.0)
+    _check_run_size("simulate_free", t_end, dt, output_interval, method, nu, True, dt_reason)
     z0 = np.concatenate([q_init, u0, np.zeros(3)])
     info: dict = {
         "formulation": "free",

@@ -84,6 +84,9 @@ __all__ = [
     "steps_per_period",
     "time_step_limit",
     "vibration_modes",
+    "run_samples",
+    "run_memory_bytes",
+    "memory_limit",
 ]
 
 #: Fewest steps per period of the fastest motion a fixed-step run must resolve.
@@ -374,3 +377,107 @@ def choose_time_step(
 
 def _period_words(steps: int, omega: float, what: str, unit: str) -> str:
     return f"1/{steps} of the period {2 * math.pi / omega:.4g} {unit} of {what}"
+
+
+# ------------------------------------------------------------------- the run's size
+#: Bytes a prescribed run holds per step whether or not it is stored (its time grid,
+#: step sizes, balance times, the kept-sample map: measured 190–360 B at 8 modes).
+_PRESCRIBED_STEP_BYTES = 400
+#: A free run keeps every step's state before it samples the output: 8 B × (4ν + 40)
+#: (measured 500 B at 8 modes).
+_FREE_STEP_BYTES = (32, 320)
+#: Bytes per stored sample and theory: ``base + per_mode·ν + per_point·points`` (the
+#: states, energies, hub loads, frame history, point displacements and the results'
+#: columns; measured 1390–1670 B prescribed, 3000 B free at 8 modes and 1–3 points:
+#: the constants are about 1.5–2× those).
+_PRESCRIBED_SAMPLE_BYTES = (1200, 32, 200)
+_FREE_SAMPLE_BYTES = (2000, 128, 200)
+
+
+def run_samples(
+    duration: float, dt: float, output_interval: float | None, method: str
+) -> tuple[int, int]:
+    """Steps and stored samples of a run, as the drivers lay them out.
+
+    Parameters
+    ----------
+    duration : float
+        [time], > 0.
+    dt : float
+        The fixed step, or for an adaptive method the output spacing [time].
+    output_interval : float or None
+        Spacing of the stored output (None: every step).
+    method : str
+        The integrator.
+
+    Returns
+    -------
+    (n_steps, n_samples) : (int, int)
+        ``n_steps`` is 0 for an adaptive method (it chooses its own steps; only its
+        output is laid out in advance).
+    """
+    ratio = float(duration) / float(dt)
+    if method not in FIXED_STEP_METHODS:
+        spacing = output_interval if output_interval is not None else dt
+        return 0, int(math.ceil(float(duration) / spacing - 1e-9)) + 1
+    n_steps = max(1, math.ceil(ratio - 1e-9))
+    if output_interval is None:
+        return n_steps, n_steps + 1
+    stride = max(1, round(output_interval / (duration / n_steps)))
+    return n_steps, n_steps // stride + 1 + (1 if n_steps % stride else 0)
+
+
+def run_memory_bytes(
+    n_steps: int,
+    n_samples: int,
+    n_modes: int,
+    *,
+    n_points: int = 0,
+    n_theories: int = 1,
+    free: bool = False,
+) -> float:
+    """Estimated memory of a run's step arrays and stored outputs [bytes].
+
+    A measured model (the constants above, 1.5–2× the peaks measured with
+    ``tracemalloc`` on the 8-mode spin-up beam): the arrays a run holds per step,
+    and per stored sample and theory its states, energies, hub loads, frame
+    history and point columns.  The batched matrices of the fast path are built in
+    chunks of a few MB (:mod:`flexbody.dynamics.integrators`) and do not grow with
+    the run.
+
+    Parameters
+    ----------
+    n_steps, n_samples : int
+        From :func:`run_samples`.
+    n_modes : int
+        ν.
+    n_points : int
+        Output points.
+    n_theories : int
+        Runs held together (``compare = true``: 2).
+    free : bool
+        A free run (B's state an unknown: more per step and per sample).
+    """
+    if free:
+        per_step = _FREE_STEP_BYTES[0] * n_modes + _FREE_STEP_BYTES[1]
+        base, per_mode, per_point = _FREE_SAMPLE_BYTES
+    else:
+        per_step = _PRESCRIBED_STEP_BYTES
+        base, per_mode, per_point = _PRESCRIBED_SAMPLE_BYTES
+    per_sample = base + per_mode * n_modes + per_point * n_points
+    return float(n_steps) * per_step + float(n_samples) * n_theories * per_sample
+
+
+def memory_limit() -> tuple[float, float, float]:
+    """The memory a run may plan to hold: the sweep's rule.
+
+    Returns
+    -------
+    (limit, available, fraction) : (float, float, float)
+        ``fraction`` (:data:`flexbody.dynamics.sweep.MEMORY_FRACTION`) of the memory
+        ``available`` now [bytes].
+    """
+    from .sweep import MEMORY_FRACTION, _available_memory
+
+    available = float(_available_memory())
+    return MEMORY_FRACTION * available, available, MEMORY_FRACTION
