@@ -48,6 +48,7 @@ __all__ = [
     "run_pipeline",
     "simulate_scene",
     "stale_by_file_times",
+    "warn_stale_model",
 ]
 
 NAME = "run"
@@ -246,6 +247,45 @@ def build_reasons(scene, inputs: list[Path]) -> list[str]:
     return reasons
 
 
+def warn_stale_model(scene, used_by: str) -> None:
+    """Warn when a model is used as it is although its spec would rebuild it.
+
+    ``flexbody run --no-rebuild`` and ``flexbody sweep`` never build; they judge the
+    model by the same comparison as a run that builds (:func:`build_reasons`: the
+    spec's and its geometry's digests in the model's build record, the flexbody
+    version) and warn — the choice is deliberate, so they do not refuse.  For a
+    ``[[bodies]]`` scene each body's model with a spec is judged.
+
+    Parameters
+    ----------
+    scene : SceneFile
+    used_by : str
+        What uses the model as it is (``"--no-rebuild"``, ``"flexbody sweep"``).
+    """
+    from flexbody.core.errors import FlexbodyError
+
+    views = [body_scene(scene, b) for b in scene.bodies] if scene.has_bodies else [scene]
+    for view in views:
+        if view.spec_path is None or not view.model_path.is_file():
+            continue
+        if not Path(view.spec_path).is_file():
+            continue  # the missing spec is the build's to report
+        try:
+            inputs = spec_inputs(view.spec_path)
+        except (FlexbodyError, ModuleNotFoundError, OSError, ValueError):
+            inputs = []  # the spec's own digest is still compared
+        reasons = build_reasons(view, inputs)
+        if not reasons:
+            continue
+        warnings.warn(
+            f"model {view.model_path} is stale against its spec {view.spec_path} "
+            f"({'; '.join(reasons)}); {used_by} uses it as it is; fix: `flexbody run "
+            f"{scene.path}` without --no-rebuild rebuilds it (or `flexbody build "
+            f"{view.spec_path} -o {view.model_path}`)",
+            stacklevel=2,
+        )
+
+
 def run_pipeline(
     scene_name: str | Path,
     output: str | Path | None = None,
@@ -348,6 +388,8 @@ def run_pipeline(
                 f"model {scene.model_path} is up to date (use --rebuild to force)",
                 file=sys.stderr,
             )
+    if not build:
+        warn_stale_model(scene, "--no-rebuild")
     # the time step: --dt, else [integrator] dt, else the one rule of
     # flexbody.dynamics.step_limit.choose_time_step (with the scene's tolerance where
     # fidelity = "auto": the step auto recorded in the model's build record)
@@ -452,6 +494,8 @@ def _run_bodies(
                 f"file {model_path} but different specs ({', '.join(map(str, sorted(specs)))}); "
                 "fix: give each spec its own model file, or one spec to both"
             )
+    if not build:
+        warn_stale_model(scene, "--no-rebuild")
     candidates: dict[Path, Path] = {}  # model file -> its freshly built candidate
     try:
         for model_path, group in shared.items() if build else ():

@@ -96,12 +96,13 @@ def handle(args: argparse.Namespace) -> int:
     from flexbody.dynamics.scene_file import load_scene_file
     from flexbody.dynamics.sweep import format_duration, plan_sweep, run_sweep, write_sweep
 
-    from .run import resolve_scene
+    from .run import resolve_scene, warn_stale_model
     from .shipped import redirect_installed_model
 
     path = resolve_scene(args.scene)
     as_written = load_scene_file(path)
     scene = redirect_installed_model(as_written)  # an installed scene's model is in ./out
+    warn_stale_model(scene, "flexbody sweep")
     model = None
     if scene is not as_written and not scene.has_bodies:
         if not scene.model_path.is_file():
