@@ -33,7 +33,26 @@ __all__ = [
     "table_interpolant",
     "interpolant_extremes",
     "overshoot_warning",
+    "warn_once",
 ]
+
+#: The messages :func:`warn_once` has given in this process.
+_SAID: set[str] = set()
+
+
+def warn_once(message: str) -> None:
+    """``warnings.warn(message)`` the first time this process meets ``message``.
+
+    A scene file is read more than once in a run (validated first, then bound), and
+    anything that changes the warning filters in between (an import, a
+    ``catch_warnings`` block) resets Python's own once-per-location memory; the
+    messages name their scene file, so one said is one scene's.
+    """
+    if message in _SAID:
+        return
+    _SAID.add(message)
+    warnings.warn(message, stacklevel=3)
+
 
 #: How a table is interpolated: ``"spline"`` (scipy's not-a-knot C² cubic spline, the
 #: default) or ``"pchip"`` (scipy's PchipInterpolator: C¹, monotone between samples,
@@ -389,10 +408,9 @@ def overshoot_warning(
     j, t, value = worst
     lo, hi = float(values[:, j].min()), float(values[:, j].max())
     share = max(value - hi, lo - value) / (hi - lo)
-    warnings.warn(
+    warn_once(
         f"{what}: the interpolation through column {columns[j]} reaches {value:.6g} at "
         f"t = {t:.6g}, outside the tabulated range [{lo:.6g}, {hi:.6g}] by {share:.1%} of "
         f"it (more than {OVERSHOOT_SHARE:.0%}): the motion run is not the one tabulated "
-        f"there; fix: {fix}",
-        stacklevel=3,
+        f"there; fix: {fix}"
     )

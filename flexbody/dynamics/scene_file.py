@@ -20,7 +20,6 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import re
-import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +30,7 @@ from flexbody.core.errors import SceneError
 
 from .bodies_file import BodyRequest, bodies_from_scene
 from .free_scene_file import FreeMotion, free_motion_from_scene
-from .motion import ConstantRates, SpinUp, TabulatedMotion
+from .motion import ConstantRates, SpinUp, TabulatedMotion, warn_once
 from .scene_motion import MOTION_TYPES, TABLE_COLUMNS, motion_from_scene
 from .scene_toml import Table as _Table
 from .scene_toml import describe as _describe
@@ -517,12 +516,11 @@ def scene_file_from_data(file: Path, data: Mapping, source: str = "") -> SceneFi
     compare = table.boolean("compare", False)
     damping_ratio = table.number("damping_ratio", example="0.0", default=0.0, minimum=0.0)
     if damping_ratio >= 1.0:
-        warnings.warn(
+        warn_once(
             f"scene file {file}: [scene] damping_ratio = {damping_ratio:g} is ≥ 1: every mode "
             "is critically damped or overdamped (it creeps back instead of vibrating; a "
             "structure's modal damping is typically 0.001–0.05), which cuts the response; "
-            "fix: give the ratio, not a percentage (2 % is 0.02), or leave it out (0)",
-            stacklevel=2,
+            "fix: give the ratio, not a percentage (2 % is 0.02), or leave it out (0)"
         )
     n_modes = table.integer("n_modes", example="6")
     fidelity = table.string("fidelity", example='"auto"') if table.has("fidelity") else "manual"
