@@ -301,6 +301,7 @@ def check_rigid_mass(motion: FreeMotion, model: FlexibleBodyModel) -> None:
         return
     vector = vectors[:, 0] * root
     vector /= np.max(np.abs(vector))
+    vector *= np.sign(vector[np.flatnonzero(np.abs(vector) > 1e-6)[0]])  # first one positive
     parts = " + ".join(
         f"{vector[k]:.3g} × {_SPEED_WORDS[i]}" for k, i in enumerate(free) if abs(vector[k]) > 1e-6
     )

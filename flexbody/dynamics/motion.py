@@ -411,6 +411,6 @@ def overshoot_warning(
     warn_once(
         f"{what}: the interpolation through column {columns[j]} reaches {value:.6g} at "
         f"t = {t:.6g}, outside the tabulated range [{lo:.6g}, {hi:.6g}] by {share:.1%} of "
-        f"it (more than {OVERSHOOT_SHARE:.0%}): the motion run is not the one tabulated "
+        f"it (more than {OVERSHOOT_SHARE:.0%}): what is run is not what is tabulated "
         f"there; fix: {fix}"
     )
