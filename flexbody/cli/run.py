@@ -271,10 +271,19 @@ def warn_stale_model(scene, used_by: str) -> None:
         if not Path(view.spec_path).is_file():
             continue  # the missing spec is the build's to report
         try:
-            inputs = spec_inputs(view.spec_path)
-        except (FlexbodyError, ModuleNotFoundError, OSError, ValueError):
-            inputs = []  # the spec's own digest is still compared
-        reasons = build_reasons(view, inputs)
+            reasons = build_reasons(view, spec_inputs(view.spec_path))
+        except (FlexbodyError, ImportError, OSError, ValueError):
+            # no preprocess here (a simulate-only install) or a spec it cannot read: the
+            # spec's own digest against the one recorded (its geometry is not judged)
+            from flexbody.core.build_record import file_digest
+            from flexbody.core.model import read_model
+
+            try:
+                record = read_model(view.model_path).build
+            except FlexbodyError:
+                continue  # the run itself says what is wrong with the model
+            changed = record.recorded and record.spec_hash != file_digest(view.spec_path)
+            reasons = [f"{view.spec_path} changed"] if changed else []
         if not reasons:
             continue
         warnings.warn(
