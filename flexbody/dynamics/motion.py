@@ -258,6 +258,12 @@ class TabulatedMotion:
             self, "_w", table_interpolant(t, self.angular_velocity, self.interpolation)
         )
 
+    @property
+    def coefficients(self) -> np.ndarray:
+        """The interpolant's piecewise-cubic coefficients of ``v1..v3, w1..w3``,
+        (4, m − 1, 6) (scipy ``PPoly.c``, highest power first)."""
+        return np.concatenate([self._v.c, self._w.c], axis=2)
+
     def state(self, t: float) -> FrameState:
         if t <= self.time[0] or t >= self.time[-1]:
             i = 0 if t <= self.time[0] else -1

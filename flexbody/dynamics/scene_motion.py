@@ -134,8 +134,7 @@ def warn_overshoot(motion: TabulatedMotion, what: str, fix: str) -> None:
     """:func:`~flexbody.dynamics.motion.overshoot_warning` for the six columns of a motion
     table (``what`` names it, ``fix`` says what to do)."""
     values = np.concatenate([motion.velocity, motion.angular_velocity], axis=1)
-    coefficients = np.concatenate([motion._v.c, motion._w.c], axis=2)
-    overshoot_warning(what, motion.time, values, coefficients, TABLE_COLUMNS[1:], fix)
+    overshoot_warning(what, motion.time, values, motion.coefficients, TABLE_COLUMNS[1:], fix)
 
 
 def motion_from_scene(data: Mapping, file: Path, scene_dir: Path):

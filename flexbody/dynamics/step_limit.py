@@ -381,15 +381,17 @@ def _period_words(steps: int, omega: float, what: str, unit: str) -> str:
 
 # ------------------------------------------------------------------- the run's size
 #: Bytes a prescribed run holds per step whether or not it is stored (its time grid,
-#: step sizes, balance times, the kept-sample map: measured 190–360 B at 8 modes).
-_PRESCRIBED_STEP_BYTES = 400
+#: step sizes, balance times, the kept-sample map: the peak resident memory grew by
+#: 31 B a step on the 8-mode spin-up beam and 40 B on a 1-mode body, output sparse).
+_PRESCRIBED_STEP_BYTES = 64
 #: A free run keeps every step's state before it samples the output: 8 B × (4ν + 40)
 #: (measured 500 B at 8 modes).
 _FREE_STEP_BYTES = (32, 320)
 #: Bytes per stored sample and theory: ``base + per_mode·ν + per_point·points`` (the
 #: states, energies, hub loads, frame history, point displacements and the results'
-#: columns; measured 1390–1670 B prescribed, 3000 B free at 8 modes and 1–3 points:
-#: the constants are about 1.5–2× those).
+#: columns and files; the peak resident memory grew by 1340 B a sample on the 8-mode
+#: spin-up beam with one point, every step stored, and a free run's by 3000 B: the
+#: constants are about 1.3× those).
 _PRESCRIBED_SAMPLE_BYTES = (1200, 32, 200)
 _FREE_SAMPLE_BYTES = (2000, 128, 200)
 
@@ -438,8 +440,8 @@ def run_memory_bytes(
 ) -> float:
     """Estimated memory of a run's step arrays and stored outputs [bytes].
 
-    A measured model (the constants above, 1.5–2× the peaks measured with
-    ``tracemalloc`` on the 8-mode spin-up beam): the arrays a run holds per step,
+    A measured model (the constants above, about 1.3–2× the growth of the peak
+    resident memory measured on the 8-mode spin-up beam): the arrays a run holds per step,
     and per stored sample and theory its states, energies, hub loads, frame
     history and point columns.  The batched matrices of the fast path are built in
     chunks of a few MB (:mod:`flexbody.dynamics.integrators`) and do not grow with

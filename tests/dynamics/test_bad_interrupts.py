@@ -32,6 +32,7 @@ type = "constant"
 angular_velocity = [0.0, 0.0, 0.5]
 [integrator]
 dt = 0.001
+output_interval = 10.0
 """
 
 
@@ -69,7 +70,8 @@ def test_bad_interrupt_exits_130_with_one_line(tmp_path: Path) -> None:
         stderr=subprocess.PIPE,
         text=True,
     )
-    # 2e7 steps: far from done after 3 s of CPU, and well past the imports (about 1 s)
+    # 2e7 steps: far from done after 3 s of CPU, and well past the imports (about 1 s);
+    # 2001 stored samples (every step stored would be refused as too large for memory)
     wait_for_cpu_seconds(proc.pid, 3.0)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(signal.SIGINT)

@@ -274,7 +274,7 @@ def test_given_dt_too_small_is_refused_with_the_step_count(tmp_path: Path) -> No
 
 def test_limit_is_half_the_available_memory(tmp_path: Path, monkeypatch) -> None:
     """With 1 GB available: 0.5 GB allowed; 1e6 stored steps of the one-mode run
-    (≥ 1.6 kB each) are refused, 1e4 are not."""
+    (about 1.5 kB each) are refused, 1e4 are not."""
     from flexbody.dynamics import sweep
 
     monkeypatch.setattr(sweep, "_available_memory", lambda: 2**30)
