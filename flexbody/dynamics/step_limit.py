@@ -61,6 +61,7 @@ default gives only the spacing of their output.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,6 +88,8 @@ __all__ = [
     "run_samples",
     "run_memory_bytes",
     "memory_limit",
+    "available_memory",
+    "MEMORY_FRACTION",
 ]
 
 #: Fewest steps per period of the fastest motion a fixed-step run must resolve.
@@ -393,7 +396,7 @@ _FREE_STEP_BYTES = (32, 320)
 #: spin-up beam with one point, every step stored, and a free run's by 3000 B: the
 #: constants are about 1.3× those).
 _PRESCRIBED_SAMPLE_BYTES = (1200, 32, 200)
-_FREE_SAMPLE_BYTES = (2000, 128, 200)
+_FREE_SAMPLE_BYTES = (2800, 128, 200)
 
 
 def run_samples(
@@ -470,16 +473,35 @@ def run_memory_bytes(
     return float(n_steps) * per_step + float(n_samples) * n_theories * per_sample
 
 
+#: A run may plan to hold at most this fraction of the memory available now: the
+#: rule of ``flexbody sweep`` (:data:`flexbody.dynamics.sweep.MEMORY_FRACTION`, the same
+#: number, tested; not imported from there: the sweep imports the run's modules).
+MEMORY_FRACTION = 0.5
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (``MemAvailable``), or a large number if unknown
+    (the sweep's reading of it)."""
+    try:
+        with open("/proc/meminfo") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return 2**62
+
+
 def memory_limit() -> tuple[float, float, float]:
-    """The memory a run may plan to hold: the sweep's rule.
+    """The memory a run may plan to hold: :data:`MEMORY_FRACTION` of what is available.
 
     Returns
     -------
     (limit, available, fraction) : (float, float, float)
-        ``fraction`` (:data:`flexbody.dynamics.sweep.MEMORY_FRACTION`) of the memory
-        ``available`` now [bytes].
+        ``fraction`` of the memory ``available`` now [bytes].
     """
-    from .sweep import MEMORY_FRACTION, _available_memory
-
-    available = float(_available_memory())
+    available = float(available_memory())
     return MEMORY_FRACTION * available, available, MEMORY_FRACTION

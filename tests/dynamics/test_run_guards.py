@@ -275,9 +275,10 @@ def test_given_dt_too_small_is_refused_with_the_step_count(tmp_path: Path) -> No
 def test_limit_is_half_the_available_memory(tmp_path: Path, monkeypatch) -> None:
     """With 1 GB available: 0.5 GB allowed; 1e6 stored steps of the one-mode run
     (about 1.5 kB each) are refused, 1e4 are not."""
-    from flexbody.dynamics import sweep
+    from flexbody.dynamics import step_limit, sweep
 
-    monkeypatch.setattr(sweep, "_available_memory", lambda: 2**30)
+    assert step_limit.MEMORY_FRACTION == sweep.MEMORY_FRACTION == 0.5  # one rule for both
+    monkeypatch.setattr(step_limit, "available_memory", lambda: 2**30)
     path = helpers.write_scene(tmp_path, helpers.SPIN_SCENE)
     write_model(tmp_path / "model.h5", helpers.one_mode_model())
     check_run_size(load_scene(path, dt=1e-4))  # 1e4 steps
