@@ -97,7 +97,8 @@ def test_reference_matches_reduced_model_and_writes_dynamics_format(tmp_path):
         )
         == 0
     )
-    assert preprocess_main(["reference", str(scene), "-o", str(tmp_path / "full")]) == 0
+    # the reference checks the scene's dt against the same limit (and takes --force alike)
+    assert preprocess_main(["reference", str(scene), "-o", str(tmp_path / "full"), "--force"]) == 0
 
     rows = list(csv.reader((tmp_path / "full" / "results.csv").open()))
     stress_columns = [f"tip_{c}" for c in ("s11", "s22", "s33", "s23", "s13", "s12", "mises")]
