@@ -167,11 +167,14 @@ def format_run_summary(run: SceneRun, files: Mapping[str, Path]) -> str:
             )
     else:
         lines.append("output points: none")
-    rho = "" if scene.is_free else f"rho_inf {s.rho_inf:g}, "  # generalized-α's only
-    lines.append(
-        f"method: {s.method} (dt {scene.time_step.dt:.4g} {u.time}, {rho}"
-        f"rtol {s.rtol:g}, atol {s.atol:g})"
-    )
+    # only the settings the method reads: generalized-α its step and ρ∞ (rtol and atol
+    # are not used by a fixed-step scheme), the adaptive and implicit-midpoint methods
+    # their tolerances
+    if s.method == "generalized-alpha" and not scene.is_free:
+        used = f"rho_inf {s.rho_inf:g}"
+    else:
+        used = f"rtol {s.rtol:g}, atol {s.atol:g}"
+    lines.append(f"method: {s.method} (dt {scene.time_step.dt:.4g} {u.time}, {used})")
     lines.append(f"time step: {scene.time_step.reason}")
     for theory, theory_run in run.runs.items():
         info = theory_run.result.info

@@ -237,3 +237,26 @@ def test_campbell_calls_library(tmp_path: Path, capsys, monkeypatch) -> None:
         ([1.0, 3.0, 3.0], [0.0, 0.0, 1.0], 2.5, tmp_path / "c", {"n_speeds": 7}),
     ]
     assert str(tmp_path / "c" / "campbell.png") in out
+
+
+def test_summary_names_only_the_settings_the_method_reads(tmp_path, capsys):
+    """generalized-α prints its step and ρ∞ (it reads no rtol/atol); an adaptive method
+    its tolerances and no ρ∞ (which it does not read)."""
+    from flexbody.core.model import write_model
+
+    from .. import helpers
+
+    write_model(tmp_path / "model.h5", helpers.one_mode_model())
+    for method, shown, absent in (
+        ("generalized-alpha", "rho_inf", "rtol"),
+        ("RK45", "rtol", "rho_inf"),
+    ):
+        scene = tmp_path / f"{method}.toml"
+        text = helpers.SPIN_SCENE.replace("[integrator]\n", f'[integrator]\nmethod = "{method}"\n')
+        assert f'method = "{method}"' in text
+        scene.write_text(text)
+        capsys.readouterr()
+        code = main(["run", str(scene), "-o", str(tmp_path / method), "--no-plots", "--no-rebuild"])
+        assert code == 0
+        (line,) = [x for x in capsys.readouterr().out.splitlines() if x.startswith("method: ")]
+        assert line.startswith(f"method: {method} (") and shown in line and absent not in line
