@@ -8,6 +8,7 @@ force sets are active.  A pure translation along b1 excites only a0_1.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from flexbody.core.model import LOAD_SET_NAMES, FlexibleBodyModel
 from flexbody.dynamics.motion import SpinUp, TabulatedMotion
@@ -62,3 +63,71 @@ def test_missing_sets_reported_but_not_rotary_zero_sets():
     )
     mask = active_load_sets(SpinUp([0, 0, 1], 2.0, 10.0), 20.0)
     assert missing_load_sets(model, mask) == ["D_11 (pruned (A_k = 0 throughout scene x))"]
+
+
+def _sampled(motion, t_end):
+    """The sampled verdict (the A_k on the samples), bypassing the spin-up shortcut."""
+    from flexbody.dynamics.pruning import active_from_coefficients, load_coefficient_history
+
+    return active_from_coefficients(load_coefficient_history(motion, t_end)[1])
+
+
+_AXES = [
+    [0, 0, 1],
+    [1, 0, 0],
+    [0, -1, 0],
+    [1, 1, 0],
+    [1, -1, 0],
+    [1, 1, 1],
+    [1, 2, 2],
+    [0.6, 0.8, 0],
+    [1, 1e-7, 0],
+    [1, 1e-13, 0],
+    [1e-7, 1e-7, 1],
+    [1, 1 + 2e-16, 0],
+    [3, 4, 12],
+]
+
+
+@pytest.mark.parametrize("axis", _AXES)
+def test_spin_up_sets_from_the_rate_equal_the_sampled_sets(axis):
+    """The spin-up shortcut (A_k = ρ̇ s_k + ρ² p_k from the axis) decides the same sets as
+    the sampled A_k (the reference: load_coefficients on every sample), exactly, for axes
+    with zero, equal, nearly equal and tiny components, and rates 0, small, large and
+    negative, rise times shorter and longer than the scene."""
+    from flexbody.dynamics.pruning import _spin_up_active
+
+    decided = 0
+    for rate in (0.0, 1e-9, 2.0, -3.5, 1e6):
+        for rise, t_end in ((10.0, 20.0), (30.0, 20.0), (0.5, 7.0)):
+            motion = SpinUp(axis, rate, rise)
+            fast = _spin_up_active(motion, t_end, 1e-12, 4001)
+            want = _sampled(motion, t_end)
+            if fast is not None:
+                decided += 1
+                np.testing.assert_array_equal(fast, want)
+            np.testing.assert_array_equal(active_load_sets(motion, t_end), want)
+    assert decided >= 12  # the shortcut decides most cases (else it would be untested)
+
+
+def test_spin_up_sets_from_the_rate_on_random_axes():
+    """As above on 300 random axes (some components zeroed, some set equal), rates and
+    rise times: every decided verdict equals the sampled one."""
+    from flexbody.dynamics.pruning import _spin_up_active
+
+    rng = np.random.default_rng(2026)
+    decided = 0
+    for _ in range(300):
+        axis = rng.normal(size=3)
+        axis[rng.random(3) < 0.3] = 0.0
+        if rng.random() < 0.2:
+            axis[1] = -axis[0]
+        if not np.any(axis):
+            axis[2] = 1.0
+        motion = SpinUp(axis, float(rng.uniform(-10, 10)), float(rng.uniform(0.1, 30)))
+        t_end = float(rng.uniform(0.1, 40))
+        fast = _spin_up_active(motion, t_end, 1e-12, 4001)
+        if fast is not None:
+            decided += 1
+            np.testing.assert_array_equal(fast, _sampled(motion, t_end))
+    assert decided >= 250
