@@ -198,15 +198,16 @@ def estimate_seconds(n_scene_steps: int, n_modes: int, n_runs: int = 0) -> float
 
     Measured (``benchmarks/sweep_speed.py``, docs/performance.md "Parameter sweeps"):
     the batched loop costs about 0.06 µs a run-step at ν = 8 and, with a dense step
-    matrix, 1 µs at ν = 16 and 9 µs at ν = 32 (the elimination grows as ν³), a run's
-    peaks and verdicts about 4 ms; above :data:`BATCH_MAX_MODES` modes each run takes
-    the single-run path.
+    matrix, 1 µs at ν = 16 and 9 µs at ν = 32 (the elimination grows as ν³; a sparse
+    one, as a planar spin's, is up to 5x cheaper), a run's peaks and verdicts about 1-2 ms
+    (4 ms before the second round of issue 32); above :data:`BATCH_MAX_MODES` modes each
+    run takes the single-run path.
     """
     if n_modes > BATCH_MAX_MODES:
         per_step = 2.0e-7 + 4.0e-9 * n_modes**2 + 2.0e-10 * n_modes**3
     else:
         per_step = 2.5e-8 + 2.8e-10 * n_modes**3
-    return n_scene_steps * per_step + 4e-3 * n_runs
+    return n_scene_steps * per_step + 2e-3 * n_runs
 
 
 def format_duration(seconds: float) -> str:
