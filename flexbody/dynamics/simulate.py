@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
@@ -226,9 +227,20 @@ def _check_run_size(
 
 
 def _output_stride(output_interval: float | None, step: float) -> int:
+    """Steps between stored samples; says so when ``output_interval`` is not a whole
+    number of steps (the samples then lie ``stride · step`` apart, not as asked)."""
     if output_interval is None:
         return 1
-    return max(1, int(round(output_interval / step)))
+    stride = max(1, int(round(output_interval / step)))
+    if abs(stride * step - output_interval) > 1e-6 * output_interval:
+        warnings.warn(
+            f"output_interval {output_interval:.6g} is not a whole number of time steps of "
+            f"{step:.6g}: the results are stored every {stride} steps, "
+            f"{stride * step:.6g} apart (and at the end); fix: an output_interval that is "
+            "a multiple of the step, or a dt that divides it",
+            stacklevel=3,
+        )
+    return stride
 
 
 def _subsample(nt: int, stride: int) -> np.ndarray:

@@ -611,9 +611,9 @@ def _times(scene: Scene) -> np.ndarray:
 
 def _keep_indices(scene: Scene, times: np.ndarray) -> np.ndarray:
     """The samples ``simulate_prescribed`` keeps (its output stride)."""
-    interval = scene.integrator.output_interval
-    step = float(times[1] - times[0])
-    stride = 1 if interval is None else max(1, int(round(interval / step)))
+    from .simulate import _output_stride  # the same stride, and its warning
+
+    stride = _output_stride(scene.integrator.output_interval, float(times[1] - times[0]))
     idx = np.arange(0, times.shape[0], stride)
     if idx[-1] != times.shape[0] - 1:
         idx = np.append(idx, times.shape[0] - 1)

@@ -193,3 +193,28 @@ def test_scene_time_step_is_given_or_chosen(tmp_path: Path):
     assert (
         forced.dt == 0.5 and "time step forced: dt = 0.5 is above the resolution" in forced.reason
     )
+
+
+def test_an_output_interval_that_is_no_whole_number_of_steps_is_said(tmp_path):
+    """output_interval 0.01 with steps of 0.0015 (0.01 / 0.0015 = 6.67): the samples lie
+    7 steps = 0.0105 apart, by hand; the run says so, and stores them there."""
+    import warnings
+
+    from flexbody.dynamics.motion import SpinUp
+    from flexbody.dynamics.simulate import simulate_prescribed
+
+    from .. import helpers
+
+    model = helpers.one_mode_model()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = simulate_prescribed(
+            model, SpinUp([0, 0, 1], 1.0, 1.0), 0.3, dt=0.0015, output_interval=0.01
+        )
+    said = [str(w.message) for w in caught if "output_interval" in str(w.message)]
+    assert len(said) == 1 and "every 7 steps, 0.0105 apart" in said[0] and "fix: " in said[0]
+    assert result.t[1] - result.t[0] == pytest.approx(0.0105, rel=1e-12)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        simulate_prescribed(model, SpinUp([0, 0, 1], 1.0, 1.0), 0.3, dt=0.001, output_interval=0.01)
+    assert not [w for w in caught if "output_interval" in str(w.message)]  # 10 steps: exact
