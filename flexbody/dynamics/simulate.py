@@ -397,6 +397,7 @@ def simulate_prescribed(
         rate = partial(_prescribed_rate, terms, motion, modal_force)
         y, nfev = solve_ivp_reference(rate, t_end, y0, times, method=method, rtol=rtol, atol=atol)
         q, qd = y[:, :nu], y[:, nu : 2 * nu]
+        _warn_loose_tolerances(method, rtol, atol, q)
         g_all, k_all, r_all = eqs.modal_system_matrices(system_terms(times))
         qdd = r_all - np.einsum("nij,nj->ni", g_all, qd) - np.einsum("nij,nj->ni", k_all, q)
         info.update(dt=None, output_dt=float(times[1] - times[0]), rtol=rtol, atol=atol)
@@ -695,6 +696,33 @@ def simulate_free(
     info["wall_time_s"] = time.perf_counter() - start
     info["outputs_s"] = info["wall_time_s"] - info["integration_s"]
     return SimulationResult(info=info, **fields)
+
+
+#: Local error (relative, and absolute against the largest modal coordinate) above which
+#: an adaptive run is said to be loosely integrated: local errors accumulate over the
+#: run's steps, so a 1e-4 local tolerance can leave percent-level errors.
+LOOSE_TOLERANCE = 1e-4
+
+
+def _warn_loose_tolerances(method: str, rtol: float, atol: float, q: np.ndarray) -> None:
+    """Say so when an adaptive method's ``rtol``/``atol`` let its errors reach the response.
+
+    ``atol`` is judged against the largest |q| of the run (its own scale), ``rtol`` as is;
+    either above :data:`LOOSE_TOLERANCE` is a warning (the run still returns)."""
+    scale = float(np.nanmax(np.abs(q))) if q.size else 0.0
+    loose = []
+    if rtol > LOOSE_TOLERANCE:
+        loose.append(f"rtol {rtol:g}")
+    if np.isfinite(scale) and scale > 0 and atol > LOOSE_TOLERANCE * scale:
+        loose.append(f"atol {atol:g} = {atol / scale:.2g} of the largest modal coordinate")
+    if loose:
+        warnings.warn(
+            f"{method}: {' and '.join(loose)} exceed {LOOSE_TOLERANCE:g}: the adaptive "
+            "solver's errors accumulate over the run and may reach percents of the response, "
+            "which no verdict checks; fix: tighter tolerances (the defaults are rtol 1e-08, "
+            "atol 1e-10), or generalized-alpha with the resolution-limited step",
+            stacklevel=3,
+        )
 
 
 def _check_free_kernel(kernel: str) -> str:

@@ -218,3 +218,35 @@ def test_an_output_interval_that_is_no_whole_number_of_steps_is_said(tmp_path):
         warnings.simplefilter("always")
         simulate_prescribed(model, SpinUp([0, 0, 1], 1.0, 1.0), 0.3, dt=0.001, output_interval=0.01)
     assert not [w for w in caught if "output_interval" in str(w.message)]  # 10 steps: exact
+
+
+def test_loose_adaptive_tolerances_are_said(tmp_path):
+    """RK45 with atol 1e-4 on a spinning beam (8 modes; tests/reference_models): its modal
+    coordinates are off the converged solution (DOP853 at rtol 1e-10, the reference) by
+    more than 1 % of their peak (3.4 % measured), and the run says so, naming atol and the
+    fix; with the default tolerances it is within 1e-4 and says nothing."""
+    import warnings
+
+    from flexbody.dynamics.motion import SpinUp
+    from flexbody.dynamics.simulate import simulate_prescribed
+
+    from ..reference_models import beam_reference
+
+    model = beam_reference.cantilever(n_elements=10, n_modes_per_plane=2).model
+    motion = SpinUp([0, 0, 1], 2.0, 10.0)
+    converged = simulate_prescribed(
+        model, motion, 5.0, method="DOP853", rtol=1e-10, atol=1e-12, dt=0.05
+    )
+    scale = float(np.abs(converged.q).max())
+    for atol, loose in ((1e-4, True), (1e-10, False)):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            run = simulate_prescribed(model, motion, 5.0, method="RK45", atol=atol, dt=0.05)
+        error = float(np.abs(run.q - converged.q).max()) / scale
+        said = [str(w.message) for w in caught if "exceed" in str(w.message)]
+        if loose:
+            assert error > 0.01
+            assert len(said) == 1 and "atol 0.0001 = " in said[0]
+            assert "of the largest modal coordinate" in said[0] and "fix: " in said[0]
+        else:
+            assert error < 1e-4 and not said
