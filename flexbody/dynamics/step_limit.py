@@ -474,14 +474,14 @@ def run_memory_bytes(
 
 
 #: A run may plan to hold at most this fraction of the memory available now: the
-#: rule of ``flexbody sweep`` (:data:`flexbody.dynamics.sweep.MEMORY_FRACTION`, the same
-#: number, tested; not imported from there: the sweep imports the run's modules).
+#: rule of ``flexbody sweep`` too (:data:`flexbody.dynamics.sweep.MEMORY_FRACTION` is
+#: this number; the sweep reads the memory with :func:`available_memory`).
 MEMORY_FRACTION = 0.5
 
 
 def available_memory() -> int:
     """Bytes of memory available now (``MemAvailable``), or a large number if unknown
-    (the sweep's reading of it)."""
+    (a run's and a sweep's reading of it)."""
     try:
         with open("/proc/meminfo") as handle:
             for line in handle:

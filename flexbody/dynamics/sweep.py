@@ -34,6 +34,7 @@ from flexbody.core.errors import SceneError
 from flexbody.core.model import FlexibleBodyModel
 
 from . import equations as eqs
+from . import step_limit
 from .kinematics import frame_history
 from .scene import THEORY_PRESENT, Scene, bind_scene
 from .scene_file import SceneFile, load_scene_data, scene_file_from_data
@@ -53,8 +54,9 @@ __all__ = [
     "BATCH_MAX_MODES",
 ]
 
-#: A sweep may plan to hold at most this fraction of the memory available now.
-MEMORY_FRACTION = 0.5
+#: A sweep may plan to hold at most this fraction of the memory available now (the
+#: rule of a single run too: :data:`flexbody.dynamics.step_limit.MEMORY_FRACTION`).
+MEMORY_FRACTION = step_limit.MEMORY_FRACTION
 #: Bytes of the kept modal coordinates of one batch (bounds the batch size).
 _BATCH_BYTES = 112 * 2**20
 #: Bytes of one chunk of the batch's coefficient tables.
@@ -221,21 +223,6 @@ def format_duration(seconds: float) -> str:
     return f"{seconds / 3600:.1f} h"
 
 
-def _available_memory() -> int:
-    """Bytes of memory available now (``MemAvailable``), or a large number if unknown."""
-    try:
-        with open("/proc/meminfo") as handle:
-            for line in handle:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):
-        return 2**62
-
-
 def _steps(scene: Scene) -> int:
     return max(1, int(math.ceil(scene.duration / scene.time_step.dt - 1e-9)))
 
@@ -360,7 +347,7 @@ def plan_sweep(
             _kept(s, _steps(s)) * (1 + s.n_modes + 3 * len(s.points)) * 8 * len(s.theories)
             for s in scenes
         )
-        available = _available_memory()
+        available = step_limit.available_memory()
         if need > MEMORY_FRACTION * available:
             raise SceneError(
                 f"--keep-histories: the {n_runs} runs' histories need about {need / 2**30:.2f} GB, "

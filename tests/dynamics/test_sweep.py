@@ -450,7 +450,7 @@ def test_bad_vary_is_one_line(beam: Path, tmp_path: Path, capsys, vary, expected
 
 
 def test_histories_larger_than_memory_are_refused(beam: Path, monkeypatch) -> None:
-    monkeypatch.setattr(sweep_module, "_available_memory", lambda: 10**6)
+    monkeypatch.setattr(sweep_module.step_limit, "available_memory", lambda: 10**6)
     with pytest.raises(SceneError, match="histories need about .* GB, more than 50% of"):
         plan_sweep(beam / "scene.toml", ["motion.final_rate=0:4:3"], keep_histories=True)
 
