@@ -250,3 +250,38 @@ def test_loose_adaptive_tolerances_are_said(tmp_path):
             assert "of the largest modal coordinate" in said[0] and "fix: " in said[0]
         else:
             assert error < 1e-4 and not said
+
+
+@pytest.mark.parametrize("duration, exact", [(0.31, True), (0.305, False)])
+def test_the_engine_step_fits_the_output_interval(tmp_path, duration, exact):
+    """No dt given, output_interval 0.01 over 0.31 s (31 intervals): the engine's step is
+    lowered to 0.01 / ceil(0.01 / its step), so the samples lie 0.01 apart (by hand), and
+    the time-step line says so; over 0.305 s (30.5 intervals: no uniform 0.01 grid ends
+    at 0.305) the step is the engine's and the run says how far apart its samples lie."""
+    import warnings
+
+    from flexbody.core.model import write_model
+    from flexbody.dynamics.results import run_scene
+    from flexbody.dynamics.scene import load_scene
+
+    from .. import helpers
+
+    write_model(tmp_path / "model.h5", helpers.one_mode_model())
+    text = helpers.SPIN_SCENE.replace("dt = 0.01\n", "output_interval = 0.01\n")
+    text = text.replace("duration = 1.0\n", f"duration = {duration}\n", 1)
+    assert f"duration = {duration}" in text and "output_interval = 0.01" in text
+    scene_path = tmp_path / "scene.toml"
+    scene_path.write_text(text)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = load_scene(scene_path)
+        run = run_scene(scene)
+    said = [str(w.message) for w in caught if "not a whole number of time steps" in str(w.message)]
+    t = next(iter(run.runs.values())).result.t
+    if exact:
+        assert "so that output_interval 0.01 is" in scene.time_step.reason
+        np.testing.assert_allclose(np.diff(t), 0.01, rtol=1e-9)
+        assert not said
+    else:
+        assert "so that output_interval" not in scene.time_step.reason
+        assert len(said) == 1
