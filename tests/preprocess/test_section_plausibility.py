@@ -163,7 +163,8 @@ def test_bad_a_thick_plate_warns_as_a_shell_not_as_a_membrane(tmp_path) -> None:
         "spin_beam_krb",
         "two_booms_a",
         "two_booms_b",
-        "antenna_shell_reflector",
+        # a mixed body (shell reflector on a solid hub): its mesh goes through DOLFINx
+        pytest.param("antenna_shell_reflector", marks=pytest.mark.dolfinx),
     ],
 )
 def test_the_shipped_structural_specs_do_not_warn(name: str) -> None:
