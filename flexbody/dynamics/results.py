@@ -24,7 +24,6 @@ from flexbody.core.atomic import AtomicFileSet
 from flexbody.core.errors import SceneError
 from flexbody.core.model import FlexibleBodyModel
 
-from .bodies_verdict import placement_checks
 from .motion import ConstantRates, SpinUp, TabulatedMotion
 from .scene import THEORY_CONVENTIONAL, THEORY_PRESENT, Scene
 from .second_order import (
@@ -265,7 +264,11 @@ def run_scene(scene: Scene) -> SceneRun:
                 body_stress=body,
             )
         verdicts = with_stress_verdicts(assess_scene_run(scene, runs), scene, runs)
-    placement = placement_checks(scene)  # [[bodies]]: bodies_overlap (bodies_verdict.py)
+    placement = []
+    if getattr(scene, "bodies", None) is not None:  # [[bodies]]: bodies_overlap
+        from .bodies_verdict import placement_checks  # (the placement, imported only here)
+
+        placement = placement_checks(scene)
     if placement:
         verdicts = dataclasses.replace(verdicts, checks=verdicts.checks + tuple(placement))
     return SceneRun(scene=scene, runs=runs, verdicts=verdicts)

@@ -821,7 +821,6 @@ def _checks(
 
 def _finish(job: _Job, plan: SweepPlan, caches: _Caches) -> SweepRun:
     from . import validity as v
-    from .bodies_verdict import placement_checks
     from .results import point_displacements
 
     scene = job.scene
@@ -853,7 +852,10 @@ def _finish(job: _Job, plan: SweepPlan, caches: _Caches) -> SweepRun:
     ]
     peak_stress, stress_checks = _stress(job, nodes)
     checks += stress_checks
-    checks += placement_checks(scene)  # [[bodies]]: bodies_overlap, as flexbody run
+    if getattr(scene, "bodies", None) is not None:  # [[bodies]]: as flexbody run
+        from .bodies_verdict import placement_checks
+
+        checks += placement_checks(scene)
     divergence = next(c for c in checks if c.name == "divergence")
     diverged = divergence.status == v.STATUS_DIVERGED
     failed = tuple(c.name for c in checks if c.status in (v.STATUS_WARNING, v.STATUS_DIVERGED))
