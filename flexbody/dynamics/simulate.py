@@ -692,6 +692,7 @@ def simulate_free(
         info.update(n_steps=times.shape[0] - 1)
         info["integration_s"] = time.perf_counter() - start
         fields = fm.free_outputs(problem, times, y, fm.sample_impulses(problem, times, y))
+        _warn_loose_tolerances(method, rtol, atol, np.asarray(fields["q"]))
     info["n_rhs_evaluations"] = nfev
     info["wall_time_s"] = time.perf_counter() - start
     info["outputs_s"] = info["wall_time_s"] - info["integration_s"]

@@ -195,3 +195,32 @@ def test_implicit_midpoint_is_the_cayley_map_on_a_linear_system(variant):
     assert nfev > n and njev >= 1
     with pytest.raises(ValueError, match="path must be one of"):
         implicit_midpoint(fun, times, y0, path="gpu")
+
+
+def test_loose_adaptive_tolerances_of_a_free_run_are_said():
+    """The free beam above with RK45 at atol 1e-3 (7 % of its largest modal coordinate,
+    0.0136): T + V, an exact invariant of the equations (the reference), drifts by more
+    than 1e-3 (1.2 % measured) and the run says the tolerance is loose; at the default
+    atol it keeps T + V to 1e-6 (5e-9 measured) and says nothing."""
+    import warnings
+
+    model = _free_beam(2)
+    for atol, loose in ((1e-3, True), (1e-10, False)):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            res = simulate_free(
+                model,
+                5.0,
+                initial_speeds=[0.01, 0.02, 0.0, 0.1, 0.2, 2.0],
+                qdot0=0.05 * np.ones(model.n_modes),
+                method="RK45",
+                atol=atol,
+                dt=0.1,
+            )
+        said = [str(w.message) for w in caught if "exceed" in str(w.message)]
+        e = res.energy["kinetic"] + res.energy["strain"]
+        drift = float(np.max(np.abs(e / e[0] - 1.0)))
+        if loose:
+            assert drift > 1e-3 and len(said) == 1 and "atol 0.001 = " in said[0]
+        else:
+            assert drift < 1e-6 and not said
