@@ -35,7 +35,6 @@ from flexbody.core.model import FlexibleBodyModel
 
 from . import equations as eqs
 from . import step_limit
-from .kinematics import frame_history
 from .scene import THEORY_PRESENT, Scene, bind_scene
 from .scene_file import SceneFile, load_scene_data, scene_file_from_data
 from .sweep_grid import MAX_POINTS, Vary, apply_point, grid_points, grid_size, parse_vary
@@ -729,21 +728,6 @@ def _run_batch(kernel, batch: list[_Job], caches: _Caches) -> list[_Job]:
 
 
 # ------------------------------------------------------------------ outputs
-def _peak_spin(motion, duration: float, n_samples: int = 2001) -> tuple[float, np.ndarray]:
-    """:func:`flexbody.dynamics.validity.peak_spin` on the same samples, evaluated at once."""
-    times = np.linspace(0.0, float(duration), int(n_samples))
-    table_times = getattr(motion, "time", None)
-    if table_times is not None:
-        inside = table_times[(table_times >= 0) & (table_times <= duration)]
-        times = np.unique(np.concatenate([times, inside]))
-    w = frame_history(motion, times).angular_velocity
-    rates = np.linalg.norm(w, axis=1)
-    i = int(np.argmax(rates))
-    if rates[i] == 0.0:
-        return 0.0, np.array([0.0, 0.0, 1.0])
-    return float(rates[i]), w[i] / rates[i]
-
-
 def _axis_key(axis: np.ndarray) -> tuple:
     return tuple(np.round(np.asarray(axis, dtype=float), 12).tolist())
 
@@ -755,12 +739,12 @@ def _campbell_crossings(jobs: Sequence[_Job], caches: _Caches) -> None:
     single run's search (resolution 2 Ω_max / 40⁵), so each point's crossing is resolved
     at least as finely as its own run resolves it.
     """
-    from .validity import CAMPBELL_SEARCH_FACTOR, campbell_crossing
+    from .validity import CAMPBELL_SEARCH_FACTOR, campbell_crossing, peak_spin
 
     largest: dict[tuple, tuple[float, Scene, np.ndarray]] = {}
     for job in jobs:
         if job.point not in caches.spins:  # the point's motion: both theories share it
-            caches.spins[job.point] = _peak_spin(job.scene.motion, job.scene.duration)
+            caches.spins[job.point] = peak_spin(job.scene.motion, job.scene.duration)
         job.spin = caches.spins[job.point]
         peak, axis = job.spin
         key = (job.scene.n_modes, job.theory, _axis_key(axis))
