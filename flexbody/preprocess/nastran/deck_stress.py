@@ -112,6 +112,7 @@ from .shell_cards import (
     _corner_thickness,
     _material_angle,
     _property_entry,
+    section_arrays,
     shell_material,
 )
 
@@ -379,13 +380,7 @@ class _ShellType:
                 "element_ids": np.array([int(cards[e].eid) for e in self.index]),
                 "nodes": self.nodes,
                 "positions": positions[self.nodes],
-                "membrane": np.array([r["A"] for r in rows]),
-                "coupling": np.array([r["B"] for r in rows]),
-                "bending": np.array([r["D"] for r in rows]),
-                "shear": np.array([r["S"] for r in rows]),
-                "drilling": np.array([r["drill"] for r in rows]),
-                "mass_per_area": np.array([r["mu"] for r in rows]),
-                "mass_plane": np.array([r["zm"] for r in rows]),
+                **section_arrays(rows),
             }
             if quadratic:
                 self.rows = quadratic_strain_rows(

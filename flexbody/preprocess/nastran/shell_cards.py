@@ -71,6 +71,7 @@ __all__ = [
     "KIRCHHOFF_SHEAR_FACTOR",
     "QUADRATIC_SHELL_CARDS",
     "SHELL_CARDS",
+    "section_arrays",
     "shell_blocks",
     "shell_material",
 ]
@@ -344,6 +345,23 @@ def _property_entry(
     raise deck.refuse(name, c.eid, f"refers to {kind} {c.pid}; a shell takes PSHELL or PCOMP")
 
 
+def section_arrays(rows: list[dict]) -> dict[str, np.ndarray]:
+    """The per-element section arrays of the shell element families from the property
+    entries ``rows`` (:func:`_property_entry`), keyed as their element tables take them:
+    ``membrane`` (A), ``coupling`` (B), ``bending`` (D), ``shear`` (S), ``drilling``,
+    ``mass_per_area`` (μ) and ``mass_plane`` (z_m), each stacked over the elements."""
+    keys = {
+        "membrane": "A",
+        "coupling": "B",
+        "bending": "D",
+        "shear": "S",
+        "drilling": "drill",
+        "mass_per_area": "mu",
+        "mass_plane": "zm",
+    }
+    return {field: np.array([r[key] for r in rows]) for field, key in keys.items()}
+
+
 def shell_blocks(
     deck: Deck, grids: GridGeometry, origin: np.ndarray, wtmass: float, k6rot: float
 ) -> list[ElementBlock]:
@@ -409,13 +427,7 @@ def shell_blocks(
             "element_ids": np.array([int(c.eid) for c in cards]),
             "nodes": nodes,
             "positions": positions[nodes],
-            "membrane": np.array([r["A"] for r in rows]),
-            "coupling": np.array([r["B"] for r in rows]),
-            "bending": np.array([r["D"] for r in rows]),
-            "shear": np.array([r["S"] for r in rows]),
-            "drilling": np.array([r["drill"] for r in rows]),
-            "mass_per_area": np.array([r["mu"] for r in rows]),
-            "mass_plane": np.array([r["zm"] for r in rows]),
+            **section_arrays(rows),
         }
         if name not in QUADRATIC_SHELL_CARDS:
             blocks.append(shell_block(ShellElements(**common)))
