@@ -335,44 +335,14 @@ def _time_step(scene: SceneFile, model: FlexibleBodyModel, note: str, motion) ->
         reason = f"given ({where} = {settings.dt:g})" + (f"; {note}" if note else "")
         return TimeStepChoice(dt=settings.dt, reason=reason)
     tolerance = scene.tolerance if scene.fidelity == "auto" else None
-    choice = choose_time_step(
+    return choose_time_step(
         model,
         motion,
         scene.duration,
         method=settings.method,
         tolerance=tolerance,
         rho_inf=settings.rho_inf,
-    )
-    return _fit_output_interval(choice, settings, scene.duration)
-
-
-#: Methods that take a fixed step (their outputs are every k-th step).
-_FIXED_STEP_METHODS = ("generalized-alpha", "implicit-midpoint")
-
-
-def _fit_output_interval(choice: TimeStepChoice, settings, duration: float) -> TimeStepChoice:
-    """The engine's step, made a whole fraction of ``output_interval`` Δ where it can be.
-
-    The run stores every round(Δ/h)-th step of ``h = duration / ceil(duration / dt)``; a
-    step the engine chose (never the user's) is lowered to ``Δ / ceil(Δ / dt)`` when the
-    duration is a whole number of Δ, so that the samples lie exactly Δ apart (a smaller
-    step only resolves more).  Otherwise the step is kept and the run says how far apart
-    its samples lie (``simulate._output_stride``).
-    """
-    interval = settings.output_interval
-    if interval is None or settings.method not in _FIXED_STEP_METHODS:
-        return choice
-    samples = duration / interval
-    if round(samples) < 1 or abs(samples - round(samples)) > 1e-9 * samples:
-        return choice
-    per_sample = math.ceil(interval / choice.dt - 1e-9)
-    dt = interval / per_sample
-    if dt == choice.dt:
-        return choice
-    return TimeStepChoice(
-        dt=dt,
-        reason=f"{choice.reason}; lowered to {dt:.4g} so that output_interval "
-        f"{interval:g} is {per_sample} step{'s' if per_sample > 1 else ''}",
+        output_interval=settings.output_interval,
     )
 
 

@@ -192,9 +192,13 @@ def _check_model(model) -> None:
         raise SceneError(f"model must be a FlexibleBodyModel, got {type(model).__name__}")
 
 
-def _chosen_step(model, motion, t_end: float, method: str, rho_inf: float) -> tuple[float, str]:
+def _chosen_step(
+    model, motion, t_end: float, method: str, rho_inf: float, output_interval: float | None
+) -> tuple[float, str]:
     """The policy's step (:func:`~flexbody.dynamics.step_limit.choose_time_step`) and reason."""
-    choice = choose_time_step(model, motion, t_end, method=method, rho_inf=rho_inf)
+    choice = choose_time_step(
+        model, motion, t_end, method=method, rho_inf=rho_inf, output_interval=output_interval
+    )
     return choice.dt, choice.reason
 
 
@@ -355,7 +359,7 @@ def simulate_prescribed(
 
     dt_reason = None
     if dt is None:
-        dt, dt_reason = _chosen_step(model, motion, t_end, method, rho_inf)
+        dt, dt_reason = _chosen_step(model, motion, t_end, method, rho_inf, output_interval)
     _check_run_size("simulate_prescribed", t_end, dt, output_interval, method, nu, False, dt_reason)
 
     start = time.perf_counter()
@@ -654,7 +658,7 @@ def simulate_free(
     dt_reason = None
     if dt is None:  # the policy sees the initial rates (with the prescribed ones set)
         initial = ConstantRates(velocity=u0[0:3], angular_velocity=u0[3:6])
-        dt, dt_reason = _chosen_step(model, initial, t_end, method, 1.0)
+        dt, dt_reason = _chosen_step(model, initial, t_end, method, 1.0, output_interval)
     _check_run_size("simulate_free", t_end, dt, output_interval, method, nu, True, dt_reason)
     z0 = np.concatenate([q_init, u0, np.zeros(3)])
     info: dict = {

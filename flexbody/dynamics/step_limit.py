@@ -293,6 +293,7 @@ def choose_time_step(
     method: str = "generalized-alpha",
     tolerance: float | None = None,
     rho_inf: float = 0.9,
+    output_interval: float | None = None,
 ) -> TimeStepChoice:
     """The time step of a run that gives none, and why (the rule of the module docstring).
 
@@ -312,6 +313,11 @@ def choose_time_step(
         Target relative accuracy (``fidelity = "auto"``); None: the engine's default.
     rho_inf : float
         Generalized-α's spectral radius at infinity (for the error quoted).
+    output_interval : float or None
+        The run's output spacing Δ: a fixed step is lowered to ``Δ / ceil(Δ / dt)`` when
+        the duration is a whole number of Δ, so that the stored samples (every
+        round(Δ/h)-th step of ``h = duration / ceil(duration / dt)``) lie exactly Δ apart
+        (a smaller step only resolves more).
 
     Returns
     -------
@@ -370,12 +376,31 @@ def choose_time_step(
         error = period_error(2.0 * math.pi / steps, rho)
         scheme = f"{_SCHEME_NAMES[method]}'s period error at {steps} steps {error:.2%}"
         reason = f"{what} ({rule}; {scheme}) → dt = {dt:.4g} {unit}"
+        fitted = _fit_output_interval(dt, output_interval, duration)
+        if fitted != dt:
+            per_sample = round(output_interval / fitted)
+            reason += (
+                f"; lowered to {fitted:.4g} so that output_interval {output_interval:g} is "
+                f"{per_sample} step{'s' if per_sample > 1 else ''}"
+            )
+            dt = fitted
     else:
         reason = (
             f"output spacing only ({method} chooses its own steps): {what} ({rule}) → "
             f"{dt:.4g} {unit}"
         )
     return TimeStepChoice(dt=float(dt), reason=reason)
+
+
+def _fit_output_interval(dt: float, interval: float | None, duration: float) -> float:
+    """``dt`` lowered to a whole fraction of ``interval`` where ``duration`` is a whole
+    number of it (else ``dt``): see :func:`choose_time_step`."""
+    if interval is None:
+        return dt
+    samples = duration / interval
+    if round(samples) < 1 or abs(samples - round(samples)) > 1e-9 * samples:
+        return dt
+    return interval / math.ceil(interval / dt - 1e-9)
 
 
 def _period_words(steps: int, omega: float, what: str, unit: str) -> str:

@@ -36,6 +36,7 @@ from flexbody.core.errors import SceneError
 
 from .scene_file import _INTEGRATOR_KEYS, _SCENE_KEYS, INTEGRATOR_METHODS
 from .scene_motion import _MOTION_KEYS
+from .step_limit import FIXED_STEP_METHODS
 
 __all__ = [
     "MAX_COUNT",
@@ -77,8 +78,6 @@ NOT_SWEPT = {
 _DIRECTION_KEYS = ("motion.axis",)
 #: Keys whose words the scene file matches case-insensitively.
 _CASELESS_KEYS = ("integrator.method",)
-#: Methods with a fixed step: ``rtol`` and ``atol`` steer the adaptive ones only.
-_FIXED_STEP_METHODS = ("generalized-alpha", "implicit-midpoint")
 #: Keys of NOT_SWEPT that are parameters of constant rates (``type = "constant"``).
 _CONSTANT_RATE_KEYS = ("motion.velocity", "motion.angular_velocity")
 _INTEGER_KEYS = ("scene.n_modes",)
@@ -458,7 +457,7 @@ def ineffective_reason(data: Mapping, key: str) -> tuple[str, str] | None:
     method = {m.lower(): m for m in INTEGRATOR_METHODS}.get(given.lower())
     if method is None:  # not a method: the scene file's own refusal says so
         return None
-    fixed = method in _FIXED_STEP_METHODS
+    fixed = method in FIXED_STEP_METHODS  # rtol and atol steer the adaptive ones only
     same = f"so every value of {key} gives the same run here"
     if key in ("integrator.rtol", "integrator.atol") and fixed:
         return (

@@ -285,3 +285,18 @@ def test_the_engine_step_fits_the_output_interval(tmp_path, duration, exact):
     else:
         assert "so that output_interval" not in scene.time_step.reason
         assert len(said) == 1
+
+
+def test_the_library_call_fits_its_step_to_the_output_interval_too():
+    """simulate_prescribed without dt (the policy's step, 0.31 / 300 s here) and with
+    output_interval 0.01 over 0.31 s: the samples lie 0.01 apart (by hand), as a scene's."""
+    from flexbody.dynamics.motion import SpinUp
+    from flexbody.dynamics.simulate import simulate_prescribed
+
+    from .. import helpers
+
+    result = simulate_prescribed(
+        helpers.one_mode_model(), SpinUp([0, 0, 1], 1.0, 0.5), 0.31, output_interval=0.01
+    )
+    np.testing.assert_allclose(np.diff(result.t), 0.01, rtol=1e-9)
+    assert "so that output_interval 0.01 is" in result.info["dt_reason"]
